@@ -1,0 +1,20 @@
+//! The graspdb geometry pipeline, after Li, Saut, Cortés, Siméon and Sidobre, "Finding
+//! Enveloping Grasps by Matching Continuous Surfaces" (2011), and the batch build driver.
+//!
+//! Stages, in pipeline order: [`hand`] (superellipsoid hand model → closed hand mesh),
+//! [`mesh`] (object mesh input, clean-up, sampling), [`geodesic`] (fast marching, geodesic
+//! circles), [`descriptor`] (QSD shape index, symmetry distance), [`matching`] (filters,
+//! dissimilarity, placements), [`collision`], [`adjustment`] (penetration-free configuration),
+//! [`stability`] (contacts, Ferrari–Canny ε), [`scene`] (export and render) and [`build`] (the
+//! batch driver over objects × hands × preshapes).
+
+pub mod adjustment;
+pub mod build;
+pub mod collision;
+pub mod descriptor;
+pub mod geodesic;
+pub mod hand;
+pub mod matching;
+pub mod mesh;
+pub mod scene;
+pub mod stability;

@@ -1,0 +1,53 @@
+//! Hand placements (paper §IV-D) and final grasps (paper §V).
+
+use crate::pose::Pose;
+use serde::{Deserialize, Serialize};
+
+/// One candidate hand pose from surface matching, before the final configuration.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct HandPlacement {
+    /// Index of the object sample (into the object's descriptor list).
+    pub sample: u32,
+    /// Object ← hand root.
+    pub pose: Pose,
+    /// Ds, eq. 5.
+    pub dissimilarity: f64,
+    /// Si of the object patch.
+    pub shape_index: f64,
+    /// Sd of the object patch.
+    pub symmetry_distance: f64,
+}
+
+/// A contact between hand and object.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Contact {
+    /// Point on the object surface, object frame.
+    pub point: [f64; 3],
+    /// Object's outward normal at the point.
+    pub normal: [f64; 3],
+    /// Index of the hand link (into `HandModel::links`).
+    pub link: u16,
+}
+
+/// A final, checked grasp.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Grasp {
+    /// Preshape it started from.
+    pub preshape: String,
+    /// Rank of the placement it came from (0-based, by Ds).
+    pub placement_rank: u32,
+    /// Object sample the placement was matched at.
+    pub sample: u32,
+    /// Object ← hand root, after the palm adjustment.
+    pub pose: Pose,
+    /// Joint values in `HandModel::joints` order (radians), couplings applied.
+    pub joints: Vec<f64>,
+    /// Ds of the placement (eq. 5).
+    pub dissimilarity: f64,
+    /// Ferrari–Canny ε (L1, the hull of the union of primitive wrenches).
+    pub epsilon: f64,
+    /// ε > 0.
+    pub stable: bool,
+    /// Contacts, clustered per link, object frame.
+    pub contacts: Vec<Contact>,
+}

@@ -1,0 +1,1 @@
+//! Store keys (owned by the store work; see ARCHITECTURE.md for the trees).

@@ -1,0 +1,24 @@
+//! Types every graspdb crate shares.
+//!
+//! This crate does no I/O and has no heavy dependencies: it holds the hand model and its
+//! validation, patch descriptors, placements and grasps, build parameters, store keys and the
+//! shared-memory request/reply types. Geometry here is plain `f64` arrays; the geometry crates
+//! convert to `nalgebra` at their boundary.
+
+pub mod descriptor;
+pub mod grasp;
+pub mod hand;
+pub mod ipc;
+pub mod keys;
+pub mod params;
+pub mod pose;
+
+pub use descriptor::PatchDescriptor;
+pub use grasp::{Contact, Grasp, HandPlacement};
+pub use hand::{HandModel, HandModelError};
+pub use params::BuildParameters;
+pub use pose::Pose;
+
+/// Version of every persisted and shared type in this crate. Bump it when a stored record or a
+/// shared-memory message changes shape; the store refuses to open a different version.
+pub const SCHEMA_VERSION: u32 = 1;

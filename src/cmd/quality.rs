@@ -1,0 +1,10 @@
+//! `graspdb quality` (unfinished).
+
+use std::process::ExitCode;
+
+#[derive(clap::Args)]
+pub struct Args {}
+
+pub fn run(_args: Args) -> anyhow::Result<ExitCode> {
+    anyhow::bail!("`graspdb quality` is not finished yet")
+}

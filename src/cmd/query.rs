@@ -1,0 +1,10 @@
+//! `graspdb query` (unfinished).
+
+use std::process::ExitCode;
+
+#[derive(clap::Args)]
+pub struct Args {}
+
+pub fn run(_args: Args) -> anyhow::Result<ExitCode> {
+    anyhow::bail!("`graspdb query` is not finished yet")
+}

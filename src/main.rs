@@ -1,0 +1,83 @@
+//! `graspdb`: build a database of enveloping grasps, and serve and inspect it.
+//!
+//! This binary is thin: each subcommand parses its flags and calls the library crates.
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+mod cmd;
+
+/// A database of enveloping grasps for multi-fingered robot hands (Li, Saut et al. 2011),
+/// built offline and served over iceoryx2 shared memory.
+#[derive(Parser)]
+#[command(name = "graspdb", version, about, long_about = None)]
+struct Cli {
+    /// Log filter, as for RUST_LOG (for example `info` or `graspdb_builder=debug`).
+    #[arg(long, global = true, default_value = "warn")]
+    log: String,
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Build or update a grasp store from object meshes; unchanged inputs are skipped.
+    Build(cmd::build::Args),
+    /// List the hands, preshapes, objects, counts and build parameters of a store.
+    List(cmd::list::Args),
+    /// Ranked grasps for one object, from the store or from the running server.
+    Query(cmd::query::Args),
+    /// Run the iceoryx2 query server over a store.
+    Serve(cmd::serve::Args),
+    /// Write the closed hand mesh of one preshape.
+    HandMesh(cmd::hand_mesh::Args),
+    /// Describe one surface patch: geodesic circles, shape index, symmetry distance.
+    Inspect(cmd::inspect::Args),
+    /// Ranked hand placements for one object, before the final configuration (paper Fig. 6).
+    Match(cmd::matching::Args),
+    /// The whole pipeline for one object, without a store.
+    Plan(cmd::plan::Args),
+    /// Ferrari–Canny ε of given contacts.
+    Quality(cmd::quality::Args),
+    /// Benchmarks against a running store.
+    #[command(subcommand)]
+    Bench(cmd::bench::BenchCommand),
+    /// Merge shard stores built with `build --shard`.
+    Merge(cmd::merge::Args),
+    /// Write a scene (object, posed hand, contacts) to open in a viewer.
+    Export(cmd::export::Args),
+    /// Render grasps or placements to a PNG picture.
+    Render(cmd::render::Args),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let filter = tracing_subscriber::EnvFilter::try_new(&cli.log)
+        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("warn"));
+    tracing_subscriber::fmt()
+        .with_env_filter(filter)
+        .with_writer(std::io::stderr)
+        .init();
+    let result = match cli.command {
+        Command::Build(a) => cmd::build::run(a),
+        Command::List(a) => cmd::list::run(a),
+        Command::Query(a) => cmd::query::run(a),
+        Command::Serve(a) => cmd::serve::run(a),
+        Command::HandMesh(a) => cmd::hand_mesh::run(a),
+        Command::Inspect(a) => cmd::inspect::run(a),
+        Command::Match(a) => cmd::matching::run(a),
+        Command::Plan(a) => cmd::plan::run(a),
+        Command::Quality(a) => cmd::quality::run(a),
+        Command::Bench(c) => cmd::bench::run(c),
+        Command::Merge(a) => cmd::merge::run(a),
+        Command::Export(a) => cmd::export::run(a),
+        Command::Render(a) => cmd::render::run(a),
+    };
+    match result {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("graspdb: error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}

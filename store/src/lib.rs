@@ -1,0 +1,1 @@
+//! The graspdb sled store (in progress).
