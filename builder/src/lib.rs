@@ -18,3 +18,4 @@ pub mod matching;
 pub mod mesh;
 pub mod scene;
 pub mod stability;
+pub mod testdata;
