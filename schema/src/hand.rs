@@ -22,6 +22,7 @@ pub struct HandModel {
     pub joints: Vec<Joint>,
     /// Fingers for the adjustment, each a list of its actuated joint names from proximal to
     /// distal (coupled joints follow their leader and are not listed).
+    #[serde(default)]
     pub fingers: Vec<Finger>,
     pub preshapes: Vec<Preshape>,
     pub contact_zone: ContactZone,
@@ -117,4 +118,325 @@ pub enum HandModelError {
     Parse(String),
     #[error("{field}: {reason}")]
     Invalid { field: String, reason: String },
+}
+
+/// Tolerance on a quaternion's norm before it is normalised.
+const QUAT_TOL: f64 = 1e-3;
+/// Slack on joint limits when checking preshape values (radians).
+const LIMIT_TOL: f64 = 1e-9;
+
+fn invalid(field: impl Into<String>, reason: impl Into<String>) -> HandModelError {
+    HandModelError::Invalid {
+        field: field.into(),
+        reason: reason.into(),
+    }
+}
+
+fn check_finite(field: &str, values: &[f64]) -> Result<(), HandModelError> {
+    if values.iter().all(|v| v.is_finite()) {
+        Ok(())
+    } else {
+        Err(invalid(field, format!("{values:?}: not a finite number")))
+    }
+}
+
+fn check_pose(field: &str, pose: &Pose) -> Result<(), HandModelError> {
+    check_finite(&format!("{field}.translation"), &pose.translation)?;
+    check_finite(&format!("{field}.rotation"), &pose.rotation)?;
+    if !pose.is_valid(QUAT_TOL) {
+        return Err(invalid(
+            format!("{field}.rotation {:?}", pose.rotation),
+            "not a unit quaternion [x, y, z, w]",
+        ));
+    }
+    Ok(())
+}
+
+fn norm3(v: &[f64; 3]) -> f64 {
+    (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
+}
+
+fn check_unique<'a>(
+    list: &str,
+    names: impl Iterator<Item = &'a str>,
+) -> Result<(), HandModelError> {
+    let mut seen = std::collections::BTreeSet::new();
+    for (i, n) in names.enumerate() {
+        if n.is_empty() {
+            return Err(invalid(format!("{list}[{i}].name"), "empty name"));
+        }
+        if !seen.insert(n) {
+            return Err(invalid(format!("{list}[{i}] \"{n}\""), "duplicate name"));
+        }
+    }
+    Ok(())
+}
+
+impl HandModel {
+    /// Parses and validates a hand file. `origin` (usually the file name) prefixes every error;
+    /// on success joint axes and quaternions are normalised.
+    pub fn from_toml_str(text: &str, origin: &str) -> Result<HandModel, HandModelError> {
+        let blank = text
+            .lines()
+            .all(|l| l.trim().is_empty() || l.trim_start().starts_with('#'));
+        if blank {
+            return Err(invalid(
+                origin,
+                "empty hand file (nothing but blanks and comments)",
+            ));
+        }
+        let mut model: HandModel =
+            toml::from_str(text).map_err(|e| HandModelError::Parse(format!("{origin}: {e}")))?;
+        model.validate().map_err(|e| match e {
+            HandModelError::Invalid { field, reason } => HandModelError::Invalid {
+                field: format!("{origin}: {field}"),
+                reason,
+            },
+            other => other,
+        })?;
+        model.normalise();
+        Ok(model)
+    }
+
+    /// Scales joint axes and pose quaternions to unit length (call after [`Self::validate`]).
+    pub fn normalise(&mut self) {
+        fn unit_quat(p: &mut Pose) {
+            let n = p.rotation.iter().map(|v| v * v).sum::<f64>().sqrt();
+            if n > 0.0 {
+                p.rotation.iter_mut().for_each(|v| *v /= n);
+            }
+        }
+        for j in &mut self.joints {
+            let n = norm3(&j.axis);
+            if n > 0.0 {
+                j.axis.iter_mut().for_each(|v| *v /= n);
+            }
+            unit_quat(&mut j.origin);
+        }
+        for l in &mut self.links {
+            for b in &mut l.bodies {
+                unit_quat(&mut b.pose);
+            }
+        }
+    }
+
+    /// Index of the link called `name`.
+    pub fn link_index(&self, name: &str) -> Option<usize> {
+        self.links.iter().position(|l| l.name == name)
+    }
+
+    /// Index of the joint called `name`.
+    pub fn joint_index(&self, name: &str) -> Option<usize> {
+        self.joints.iter().position(|j| j.name == name)
+    }
+
+    /// Checks the whole model; the first problem found is returned, naming its field.
+    ///
+    /// Checked: names present and unique; the links form one tree rooted at `root` (every
+    /// other link is the child of exactly one joint, no cycles, all reachable); every number
+    /// finite; semi-axes > 0; exponents in (0, 2]; unit quaternions; non-zero joint axes;
+    /// lower ≤ upper limits; mimic leaders exist and are not themselves coupled; preshapes,
+    /// fingers and the contact zone name existing joints and links, with preshape values
+    /// inside the limits.
+    pub fn validate(&self) -> Result<(), HandModelError> {
+        if self.name.trim().is_empty() {
+            return Err(invalid("name", "empty hand name"));
+        }
+        if self.links.is_empty() {
+            return Err(invalid("links", "the hand has no links"));
+        }
+        if self.links.len() > usize::from(u16::MAX) {
+            return Err(invalid("links", "more than 65535 links"));
+        }
+        check_unique("links", self.links.iter().map(|l| l.name.as_str()))?;
+        check_unique("joints", self.joints.iter().map(|j| j.name.as_str()))?;
+        check_unique("preshapes", self.preshapes.iter().map(|p| p.name.as_str()))?;
+        check_unique("fingers", self.fingers.iter().map(|f| f.name.as_str()))?;
+        let root = self
+            .link_index(&self.root)
+            .ok_or_else(|| invalid(format!("root \"{}\"", self.root), "no link has this name"))?;
+
+        for (li, link) in self.links.iter().enumerate() {
+            for (bi, b) in link.bodies.iter().enumerate() {
+                let f = format!("links[{li}] \"{}\": bodies[{bi}]", link.name);
+                check_finite(&format!("{f}.semi_axes"), &b.semi_axes)?;
+                check_finite(&format!("{f}.exponents"), &b.exponents)?;
+                if b.semi_axes.iter().any(|&a| a <= 0.0) {
+                    return Err(invalid(
+                        format!("{f}.semi_axes {:?}", b.semi_axes),
+                        "every semi-axis must be > 0",
+                    ));
+                }
+                if b.exponents.iter().any(|&e| e <= 0.0 || e > 2.0) {
+                    return Err(invalid(
+                        format!("{f}.exponents {:?}", b.exponents),
+                        "exponents ε1, ε2 must be in (0, 2]",
+                    ));
+                }
+                check_pose(&format!("{f}.pose"), &b.pose)?;
+            }
+        }
+
+        // Tree structure: each non-root link has exactly one parent joint.
+        let mut parent_joint: Vec<Option<usize>> = vec![None; self.links.len()];
+        for (ji, j) in self.joints.iter().enumerate() {
+            let f = format!("joints[{ji}] \"{}\"", j.name);
+            let p = self.link_index(&j.parent).ok_or_else(|| {
+                invalid(
+                    format!("{f}: parent \"{}\"", j.parent),
+                    "no link has this name",
+                )
+            })?;
+            let c = self.link_index(&j.child).ok_or_else(|| {
+                invalid(
+                    format!("{f}: child \"{}\"", j.child),
+                    "no link has this name",
+                )
+            })?;
+            if p == c {
+                return Err(invalid(
+                    format!("{f}: child \"{}\"", j.child),
+                    "a joint cannot connect a link to itself",
+                ));
+            }
+            if c == root {
+                return Err(invalid(
+                    format!("{f}: child \"{}\"", j.child),
+                    "the root link cannot be a joint's child",
+                ));
+            }
+            if let Some(other) = parent_joint.get(c).copied().flatten() {
+                let other_name = self
+                    .joints
+                    .get(other)
+                    .map(|o| o.name.as_str())
+                    .unwrap_or("");
+                return Err(invalid(
+                    format!("{f}: child \"{}\"", j.child),
+                    format!("link already has parent joint \"{other_name}\" (multiple parents)"),
+                ));
+            }
+            if let Some(slot) = parent_joint.get_mut(c) {
+                *slot = Some(ji);
+            }
+            check_pose(&format!("{f}.origin"), &j.origin)?;
+            check_finite(&format!("{f}.axis"), &j.axis)?;
+            if norm3(&j.axis) < 1e-9 {
+                return Err(invalid(format!("{f}: axis {:?}", j.axis), "zero axis"));
+            }
+            check_finite(&format!("{f}: limits"), &j.limits)?;
+            if j.limits[0] > j.limits[1] {
+                return Err(invalid(
+                    format!("{f}: limits {:?}", j.limits),
+                    "lower > upper",
+                ));
+            }
+        }
+        for (li, link) in self.links.iter().enumerate() {
+            // Walk up to the root; more steps than links means a cycle.
+            let mut cur = li;
+            let mut steps = 0usize;
+            while cur != root {
+                let Some(ji) = parent_joint.get(cur).copied().flatten() else {
+                    return Err(invalid(
+                        format!("links[{li}] \"{}\"", link.name),
+                        format!("not reachable from the root link \"{}\"", self.root),
+                    ));
+                };
+                steps += 1;
+                if steps > self.links.len() {
+                    return Err(invalid(
+                        format!("links[{li}] \"{}\"", link.name),
+                        "the joints form a cycle through this link",
+                    ));
+                }
+                cur = self
+                    .joints
+                    .get(ji)
+                    .and_then(|j| self.link_index(&j.parent))
+                    .unwrap_or(root);
+            }
+        }
+
+        for (ji, j) in self.joints.iter().enumerate() {
+            let Some(m) = &j.mimic else { continue };
+            let f = format!("joints[{ji}] \"{}\": mimic", j.name);
+            check_finite(&f, &[m.multiplier, m.offset])?;
+            let leader = self.joint_index(&m.joint).ok_or_else(|| {
+                invalid(
+                    format!("{f}.joint \"{}\"", m.joint),
+                    "no joint has this name",
+                )
+            })?;
+            if leader == ji {
+                return Err(invalid(
+                    format!("{f}.joint \"{}\"", m.joint),
+                    "a joint cannot mimic itself",
+                ));
+            }
+            if self.joints.get(leader).is_some_and(|l| l.mimic.is_some()) {
+                return Err(invalid(
+                    format!("{f}.joint \"{}\"", m.joint),
+                    "the leader is itself coupled (mimic chains are not allowed)",
+                ));
+            }
+        }
+
+        for (pi, p) in self.preshapes.iter().enumerate() {
+            for (name, &v) in &p.joints {
+                let f = format!("preshapes[{pi}] \"{}\": joints.{name}", p.name);
+                let Some(j) = self.joint_index(name).and_then(|i| self.joints.get(i)) else {
+                    return Err(invalid(f, "no joint has this name"));
+                };
+                check_finite(&f, &[v])?;
+                if let Some(m) = &j.mimic {
+                    return Err(invalid(
+                        f,
+                        format!("coupled to \"{}\"; set that joint instead", m.joint),
+                    ));
+                }
+                if v < j.limits[0] - LIMIT_TOL || v > j.limits[1] + LIMIT_TOL {
+                    return Err(invalid(
+                        format!("{f} = {v}"),
+                        format!("outside the limits {:?}", j.limits),
+                    ));
+                }
+            }
+        }
+
+        for (fi, finger) in self.fingers.iter().enumerate() {
+            let f = format!("fingers[{fi}] \"{}\"", finger.name);
+            if finger.joints.is_empty() {
+                return Err(invalid(
+                    format!("{f}.joints"),
+                    "a finger needs at least one joint",
+                ));
+            }
+            for name in &finger.joints {
+                if self.joint_index(name).is_none() {
+                    return Err(invalid(
+                        format!("{f}.joints \"{name}\""),
+                        "no joint has this name",
+                    ));
+                }
+            }
+        }
+
+        let cz = &self.contact_zone;
+        if self.link_index(&cz.link).is_none() {
+            return Err(invalid(
+                format!("contact_zone.link \"{}\"", cz.link),
+                "no link has this name",
+            ));
+        }
+        check_finite("contact_zone.point", &cz.point)?;
+        check_finite("contact_zone.palmar", &cz.palmar)?;
+        if norm3(&cz.palmar) < 1e-9 {
+            return Err(invalid(
+                format!("contact_zone.palmar {:?}", cz.palmar),
+                "zero direction",
+            ));
+        }
+        Ok(())
+    }
 }

@@ -1,10 +1,126 @@
-//! `graspdb hand-mesh` (unfinished).
+//! `graspdb hand-mesh`: the closed hand mesh of one preshape, written as PLY with vertex
+//! normals, and a one-line summary (or JSON with `--json`).
 
+use anyhow::Context;
+use graspdb_builder::hand::hand_mesh::is_closed;
+use graspdb_builder::hand::{hand_mesh, HandKinematics, HandMesh, DEFAULT_SPACING};
+use graspdb_schema::HandModel;
+use std::io::Write;
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[derive(clap::Args)]
-pub struct Args {}
+pub struct Args {
+    /// Hand model file (TOML), e.g. data/hands/sah.toml.
+    #[arg(long)]
+    hand: PathBuf,
+    /// Preshape name; an unknown name lists the ones the hand defines.
+    #[arg(long)]
+    preshape: String,
+    /// Output PLY file.
+    #[arg(long)]
+    out: PathBuf,
+    /// Grid spacing of the signed-distance grid (m).
+    #[arg(long, default_value_t = DEFAULT_SPACING)]
+    grid_spacing: f64,
+    /// Write ASCII PLY instead of binary little-endian.
+    #[arg(long)]
+    ascii: bool,
+    /// Print the summary as JSON.
+    #[arg(long)]
+    json: bool,
+}
 
-pub fn run(_args: Args) -> anyhow::Result<ExitCode> {
-    anyhow::bail!("`graspdb hand-mesh` is not finished yet")
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let text = std::fs::read_to_string(&args.hand)
+        .with_context(|| format!("reading hand file {}", args.hand.display()))?;
+    let model = HandModel::from_toml_str(&text, &args.hand.display().to_string())?;
+    let kin = HandKinematics::new(&model)?;
+    let joints = kin.preshape(&args.preshape)?;
+    let hm = hand_mesh(&kin, &joints, args.grid_spacing)?;
+    write_ply(&hm, &args.out, args.ascii)
+        .with_context(|| format!("writing {}", args.out.display()))?;
+    let closed = is_closed(&hm.mesh);
+    let volume = hm.mesh.signed_volume();
+    let cv = hm.contact_vertex as usize;
+    let cp = hm.mesh.positions.get(cv).map(|p| [p.x, p.y, p.z]);
+    if args.json {
+        let n = hm.contact_normal;
+        let j = serde_json::json!({
+            "hand": model.name,
+            "preshape": args.preshape,
+            "out": args.out.display().to_string(),
+            "grid_spacing": args.grid_spacing,
+            "vertices": hm.mesh.positions.len(),
+            "faces": hm.mesh.triangles.len(),
+            "closed": closed,
+            "volume": volume,
+            "area": hm.mesh.area(),
+            "dropped_components": hm.dropped_components,
+            "contact_vertex": hm.contact_vertex,
+            "contact_point": cp,
+            "contact_normal": [n.x, n.y, n.z],
+        });
+        println!("{j}");
+    } else {
+        println!(
+            "{} {}: {} vertices, {} faces, {}, volume {:.4e} m³, contact vertex {} -> {}",
+            model.name,
+            args.preshape,
+            hm.mesh.positions.len(),
+            hm.mesh.triangles.len(),
+            if closed { "closed" } else { "NOT closed" },
+            volume,
+            hm.contact_vertex,
+            args.out.display()
+        );
+    }
+    Ok(if closed {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::FAILURE
+    })
+}
+
+/// PLY with `x y z nx ny nz` (float) per vertex and `vertex_indices` (uchar count, int) per
+/// face.
+fn write_ply(hm: &HandMesh, path: &std::path::Path, ascii: bool) -> std::io::Result<()> {
+    let m = &hm.mesh;
+    let mut w = std::io::BufWriter::new(std::fs::File::create(path)?);
+    let format = if ascii {
+        "ascii"
+    } else {
+        "binary_little_endian"
+    };
+    write!(
+        w,
+        "ply\nformat {format} 1.0\ncomment graspdb hand mesh, hand root frame, metres\n\
+         comment contact_vertex {}\nelement vertex {}\nproperty float x\nproperty float y\n\
+         property float z\nproperty float nx\nproperty float ny\nproperty float nz\n\
+         element face {}\nproperty list uchar int vertex_indices\nend_header\n",
+        hm.contact_vertex,
+        m.positions.len(),
+        m.triangles.len()
+    )?;
+    for (p, n) in m.positions.iter().zip(&m.normals) {
+        let v = [p.x, p.y, p.z, n.x, n.y, n.z].map(|c| c as f32);
+        if ascii {
+            writeln!(w, "{} {} {} {} {} {}", v[0], v[1], v[2], v[3], v[4], v[5])?;
+        } else {
+            for c in v {
+                w.write_all(&c.to_le_bytes())?;
+            }
+        }
+    }
+    for t in &m.triangles {
+        if ascii {
+            writeln!(w, "3 {} {} {}", t[0], t[1], t[2])?;
+        } else {
+            w.write_all(&[3u8])?;
+            for &i in t {
+                w.write_all(&(i as i32).to_le_bytes())?;
+            }
+        }
+    }
+    w.flush()
 }

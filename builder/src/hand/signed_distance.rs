@@ -1,0 +1,168 @@
+//! The hand's signed distance sampled on a regular grid (paper §III-A, steps 1–2): value =
+//! min over bodies of the signed radial Euclidean distance ([`super::superellipsoid`]).
+//!
+//! The grid covers the union of the bodies' bounding boxes plus [`MARGIN_CELLS`] cells, so
+//! every boundary sample is outside the hand. Each body is only evaluated on samples within
+//! [`BAND_CELLS`] cells of its bounding box; elsewhere the value is capped at that band.
+//! This truncation is exact where it matters: the radial distance is never smaller than the
+//! Euclidean distance, so a body left out at a sample is farther than the band there, and
+//! every sample within one (diagonal) cell of the surface sees all bodies that are nearer.
+//! Slabs of constant z are computed in parallel with rayon.
+
+use super::superellipsoid::PosedSuperellipsoid;
+use super::{HandError, PosedBody};
+use nalgebra::Point3;
+use rayon::prelude::*;
+
+/// The paper's grid spacing (Fig. 2: 2.2 mm).
+pub const DEFAULT_SPACING: f64 = 0.0022;
+/// Empty cells around the hand's bounding box.
+pub const MARGIN_CELLS: usize = 2;
+/// Bodies are evaluated within this many cells of their bounding box; values beyond it are
+/// capped at `BAND_CELLS · spacing`.
+pub const BAND_CELLS: f64 = 3.0;
+/// Largest grid accepted (points), about 0.5 GB of `f64`.
+pub const MAX_GRID_POINTS: usize = 64_000_000;
+
+/// Samples of a scalar field on a regular grid; sample (i, j, k) is at
+/// `origin + spacing · (i, j, k)` and stored at `i + nx · (j + ny · k)`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DistanceGrid {
+    pub origin: Point3<f64>,
+    pub spacing: f64,
+    /// [nx, ny, nz].
+    pub dims: [usize; 3],
+    pub values: Vec<f64>,
+}
+
+impl DistanceGrid {
+    /// Linear index of sample (i, j, k).
+    #[inline]
+    pub fn index(&self, i: usize, j: usize, k: usize) -> usize {
+        i + self.dims[0] * (j + self.dims[1] * k)
+    }
+
+    /// Position of sample (i, j, k).
+    #[inline]
+    pub fn point(&self, i: usize, j: usize, k: usize) -> Point3<f64> {
+        self.origin + nalgebra::Vector3::new(i as f64, j as f64, k as f64) * self.spacing
+    }
+
+    /// Position of the sample with linear index `idx`.
+    #[inline]
+    pub fn point_of_index(&self, idx: usize) -> Point3<f64> {
+        let nx = self.dims[0].max(1);
+        let ny = self.dims[1].max(1);
+        self.point(idx % nx, (idx / nx) % ny, idx / (nx * ny))
+    }
+}
+
+/// Checks a grid spacing: finite and ≥ 0.1 mm.
+pub fn check_spacing(spacing: f64) -> Result<(), HandError> {
+    if spacing.is_finite() && spacing >= 1e-4 {
+        Ok(())
+    } else {
+        Err(HandError::BadSpacing(spacing))
+    }
+}
+
+/// The signed distance of the union of `bodies` on a grid of the given spacing. Exact zeros
+/// are nudged to a tiny positive value so that no sample lies on the surface (they count as
+/// outside), which keeps every iso-surface vertex strictly inside a grid edge.
+pub fn signed_distance_grid(bodies: &[PosedBody], spacing: f64) -> Result<DistanceGrid, HandError> {
+    check_spacing(spacing)?;
+    let posed: Vec<PosedSuperellipsoid> = bodies
+        .iter()
+        .map(|b| PosedSuperellipsoid::new(&b.shape, &b.pose))
+        .collect();
+    let boxes: Vec<(Point3<f64>, Point3<f64>)> = posed.iter().map(|p| p.aabb()).collect();
+    let Some((lo, hi)) = boxes
+        .iter()
+        .copied()
+        .reduce(|(a, b), (c, d)| (a.inf(&c), b.sup(&d)))
+    else {
+        return Err(HandError::EmptyMesh { spacing });
+    };
+    if !(lo
+        .coords
+        .iter()
+        .chain(hi.coords.iter())
+        .all(|v| v.is_finite()))
+    {
+        return Err(HandError::EmptyMesh { spacing });
+    }
+    let margin = MARGIN_CELLS as f64 * spacing;
+    let origin = lo - nalgebra::Vector3::repeat(margin);
+    let mut dims = [0usize; 3];
+    let mut points: usize = 1;
+    for (d, dim) in dims.iter_mut().enumerate() {
+        let cells = ((hi[d] - lo[d] + 2.0 * margin) / spacing).ceil();
+        if !(cells.is_finite() && cells < 1e7) {
+            return Err(HandError::GridTooLarge {
+                points: usize::MAX,
+                spacing,
+                limit: MAX_GRID_POINTS,
+            });
+        }
+        *dim = cells as usize + 1;
+        points = points.saturating_mul(*dim);
+    }
+    if points > MAX_GRID_POINTS {
+        return Err(HandError::GridTooLarge {
+            points,
+            spacing,
+            limit: MAX_GRID_POINTS,
+        });
+    }
+    let band = BAND_CELLS * spacing;
+    let [nx, ny, _] = dims;
+    let mut values = vec![band; points];
+    // Index range of samples within `band` of [a, b] along axis d.
+    let range = |a: f64, b: f64, d: usize| -> (usize, usize) {
+        let first = ((a - band - origin[d]) / spacing).ceil().max(0.0) as usize;
+        let last = ((b + band - origin[d]) / spacing).floor().max(-1.0);
+        let last = if last < 0.0 {
+            0
+        } else {
+            (last as usize + 1).min(dims[d])
+        };
+        (first.min(last), last)
+    };
+    values
+        .par_chunks_mut(nx * ny)
+        .enumerate()
+        .for_each(|(k, slab)| {
+            let z = origin.z + k as f64 * spacing;
+            for (body, (blo, bhi)) in posed.iter().zip(&boxes) {
+                if z < blo.z - band || z > bhi.z + band {
+                    continue;
+                }
+                let (i0, i1) = range(blo.x, bhi.x, 0);
+                let (j0, j1) = range(blo.y, bhi.y, 1);
+                for j in j0..j1 {
+                    let y = origin.y + j as f64 * spacing;
+                    let row = j * nx;
+                    for i in i0..i1 {
+                        let p = Point3::new(origin.x + i as f64 * spacing, y, z);
+                        let d = body.radial_distance(&p);
+                        if let Some(v) = slab.get_mut(row + i) {
+                            if d < *v {
+                                *v = d;
+                            }
+                        }
+                    }
+                }
+            }
+            for v in slab.iter_mut() {
+                if *v == 0.0 || v.is_nan() {
+                    *v = f64::MIN_POSITIVE;
+                }
+            }
+        });
+    Ok(DistanceGrid {
+        origin,
+        spacing,
+        dims,
+        values,
+    })
+}

@@ -1,0 +1,287 @@
+//! Broken hand files each give one clear error naming the field, never a panic.
+
+use graspdb_schema::{HandModel, HandModelError};
+use proptest::prelude::*;
+
+fn sah_text() -> String {
+    std::fs::read_to_string(format!(
+        "{}/../data/hands/sah.toml",
+        env!("CARGO_MANIFEST_DIR")
+    ))
+    .unwrap()
+}
+
+/// Parses `text` and returns the error message (which must exist).
+fn error_of(text: &str) -> String {
+    match HandModel::from_toml_str(text, "test.toml") {
+        Ok(_) => panic!("accepted a broken hand file"),
+        Err(e) => e.to_string(),
+    }
+}
+
+fn replace_once(text: &str, from: &str, to: &str) -> String {
+    assert!(text.contains(from), "fixture lacks {from:?}");
+    text.replacen(from, to, 1)
+}
+
+#[test]
+fn shipped_hands_are_valid() {
+    for f in ["sah.toml", "barrett_bh8.toml"] {
+        let path = format!("{}/../data/hands/{f}", env!("CARGO_MANIFEST_DIR"));
+        let text = std::fs::read_to_string(&path).unwrap();
+        HandModel::from_toml_str(&text, f).unwrap();
+    }
+}
+
+#[test]
+fn empty_file() {
+    let e = error_of("  \n# nothing\n");
+    assert!(e.contains("test.toml") && e.contains("empty"), "{e}");
+    assert!(matches!(
+        HandModel::from_toml_str("", "x"),
+        Err(HandModelError::Invalid { .. })
+    ));
+}
+
+#[test]
+fn not_a_hand() {
+    let e = error_of("name = \"x\"\n");
+    assert!(
+        e.contains("test.toml") && e.contains("missing field"),
+        "{e}"
+    );
+}
+
+#[test]
+fn unknown_parent() {
+    let t = replace_once(
+        &sah_text(),
+        "parent = \"fore_base\"",
+        "parent = \"fore_bse\"",
+    );
+    let e = error_of(&t);
+    assert!(
+        e.contains("\"fore_prox\"") && e.contains("parent \"fore_bse\""),
+        "{e}"
+    );
+    assert!(e.contains("no link has this name"), "{e}");
+}
+
+#[test]
+fn cycle() {
+    // fore_base now hangs off fore_distal: fore_base → proximal → middle → distal → fore_base.
+    let t = replace_once(
+        &sah_text(),
+        "name = \"fore_abd\"\nparent = \"palm\"",
+        "name = \"fore_abd\"\nparent = \"fore_distal\"",
+    );
+    let e = error_of(&t);
+    assert!(e.contains("cycle"), "{e}");
+    assert!(e.contains("fore_"), "{e}");
+}
+
+#[test]
+fn multiple_parents() {
+    let t = replace_once(
+        &sah_text(),
+        "child = \"ring_base\"",
+        "child = \"fore_base\"",
+    );
+    let e = error_of(&t);
+    assert!(
+        e.contains("\"ring_abd\"") && e.contains("multiple parents"),
+        "{e}"
+    );
+}
+
+#[test]
+fn nan_value() {
+    let t = replace_once(
+        &sah_text(),
+        "semi_axes = [0.06, 0.053, 0.039]",
+        "semi_axes = [0.06, nan, 0.039]",
+    );
+    let e = error_of(&t);
+    assert!(
+        e.contains("links[0] \"palm\": bodies[0].semi_axes") && e.contains("finite"),
+        "{e}"
+    );
+    let t = replace_once(
+        &sah_text(),
+        "limits = [0.0, 1.57079633]",
+        "limits = [0.0, inf]",
+    );
+    let e = error_of(&t);
+    assert!(
+        e.contains("\"thumb_rot\": limits") && e.contains("finite"),
+        "{e}"
+    );
+}
+
+#[test]
+fn exponent_zero_and_three() {
+    for bad in ["0.0", "3.0"] {
+        let t = replace_once(
+            &sah_text(),
+            "exponents = [0.3, 0.3]",
+            &format!("exponents = [{bad}, 0.3]"),
+        );
+        let e = error_of(&t);
+        assert!(e.contains("links[0] \"palm\": bodies[0].exponents"), "{e}");
+        assert!(e.contains("(0, 2]"), "{e}");
+    }
+}
+
+#[test]
+fn non_positive_semi_axis_and_zero_axis() {
+    let t = replace_once(
+        &sah_text(),
+        "semi_axes = [0.06, 0.053, 0.039]",
+        "semi_axes = [0.06, -0.053, 0.039]",
+    );
+    assert!(error_of(&t).contains("> 0"));
+    let t = replace_once(
+        &sah_text(),
+        "axis = [0.0, -1.0, 0.0]",
+        "axis = [0.0, 0.0, 0.0]",
+    );
+    let e = error_of(&t);
+    assert!(
+        e.contains("\"thumb_rot\": axis") && e.contains("zero axis"),
+        "{e}"
+    );
+}
+
+#[test]
+fn limits_reversed() {
+    let t = replace_once(
+        &sah_text(),
+        "limits = [0.0, 1.57079633]",
+        "limits = [1.0, 0.5]",
+    );
+    let e = error_of(&t);
+    assert!(
+        e.contains("joints[0] \"thumb_rot\": limits [1.0, 0.5]: lower > upper"),
+        "{e}"
+    );
+}
+
+#[test]
+fn preshape_naming_a_missing_joint() {
+    let t = replace_once(&sah_text(), "thumb_prox = 0.523599", "thumb_prx = 0.523599");
+    let e = error_of(&t);
+    assert!(
+        e.contains("preshapes[0] \"paper_closed\": joints.thumb_prx"),
+        "{e}"
+    );
+    assert!(e.contains("no joint"), "{e}");
+}
+
+#[test]
+fn preshape_value_outside_limits() {
+    let t = replace_once(&sah_text(), "thumb_prox = 0.523599", "thumb_prox = 2.5");
+    let e = error_of(&t);
+    assert!(
+        e.contains("joints.thumb_prox = 2.5") && e.contains("outside the limits"),
+        "{e}"
+    );
+}
+
+#[test]
+fn mimic_problems() {
+    let t = replace_once(
+        &sah_text(),
+        "mimic = { joint = \"thumb_mid\"",
+        "mimic = { joint = \"thumb_md\"",
+    );
+    assert!(error_of(&t).contains("mimic.joint \"thumb_md\""));
+    // fore_dist follows thumb_dist, which is itself coupled.
+    let t = replace_once(
+        &sah_text(),
+        "mimic = { joint = \"fore_mid\"",
+        "mimic = { joint = \"thumb_dist\"",
+    );
+    assert!(error_of(&t).contains("mimic chains"));
+}
+
+#[test]
+fn duplicates_fingers_contact_zone() {
+    let t = replace_once(
+        &sah_text(),
+        "name = \"ring_distal\"",
+        "name = \"ring_middle\"",
+    );
+    assert!(error_of(&t).contains("duplicate name"));
+    let t = replace_once(
+        &sah_text(),
+        "joints = [\"ring_prox\", \"ring_mid\"]",
+        "joints = [\"ring_prox\", \"ring_md\"]",
+    );
+    assert!(error_of(&t).contains("fingers[3] \"ring\".joints \"ring_md\""));
+    let t = replace_once(
+        &sah_text(),
+        "link = \"middle_middle\"",
+        "link = \"middle_mid\"",
+    );
+    assert!(error_of(&t).contains("contact_zone.link \"middle_mid\""));
+    let t = replace_once(
+        &sah_text(),
+        "name = \"ring_distal\"\n",
+        "name = \"ring_distal_2\"\n",
+    );
+    let e = error_of(&t);
+    assert!(e.contains("ring_distal"), "{e}");
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 256, .. ProptestConfig::default() })]
+
+    /// Random bytes never panic.
+    #[test]
+    fn random_text_never_panics(s in "\\PC{0,400}") {
+        let _ = HandModel::from_toml_str(&s, "random.toml");
+    }
+
+    /// Mutating one number of a valid file either still validates or gives an error naming
+    /// the file; never a panic.
+    #[test]
+    fn mutated_numbers_never_panic(idx in 0usize..2000, v in prop_oneof![
+        Just(f64::NAN), Just(f64::INFINITY), Just(0.0), Just(-1.0), Just(3.0), Just(1e300),
+        -10.0f64..10.0,
+    ]) {
+        let text = sah_text();
+        let spans: Vec<(usize, usize)> = {
+            let b = text.as_bytes();
+            let mut out = Vec::new();
+            let mut i = 0;
+            while i < b.len() {
+                if b[i].is_ascii_digit() && (i == 0 || !(b[i - 1].is_ascii_alphanumeric() || b[i - 1] == b'_')) {
+                    let s = if i > 0 && b[i - 1] == b'-' { i - 1 } else { i };
+                    let mut e = i;
+                    while e < b.len() && (b[e].is_ascii_digit() || b[e] == b'.' || b[e] == b'e' || b[e] == b'-') { e += 1; }
+                    out.push((s, e));
+                    i = e;
+                } else { i += 1; }
+            }
+            out
+        };
+        let (s, e) = spans[idx % spans.len()];
+        let lit = if v.is_nan() { "nan".to_string() } else if v.is_infinite() { "inf".to_string() } else { format!("{v:?}") };
+        let mutated = format!("{}{}{}", &text[..s], lit, &text[e..]);
+        if let Err(err) = HandModel::from_toml_str(&mutated, "mutated.toml") {
+            prop_assert!(err.to_string().contains("mutated.toml"));
+        }
+    }
+
+    /// Deleting a line never panics and any error names the file.
+    #[test]
+    fn deleted_line_never_panics(idx in 0usize..400) {
+        let text = sah_text();
+        let lines: Vec<&str> = text.lines().collect();
+        let k = idx % lines.len();
+        let mutated: String = lines.iter().enumerate().filter(|(i, _)| *i != k).map(|(_, l)| format!("{l}\n")).collect();
+        if let Err(err) = HandModel::from_toml_str(&mutated, "cut.toml") {
+            prop_assert!(err.to_string().contains("cut.toml"));
+        }
+    }
+}
