@@ -1,5 +1,11 @@
 //! Triangle meshes: the [`SurfaceMesh`] every stage shares, file input, clean-up and sampling.
 
+pub mod cleanup;
+pub mod io;
+pub mod ply_write;
+pub mod sampling;
+pub mod scale;
+
 use nalgebra::{Point3, Vector3};
 
 /// A welded triangle mesh with area-weighted unit vertex normals.

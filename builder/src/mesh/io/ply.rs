@@ -1,0 +1,239 @@
+//! Stanford PLY through `ply-rs-bw`: ascii, binary little endian and binary big endian.
+//!
+//! The header is read first and every element count is checked against the bytes left in
+//! the file (each element needs at least one byte per ascii value, or its fixed binary
+//! size) before any payload is read. Positions come from the `vertex` element's `x`, `y`,
+//! `z` (any numeric type), faces from the `face` element's `vertex_indices` (or
+//! `vertex_index`) list; other elements and properties are read and ignored.
+
+use std::io::Cursor;
+
+use nalgebra::Point3;
+use ply_rs_bw::parser::{Parser, Reader};
+use ply_rs_bw::ply::{
+    Encoding, Header, Property, PropertyAccess, PropertyAccessResult, PropertyType, ScalarType,
+};
+
+use super::{MeshError, MeshFormat, RawMesh};
+
+/// One `vertex` element: the coordinates found, and which were present.
+struct PlyVertex {
+    xyz: [f64; 3],
+}
+
+impl PropertyAccess for PlyVertex {
+    fn new() -> Self {
+        PlyVertex { xyz: [f64::NAN; 3] }
+    }
+    fn set_property(&mut self, name: &str, property: Property) -> PropertyAccessResult {
+        let slot = match name {
+            "x" => 0,
+            "y" => 1,
+            "z" => 2,
+            _ => return PropertyAccessResult::Ignored,
+        };
+        match scalar_f64(&property) {
+            Some(v) => {
+                self.xyz[slot] = v;
+                PropertyAccessResult::Set
+            }
+            None => PropertyAccessResult::UnsupportedType,
+        }
+    }
+}
+
+/// One `face` element: its corner indices (widened to `i64` so negatives are caught).
+struct PlyFace {
+    corners: Vec<i64>,
+}
+
+impl PropertyAccess for PlyFace {
+    fn new() -> Self {
+        PlyFace {
+            corners: Vec::new(),
+        }
+    }
+    fn set_property(&mut self, name: &str, property: Property) -> PropertyAccessResult {
+        if name != "vertex_indices" && name != "vertex_index" {
+            return PropertyAccessResult::Ignored;
+        }
+        self.corners = match property {
+            Property::ListChar(v) => v.into_iter().map(i64::from).collect(),
+            Property::ListUChar(v) => v.into_iter().map(i64::from).collect(),
+            Property::ListShort(v) => v.into_iter().map(i64::from).collect(),
+            Property::ListUShort(v) => v.into_iter().map(i64::from).collect(),
+            Property::ListInt(v) => v.into_iter().map(i64::from).collect(),
+            Property::ListUInt(v) => v.into_iter().map(i64::from).collect(),
+            _ => return PropertyAccessResult::UnsupportedType,
+        };
+        PropertyAccessResult::Set
+    }
+}
+
+/// An element we do not use.
+struct Skip;
+
+impl PropertyAccess for Skip {
+    fn new() -> Self {
+        Skip
+    }
+}
+
+fn scalar_f64(p: &Property) -> Option<f64> {
+    Some(match *p {
+        Property::Char(v) => f64::from(v),
+        Property::UChar(v) => f64::from(v),
+        Property::Short(v) => f64::from(v),
+        Property::UShort(v) => f64::from(v),
+        Property::Int(v) => f64::from(v),
+        Property::UInt(v) => f64::from(v),
+        Property::Float(v) => f64::from(v),
+        Property::Double(v) => v,
+        _ => return None,
+    })
+}
+
+fn scalar_size(t: &ScalarType) -> u64 {
+    match t {
+        ScalarType::Char | ScalarType::UChar => 1,
+        ScalarType::Short | ScalarType::UShort => 2,
+        ScalarType::Int | ScalarType::UInt | ScalarType::Float => 4,
+        ScalarType::Double => 8,
+    }
+}
+
+/// Fewest payload bytes one element of `properties` can occupy (at least 1, so that an
+/// element with no properties cannot claim unbounded counts).
+fn min_element_bytes<'a>(
+    properties: impl Iterator<Item = &'a PropertyType>,
+    encoding: Encoding,
+) -> u64 {
+    let bytes: u64 = properties
+        .map(|t| match (encoding, t) {
+            // A number and a separator.
+            (Encoding::Ascii, _) => 2,
+            (_, PropertyType::Scalar(s)) => scalar_size(s),
+            // An empty list still stores its length.
+            (_, PropertyType::List(count, _)) => scalar_size(count),
+        })
+        .sum();
+    bytes.max(1)
+}
+
+pub(super) fn parse(bytes: &[u8], origin: &str) -> Result<RawMesh, MeshError> {
+    let malformed = |reason: String| MeshError::Malformed {
+        file: origin.to_string(),
+        format: MeshFormat::Ply,
+        reason,
+    };
+    let mut reader = Reader::new(Cursor::new(bytes));
+    let header: Header = Parser::<Skip>::new()
+        .read_header(&mut reader)
+        .map_err(|e| malformed(format!("header: {e}")))?;
+
+    // Bound every claimed count by the bytes after the header.
+    let left = (bytes.len() as u64).saturating_sub(reader.get_ref().position());
+    let mut need: u64 = 0;
+    for (name, def) in &header.elements {
+        let per = min_element_bytes(
+            def.properties.values().map(|p| &p.data_type),
+            header.encoding,
+        );
+        let max = left.saturating_sub(need) / per;
+        if def.count as u64 > max {
+            return Err(MeshError::AbsurdCount {
+                file: origin.to_string(),
+                format: MeshFormat::Ply,
+                what: if name == "face" {
+                    "faces"
+                } else if name == "vertex" {
+                    "vertices"
+                } else {
+                    "elements"
+                },
+                claimed: def.count as u64,
+                bytes: bytes.len(),
+                max,
+            });
+        }
+        need += def.count as u64 * per;
+    }
+
+    let vertex_def = header
+        .elements
+        .get("vertex")
+        .ok_or_else(|| malformed("no \"vertex\" element".to_string()))?;
+    for axis in ["x", "y", "z"] {
+        if !vertex_def.properties.contains_key(axis) {
+            return Err(malformed(format!(
+                "\"vertex\" element has no {axis:?} property"
+            )));
+        }
+    }
+    if let Some(face_def) = header.elements.get("face") {
+        if !face_def.properties.contains_key("vertex_indices")
+            && !face_def.properties.contains_key("vertex_index")
+        {
+            return Err(malformed(
+                "\"face\" element has no \"vertex_indices\" list".to_string(),
+            ));
+        }
+    }
+
+    let payload_err = |what: &str, e: ply_rs_bw::parser::ParseError| {
+        if e.kind() == std::io::ErrorKind::UnexpectedEof {
+            MeshError::Truncated {
+                file: origin.to_string(),
+                format: MeshFormat::Ply,
+                reason: format!("{what}: {e}"),
+            }
+        } else {
+            malformed(format!("{what}: {e}"))
+        }
+    };
+
+    let mut raw = RawMesh::default();
+    let mut faces: Vec<PlyFace> = Vec::new();
+    for (name, def) in &header.elements {
+        match name.as_str() {
+            "vertex" => {
+                let verts = Parser::<PlyVertex>::new()
+                    .read_payload_for_element(&mut reader, def, &header)
+                    .map_err(|e| payload_err("vertex data", e))?;
+                raw.positions = verts
+                    .into_iter()
+                    .map(|v| Point3::new(v.xyz[0], v.xyz[1], v.xyz[2]))
+                    .collect();
+            }
+            "face" => {
+                faces = Parser::<PlyFace>::new()
+                    .read_payload_for_element(&mut reader, def, &header)
+                    .map_err(|e| payload_err("face data", e))?;
+            }
+            other => {
+                Parser::<Skip>::new()
+                    .read_payload_for_element(&mut reader, def, &header)
+                    .map_err(|e| payload_err(&format!("{other:?} data"), e))?;
+            }
+        }
+    }
+
+    let nv = raw.positions.len();
+    let mut short_faces = 0usize;
+    let mut polygon: Vec<u32> = Vec::new();
+    for (f, face) in faces.iter().enumerate() {
+        polygon.clear();
+        for &i in &face.corners {
+            polygon.push(super::index_u32(i, f, nv, origin)?);
+        }
+        if !super::push_fan(&polygon, &mut raw.triangles) {
+            short_faces += 1;
+        }
+    }
+    if short_faces > 0 {
+        raw.warnings.push(format!(
+            "{short_faces} faces with fewer than 3 corners skipped"
+        ));
+    }
+    Ok(raw)
+}
