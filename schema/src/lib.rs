@@ -12,12 +12,14 @@ pub mod ipc;
 pub mod keys;
 pub mod params;
 pub mod pose;
+pub mod store_records;
 
 pub use descriptor::PatchDescriptor;
 pub use grasp::{Contact, Grasp, HandPlacement};
 pub use hand::{HandModel, HandModelError};
 pub use params::BuildParameters;
 pub use pose::Pose;
+pub use store_records::{BuildMetadata, FailedInput, ObjectRecord, StoredMesh};
 
 /// Version of every persisted and shared type in this crate. Bump it when a stored record or a
 /// shared-memory message changes shape; the store refuses to open a different version.

@@ -1,0 +1,461 @@
+//! [`StoreWriter`]: builds the next generation and publishes it.
+//!
+//! [`StoreWriter::begin`] takes the store's writer lock, removes leftovers of killed builds,
+//! creates `gen-<N+1>/` and seeds it with every record of the current generation (re-inserted
+//! one by one after its checksum is verified, which also compacts away sled's space
+//! amplification; a damaged record is dropped, logged, and so rebuilt). The builder then
+//! overwrites what changed and calls [`StoreWriter::commit`], which writes the build metadata,
+//! then the completion marker, flushes (sled fsyncs), and only then switches `CURRENT`.
+//! A build killed at any moment before the switch leaves `CURRENT` on the previous complete
+//! generation; one killed after it has published a complete one.
+
+use crate::generation::{self, generation_dir, Pointer, WriterLock};
+use crate::reader::check_schema;
+use crate::record;
+use crate::trees::{self, build_key};
+use crate::StoreError;
+use graspdb_schema::store_records::{GraspSet, HandPatchRecord, PlacementList};
+use graspdb_schema::{
+    keys, BuildMetadata, HandModel, HandPlacement, ObjectRecord, PatchDescriptor, StoredMesh,
+    SCHEMA_VERSION,
+};
+use serde::de::DeserializeOwned;
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// Generations kept by default when pruning (the new one and the one before it, which a reader
+/// may still be loading).
+pub const DEFAULT_KEEP: usize = 2;
+
+/// Writes one new generation of a store.
+pub struct StoreWriter {
+    dir: PathBuf,
+    path: PathBuf,
+    generation: u64,
+    previous: Option<u64>,
+    previous_metadata: Option<BuildMetadata>,
+    dropped_corrupt: usize,
+    keep: usize,
+    db: sled::Db,
+    trees: BTreeMap<&'static str, sled::Tree>,
+    _lock: WriterLock,
+}
+
+impl std::fmt::Debug for StoreWriter {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("StoreWriter")
+            .field("path", &self.path)
+            .field("previous", &self.previous)
+            .finish()
+    }
+}
+
+impl StoreWriter {
+    /// Starts a new generation in `dir` (created if missing), seeded from the current one.
+    pub fn begin(dir: &Path) -> Result<StoreWriter, StoreError> {
+        StoreWriter::begin_with(dir, true)
+    }
+
+    /// Starts a new, empty generation in `dir` (used by merge: the result is exactly the union
+    /// of the shards).
+    pub fn begin_empty(dir: &Path) -> Result<StoreWriter, StoreError> {
+        StoreWriter::begin_with(dir, false)
+    }
+
+    fn begin_with(dir: &Path, seed: bool) -> Result<StoreWriter, StoreError> {
+        std::fs::create_dir_all(dir).map_err(|e| StoreError::io(dir, e))?;
+        let lock = WriterLock::acquire(dir)?;
+        let pointer = generation::read_pointer(dir)?;
+        if let Some(p) = pointer {
+            if p.schema != SCHEMA_VERSION {
+                return Err(StoreError::SchemaVersion {
+                    path: dir.to_path_buf(),
+                    found: p.schema,
+                    expected: SCHEMA_VERSION,
+                });
+            }
+        }
+        let previous = pointer.map(|p| p.generation);
+        let existing = generation::list_generations(dir)?;
+        let generation = existing
+            .iter()
+            .copied()
+            .chain(previous)
+            .max()
+            .map_or(1, |g| g + 1);
+        let removed = generation::remove_unfinished(dir, previous)?;
+        if !removed.is_empty() {
+            tracing::info!(?removed, "removed unfinished generations of killed builds");
+        }
+        let path = generation_dir(dir, generation);
+        let db = crate::db::open(&path, true)?;
+        let mut trees = BTreeMap::new();
+        for name in trees::ALL {
+            trees.insert(
+                name,
+                db.open_tree(name).map_err(|e| StoreError::sled(&path, e))?,
+            );
+        }
+        let mut w = StoreWriter {
+            dir: dir.to_path_buf(),
+            path,
+            generation,
+            previous,
+            previous_metadata: None,
+            dropped_corrupt: 0,
+            keep: DEFAULT_KEEP,
+            db,
+            trees,
+            _lock: lock,
+        };
+        w.tree(trees::BUILD)?
+            .insert(
+                build_key(trees::KEY_SCHEMA),
+                &SCHEMA_VERSION.to_le_bytes()[..],
+            )
+            .map_err(|e| StoreError::sled(&w.path, e))?;
+        if let (true, Some(prev)) = (seed, previous) {
+            w.seed_from(prev)?;
+        }
+        Ok(w)
+    }
+
+    fn seed_from(&mut self, prev: u64) -> Result<(), StoreError> {
+        let ppath = generation_dir(&self.dir, prev);
+        let pdb = crate::db::open(&ppath, false)?;
+        check_schema(
+            &pdb.open_tree(trees::BUILD)
+                .map_err(|e| StoreError::sled(&ppath, e))?,
+            &ppath,
+        )?;
+        for name in trees::ALL {
+            let src = pdb
+                .open_tree(name)
+                .map_err(|e| StoreError::sled(&ppath, e))?;
+            let dst = self.tree(name)?.clone();
+            let mut batch = sled::Batch::default();
+            for kv in src.iter() {
+                let (k, v) = kv.map_err(|e| StoreError::sled(&ppath, e))?;
+                if name == trees::BUILD {
+                    if k == build_key(trees::KEY_METADATA) {
+                        match record::decode::<BuildMetadata>(name, &k, &v, &ppath) {
+                            Ok(m) => self.previous_metadata = Some(m),
+                            Err(e) => tracing::warn!("previous build metadata unreadable: {e}"),
+                        }
+                    }
+                    // The schema and completion records belong to each generation.
+                    continue;
+                }
+                match record::verify(name, &k, &v, &ppath) {
+                    Ok(_) => batch.insert(k, v),
+                    Err(e) => {
+                        tracing::warn!("dropping a damaged record (it will be rebuilt): {e}");
+                        self.dropped_corrupt += 1;
+                    }
+                }
+            }
+            dst.apply_batch(batch)
+                .map_err(|e| StoreError::sled(&self.path, e))?;
+        }
+        Ok(())
+    }
+
+    /// Number of generations [`commit`](StoreWriter::commit) keeps (at least 1).
+    pub fn set_keep(&mut self, keep: usize) {
+        self.keep = keep.max(1);
+    }
+
+    /// The generation being written.
+    pub fn generation(&self) -> u64 {
+        self.generation
+    }
+
+    /// The generation it was seeded from, if any.
+    pub fn previous_generation(&self) -> Option<u64> {
+        self.previous
+    }
+
+    /// The previous generation's build metadata, when it was seeded from one.
+    pub fn previous_metadata(&self) -> Option<&BuildMetadata> {
+        self.previous_metadata.as_ref()
+    }
+
+    /// Records of the previous generation dropped because they failed verification.
+    pub fn dropped_corrupt(&self) -> usize {
+        self.dropped_corrupt
+    }
+
+    fn tree(&self, name: &'static str) -> Result<&sled::Tree, StoreError> {
+        self.trees.get(name).ok_or_else(|| StoreError::Corrupt {
+            tree: name.to_string(),
+            key: String::new(),
+            reason: "tree not opened".to_string(),
+        })
+    }
+
+    fn put<T: Serialize>(
+        &self,
+        name: &'static str,
+        key: &[u8],
+        value: &T,
+    ) -> Result<(), StoreError> {
+        let bytes = record::encode(name, key, value)?;
+        self.tree(name)?
+            .insert(key, bytes)
+            .map_err(|e| StoreError::sled(&self.path, e))?;
+        Ok(())
+    }
+
+    /// Reads a record of the generation being written. A damaged record reads as absent (and is
+    /// logged), so the builder recomputes it rather than failing.
+    fn get<T: DeserializeOwned>(
+        &self,
+        name: &'static str,
+        key: &[u8],
+    ) -> Result<Option<T>, StoreError> {
+        let Some(v) = self
+            .tree(name)?
+            .get(key)
+            .map_err(|e| StoreError::sled(&self.path, e))?
+        else {
+            return Ok(None);
+        };
+        match record::decode(name, key, &v, &self.path) {
+            Ok(t) => Ok(Some(t)),
+            Err(e @ StoreError::Corrupt { .. }) => {
+                tracing::warn!("{e}; recomputing it");
+                Ok(None)
+            }
+            Err(e) => Err(e),
+        }
+    }
+
+    fn remove_prefix(&self, name: &'static str, prefix: &[u8]) -> Result<(), StoreError> {
+        let tree = self.tree(name)?;
+        let mut batch = sled::Batch::default();
+        for k in tree.scan_prefix(prefix).keys() {
+            batch.remove(k.map_err(|e| StoreError::sled(&self.path, e))?);
+        }
+        tree.apply_batch(batch)
+            .map_err(|e| StoreError::sled(&self.path, e))
+    }
+
+    /// Stores a hand model.
+    pub fn put_hand(&self, hand: &HandModel) -> Result<(), StoreError> {
+        self.put(trees::HANDS, &keys::name(&hand.name), hand)
+    }
+
+    /// A stored hand model.
+    pub fn hand(&self, name: &str) -> Result<Option<HandModel>, StoreError> {
+        self.get(trees::HANDS, &keys::name(name))
+    }
+
+    /// Stores the hand patch of one (hand, preshape).
+    pub fn put_hand_patch(&self, patch: &HandPatchRecord) -> Result<(), StoreError> {
+        self.put(
+            trees::HAND_PATCHES,
+            &keys::hand_preshape(&patch.hand, &patch.preshape),
+            patch,
+        )
+    }
+
+    /// A stored hand patch.
+    pub fn hand_patch(
+        &self,
+        hand: &str,
+        preshape: &str,
+    ) -> Result<Option<HandPatchRecord>, StoreError> {
+        self.get(trees::HAND_PATCHES, &keys::hand_preshape(hand, preshape))
+    }
+
+    /// Stores an object: its record, welded mesh and patch descriptors (replacing all earlier
+    /// descriptors of that name).
+    pub fn put_object(
+        &self,
+        object: &ObjectRecord,
+        mesh: &StoredMesh,
+        descriptors: &[PatchDescriptor],
+    ) -> Result<(), StoreError> {
+        let name = object.name.as_str();
+        self.remove_prefix(trees::OBJECT_PATCHES, &keys::name(name))?;
+        let tree = self.tree(trees::OBJECT_PATCHES)?;
+        let mut batch = sled::Batch::default();
+        for (i, d) in descriptors.iter().enumerate() {
+            let key = keys::object_sample(name, i as u32);
+            batch.insert(key.clone(), record::encode(trees::OBJECT_PATCHES, &key, d)?);
+        }
+        tree.apply_batch(batch)
+            .map_err(|e| StoreError::sled(&self.path, e))?;
+        self.put(trees::OBJECT_MESHES, &keys::name(name), mesh)?;
+        // The object record last: its presence means the rest is there.
+        self.put(trees::OBJECTS, &keys::name(name), object)
+    }
+
+    /// A stored object record.
+    pub fn object(&self, name: &str) -> Result<Option<ObjectRecord>, StoreError> {
+        self.get(trees::OBJECTS, &keys::name(name))
+    }
+
+    /// A stored object mesh.
+    pub fn object_mesh(&self, name: &str) -> Result<Option<StoredMesh>, StoreError> {
+        self.get(trees::OBJECT_MESHES, &keys::name(name))
+    }
+
+    /// The stored patch descriptors of an object, in sample order. `None` when any is missing
+    /// or damaged (the count must match the object record's `descriptors`).
+    pub fn object_patches(&self, name: &str) -> Result<Option<Vec<PatchDescriptor>>, StoreError> {
+        let Some(obj) = self.object(name)? else {
+            return Ok(None);
+        };
+        let tree = self.tree(trees::OBJECT_PATCHES)?;
+        let mut out = Vec::with_capacity(obj.descriptors as usize);
+        for kv in tree.scan_prefix(keys::name(name)) {
+            let (k, v) = kv.map_err(|e| StoreError::sled(&self.path, e))?;
+            match record::decode(trees::OBJECT_PATCHES, &k, &v, &self.path) {
+                Ok(d) => out.push(d),
+                Err(StoreError::Corrupt { .. }) => return Ok(None),
+                Err(e) => return Err(e),
+            }
+        }
+        Ok((out.len() == obj.descriptors as usize).then_some(out))
+    }
+
+    /// Stores what one (object, hand, preshape) produced: its placements and its grasps.
+    pub fn put_results(
+        &self,
+        set: &GraspSet,
+        placements: &[HandPlacement],
+    ) -> Result<(), StoreError> {
+        let key = keys::object_hand_preshape(&set.object, &set.hand, &set.preshape);
+        self.put(
+            trees::PLACEMENTS,
+            &key,
+            &PlacementList {
+                placements: placements.to_vec(),
+                input_hash: set.input_hash,
+            },
+        )?;
+        self.put(trees::GRASPS, &key, set)
+    }
+
+    /// The input hash of the stored results of one (object, hand, preshape), when both its
+    /// placements and grasps are present and intact.
+    pub fn results_hash(
+        &self,
+        object: &str,
+        hand: &str,
+        preshape: &str,
+    ) -> Result<Option<u64>, StoreError> {
+        let key = keys::object_hand_preshape(object, hand, preshape);
+        let set: Option<GraspSet> = self.get(trees::GRASPS, &key)?;
+        let pl: Option<PlacementList> = self.get(trees::PLACEMENTS, &key)?;
+        Ok(match (set, pl) {
+            (Some(s), Some(p)) if s.input_hash == p.input_hash => Some(s.input_hash),
+            _ => None,
+        })
+    }
+
+    /// Names of every stored object.
+    pub fn object_names(&self) -> Result<Vec<String>, StoreError> {
+        let mut out = Vec::new();
+        for k in self.tree(trees::OBJECTS)?.iter().keys() {
+            let k = k.map_err(|e| StoreError::sled(&self.path, e))?;
+            if let Ok(parts) = keys::decode(&k) {
+                if let Some(keys::OwnedKeyPart::Str(s)) = parts.into_iter().next() {
+                    out.push(s);
+                }
+            }
+        }
+        Ok(out)
+    }
+
+    /// Removes an object and everything computed for it.
+    pub fn remove_object(&self, name: &str) -> Result<(), StoreError> {
+        let prefix = keys::name(name);
+        for t in trees::PER_OBJECT {
+            self.remove_prefix(t, &prefix)?;
+        }
+        Ok(())
+    }
+
+    /// Copies raw records (already framed and verified by the caller's source) into this
+    /// generation; used by merge. Returns the number of records copied.
+    pub(crate) fn insert_raw(
+        &self,
+        name: &'static str,
+        key: &[u8],
+        value: &[u8],
+    ) -> Result<(), StoreError> {
+        self.tree(name)?
+            .insert(key, value)
+            .map_err(|e| StoreError::sled(&self.path, e))?;
+        Ok(())
+    }
+
+    pub(crate) fn get_raw(
+        &self,
+        name: &'static str,
+        key: &[u8],
+    ) -> Result<Option<sled::IVec>, StoreError> {
+        self.tree(name)?
+            .get(key)
+            .map_err(|e| StoreError::sled(&self.path, e))
+    }
+
+    /// Writes `metadata`, marks the generation complete, flushes it to disk and switches
+    /// `CURRENT` to it; then prunes old generations. Returns the new generation number.
+    pub fn commit(self, metadata: &BuildMetadata) -> Result<u64, StoreError> {
+        self.put(trees::BUILD, &build_key(trees::KEY_METADATA), metadata)?;
+        self.db
+            .flush()
+            .map_err(|e| StoreError::sled(&self.path, e))?;
+        // The marker goes in only after everything else is durable.
+        self.put(
+            trees::BUILD,
+            &build_key(trees::KEY_COMPLETE),
+            &self.generation,
+        )?;
+        self.db
+            .flush()
+            .map_err(|e| StoreError::sled(&self.path, e))?;
+        let StoreWriter {
+            dir,
+            generation,
+            keep,
+            db,
+            trees,
+            _lock,
+            ..
+        } = self;
+        drop(trees);
+        drop(db);
+        generation::write_pointer(
+            &dir,
+            Pointer {
+                generation,
+                schema: SCHEMA_VERSION,
+            },
+        )?;
+        let pruned = generation::prune(&dir, generation, keep)?;
+        if !pruned.is_empty() {
+            tracing::info!(?pruned, "pruned old generations");
+        }
+        drop(_lock);
+        Ok(generation)
+    }
+
+    /// Abandons the generation: removes its directory. `CURRENT` is untouched.
+    pub fn abort(self) -> Result<(), StoreError> {
+        let StoreWriter {
+            path,
+            db,
+            trees,
+            _lock,
+            ..
+        } = self;
+        drop(trees);
+        drop(db);
+        std::fs::remove_dir_all(&path).map_err(|e| StoreError::io(&path, e))
+    }
+}

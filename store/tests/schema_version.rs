@@ -1,0 +1,70 @@
+//! A store written with another schema version is refused with a clear error.
+
+mod common;
+use common::*;
+use graspdb_schema::{keys, SCHEMA_VERSION};
+use graspdb_store::{generation, Store, StoreError, StoreWriter};
+
+#[test]
+fn pointer_of_another_version_is_refused_by_readers_and_writers() {
+    let dir = tempfile::tempdir().unwrap();
+    build_sample(dir.path());
+    std::fs::write(dir.path().join("CURRENT"), "generation 1\nschema 999\n").unwrap();
+    let e = Store::open(dir.path()).unwrap_err();
+    match &e {
+        StoreError::SchemaVersion {
+            found, expected, ..
+        } => {
+            assert_eq!((*found, *expected), (999, SCHEMA_VERSION));
+        }
+        other => panic!("{other:?}"),
+    }
+    assert!(e.to_string().contains("999"));
+    assert!(matches!(
+        StoreWriter::begin(dir.path()),
+        Err(StoreError::SchemaVersion { .. })
+    ));
+}
+
+#[test]
+fn generation_of_another_version_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let g = build_sample(dir.path());
+    {
+        let db = sled::open(generation::generation_dir(dir.path(), g)).unwrap();
+        let t = db.open_tree("build").unwrap();
+        t.insert(keys::name("schema"), &7u32.to_le_bytes()[..])
+            .unwrap();
+        db.flush().unwrap();
+    }
+    assert!(matches!(
+        Store::open(dir.path()),
+        Err(StoreError::SchemaVersion { found: 7, .. })
+    ));
+}
+
+#[test]
+fn record_of_another_version_with_valid_checksum_is_a_version_error() {
+    // Re-frame a payload as version 2 with a correct checksum (what a newer graspdb would
+    // write): it must not be taken for corruption, nor decoded as this version's type.
+    let key = keys::name("sah");
+    let bytes = graspdb_store::record::encode("hands", &key, &hand("sah")).unwrap();
+    let payload = &bytes[12..];
+    let mut h = crc32fast::Hasher::new();
+    h.update(b"hands");
+    h.update(&[0]);
+    h.update(&key);
+    h.update(&2u32.to_le_bytes());
+    h.update(payload);
+    let mut v2 = b"GDBR".to_vec();
+    v2.extend_from_slice(&2u32.to_le_bytes());
+    v2.extend_from_slice(&h.finalize().to_le_bytes());
+    v2.extend_from_slice(payload);
+    let r = graspdb_store::record::decode::<graspdb_schema::HandModel>(
+        "hands",
+        &key,
+        &v2,
+        std::path::Path::new("gen-1"),
+    );
+    assert!(matches!(r, Err(StoreError::SchemaVersion { found: 2, .. })));
+}
