@@ -1,0 +1,1 @@
+//! Hand–object contacts (paper §V-B) (in progress).
