@@ -1,10 +1,143 @@
-//! `graspdb quality` (unfinished).
+//! `graspdb quality`: the Ferrari–Canny ε (L1) of contacts given in a JSON file.
+//!
+//! Defaults, chosen because the file holds only contacts and no object: the torque centre is
+//! the centroid of the contact points, and the torque scale is the largest distance of a
+//! contact point from that centre (the pipeline uses the object's centroid and its largest
+//! vertex distance from it instead, as GraspIt does; pass `--centre` and `--torque-scale` to
+//! reproduce those).
 
+use anyhow::{bail, Context};
+use graspdb_builder::stability::{grasp_quality, FrictionModel};
+use nalgebra::{Point3, Vector3};
+use serde::{Deserialize, Serialize};
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[derive(clap::Args)]
-pub struct Args {}
+pub struct Args {
+    /// JSON array of contacts `[{"point": [x,y,z], "normal": [x,y,z]}, ...]`; the normal is the
+    /// object's outward normal (the contact force pushes inward).
+    #[arg(long)]
+    contacts: PathBuf,
+    /// Coulomb friction coefficient μ.
+    #[arg(long, default_value_t = 0.5)]
+    mu: f64,
+    /// Edges of the linearised friction cone.
+    #[arg(long, default_value_t = 8)]
+    edges: u32,
+    /// Torque scale ρ (m): torques are divided by it. Default: the largest distance of a
+    /// contact from the centre.
+    #[arg(long)]
+    torque_scale: Option<f64>,
+    /// Torque centre `x,y,z` (m). Default: the centroid of the contact points.
+    #[arg(long, allow_hyphen_values = true)]
+    centre: Option<String>,
+    /// Print one JSON object `{"epsilon", "stable", "contacts", "mu", "edges",
+    /// "torque_scale", "centre"}`.
+    #[arg(long)]
+    json: bool,
+}
 
-pub fn run(_args: Args) -> anyhow::Result<ExitCode> {
-    anyhow::bail!("`graspdb quality` is not finished yet")
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ContactIn {
+    point: [f64; 3],
+    normal: [f64; 3],
+}
+
+#[derive(Serialize)]
+struct QualityOut {
+    epsilon: f64,
+    stable: bool,
+    contacts: usize,
+    mu: f64,
+    edges: u32,
+    torque_scale: f64,
+    centre: [f64; 3],
+}
+
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let text = std::fs::read_to_string(&args.contacts)
+        .with_context(|| format!("cannot read {}", args.contacts.display()))?;
+    let parsed: Vec<ContactIn> = serde_json::from_str(&text).with_context(|| {
+        format!(
+            "{}: expected a JSON array of {{\"point\": [x,y,z], \"normal\": [x,y,z]}}",
+            args.contacts.display()
+        )
+    })?;
+    let contacts: Vec<(Point3<f64>, Vector3<f64>)> = parsed
+        .iter()
+        .map(|c| (Point3::from(c.point), Vector3::from(c.normal)))
+        .collect();
+    if contacts.is_empty() {
+        bail!("{}: no contacts", args.contacts.display());
+    }
+    let centre = match &args.centre {
+        Some(text) => {
+            let v: Result<Vec<f64>, _> = text.split(',').map(|s| s.trim().parse::<f64>()).collect();
+            match v.as_deref() {
+                Ok([x, y, z]) if x.is_finite() && y.is_finite() && z.is_finite() => {
+                    Point3::new(*x, *y, *z)
+                }
+                _ => bail!("--centre {text:?}: expected three finite numbers x,y,z"),
+            }
+        }
+        None => Point3::from(
+            contacts
+                .iter()
+                .fold(Vector3::zeros(), |acc, (p, _)| acc + p.coords)
+                / contacts.len() as f64,
+        ),
+    };
+    let torque_scale = match args.torque_scale {
+        Some(r) => r,
+        None => {
+            let r = contacts
+                .iter()
+                .map(|(p, _)| (p - centre).norm())
+                .fold(0.0, f64::max);
+            if !(r.is_finite() && r > 0.0) {
+                bail!(
+                    "{}: cannot derive a torque scale (all contacts at the centre, or not \
+                     finite); pass --torque-scale",
+                    args.contacts.display()
+                );
+            }
+            r
+        }
+    };
+    let model = FrictionModel {
+        mu: args.mu,
+        edges: args.edges,
+        torque_scale,
+        centre,
+    };
+    let q =
+        grasp_quality(&contacts, &model).with_context(|| format!("{}", args.contacts.display()))?;
+    let out = QualityOut {
+        epsilon: q.epsilon,
+        stable: q.stable,
+        contacts: contacts.len(),
+        mu: args.mu,
+        edges: args.edges,
+        torque_scale,
+        centre: [centre.x, centre.y, centre.z],
+    };
+    if args.json {
+        println!("{}", serde_json::to_string(&out)?);
+    } else {
+        println!(
+            "epsilon {:.6}  {}  ({} contacts, mu {}, {} edges, torque scale {} m, centre [{}, {}, {}])",
+            out.epsilon,
+            if out.stable { "stable" } else { "not stable" },
+            out.contacts,
+            out.mu,
+            out.edges,
+            out.torque_scale,
+            out.centre[0],
+            out.centre[1],
+            out.centre[2]
+        );
+    }
+    Ok(ExitCode::SUCCESS)
 }

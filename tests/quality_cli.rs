@@ -1,0 +1,97 @@
+//! `graspdb quality` end to end: the analytic cases through the command line.
+
+use std::process::Command;
+
+fn graspdb() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_graspdb"))
+}
+
+fn write(dir: &tempfile::TempDir, name: &str, text: &str) -> std::path::PathBuf {
+    let p = dir.path().join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+const POLES: &str = r#"[
+ {"point": [1,0,0], "normal": [1,0,0]}, {"point": [-1,0,0], "normal": [-1,0,0]},
+ {"point": [0,1,0], "normal": [0,1,0]}, {"point": [0,-1,0], "normal": [0,-1,0]},
+ {"point": [0,0,1], "normal": [0,0,1]}, {"point": [0,0,-1], "normal": [0,0,-1]}]"#;
+
+#[test]
+fn six_poles_through_the_cli() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = write(&dir, "poles.json", POLES);
+    // Defaults: centre = centroid of the contacts (the origin), scale = 1 (largest distance).
+    let out = graspdb()
+        .args(["quality", "--json", "--contacts"])
+        .arg(&f)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(
+        (v["epsilon"].as_f64().unwrap() - 0.4082).abs() < 1e-3,
+        "{v}"
+    );
+    assert_eq!(v["stable"], true);
+    assert_eq!(v["contacts"], 6);
+    assert_eq!(v["edges"], 8);
+    assert_eq!(v["mu"], 0.5);
+    assert_eq!(v["torque_scale"], 1.0);
+    assert_eq!(v["centre"], serde_json::json!([0.0, 0.0, 0.0]));
+}
+
+#[test]
+fn antipodal_pair_is_not_stable_and_flags_are_honoured() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = write(
+        &dir,
+        "pair.json",
+        r#"[{"point": [1,0,0], "normal": [1,0,0]}, {"point": [-1,0,0], "normal": [-1,0,0]}]"#,
+    );
+    let out = graspdb()
+        .args(["quality", "--json", "--mu", "0.3", "--edges", "6"])
+        .args(["--torque-scale", "2", "--centre", "0,-1,0.5", "--contacts"])
+        .arg(&f)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["epsilon"], 0.0);
+    assert_eq!(v["stable"], false);
+    assert_eq!(v["edges"], 6);
+    assert_eq!(v["torque_scale"], 2.0);
+    assert_eq!(v["centre"], serde_json::json!([0.0, -1.0, 0.5]));
+}
+
+#[test]
+fn broken_contact_files_give_a_clear_error() {
+    let dir = tempfile::tempdir().unwrap();
+    for (name, text, needle) in [
+        ("garbage.json", "not json", "expected a JSON array"),
+        ("empty.json", "[]", "no contacts"),
+        (
+            "zero.json",
+            r#"[{"point": [0,0,0], "normal": [0,0,0]}, {"point": [1,0,0], "normal": [1,0,0]}]"#,
+            "contact 0",
+        ),
+    ] {
+        let f = write(&dir, name, text);
+        let out = graspdb()
+            .args(["quality", "--contacts"])
+            .arg(&f)
+            .output()
+            .unwrap();
+        assert!(!out.status.success());
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(needle) && err.contains(name), "{name}: {err}");
+    }
+}
