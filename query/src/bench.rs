@@ -1,0 +1,454 @@
+//! Latency measurement for `graspdb bench query` and `examples/robot_loop.rs`: the same
+//! requests through iceoryx2 and through the UDS baseline, from N client threads at once, with
+//! percentiles over every round trip after a warm-up.
+//!
+//! Clients are threads of one process, each with its own iceoryx2 node and ports; the round
+//! trip crosses shared memory exactly as between processes.
+
+use crate::client::{ClientOptions, QueryClient};
+use crate::index::{GraspIndex, GraspSet, IndexInput, ObjectInfo};
+use crate::server::{QueryServer, ServerOptions, WaitMode};
+use crate::uds::{UdsClient, UdsRequest, UdsServer};
+use graspdb_schema::hand::{ContactZone, HandModel, Joint, Link, Preshape};
+use graspdb_schema::ipc::{self, QueryRequest, Status, FLAG_APPROACH_CONE, FLAG_STABLE_ONLY};
+use graspdb_schema::{Contact, Grasp, Pose};
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Barrier};
+use std::time::{Duration, Instant};
+
+/// Percentiles of one run.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct LatencyStats {
+    pub clients: usize,
+    pub samples: usize,
+    pub p50_us: f64,
+    pub p99_us: f64,
+    pub p999_us: f64,
+    pub max_us: f64,
+    /// Round trips per second, all clients together.
+    pub qps: f64,
+}
+
+/// A failure of a benchmark run.
+#[derive(Debug, thiserror::Error)]
+pub enum BenchError {
+    #[error("server: {0}")]
+    Server(#[from] crate::server::ServerError),
+    #[error("client: {0}")]
+    Client(#[from] crate::client::ClientError),
+    #[error("uds: {0}")]
+    Uds(#[from] crate::uds::UdsError),
+    #[error("the index has no (object, hand) pair with grasps to query")]
+    NothingToQuery,
+    #[error("reply {status:?} to a benchmark request (object `{object}`)")]
+    BadReply {
+        object: String,
+        status: Option<Status>,
+    },
+    #[error("a benchmark thread failed: {0}")]
+    Thread(String),
+}
+
+/// Nearest-rank percentile of sorted nanosecond samples, in µs.
+pub fn percentile_us(sorted_ns: &[u64], p: f64) -> f64 {
+    if sorted_ns.is_empty() {
+        return f64::NAN;
+    }
+    // The small slack keeps float error (0.999 · 1000 = 999.000…1) from skipping a rank.
+    let rank = ((p / 100.0) * sorted_ns.len() as f64 - 1e-9).ceil() as usize;
+    let i = rank.clamp(1, sorted_ns.len()) - 1;
+    sorted_ns.get(i).map_or(f64::NAN, |&v| v as f64 / 1000.0)
+}
+
+/// Statistics of a set of round-trip samples taken over `elapsed` by `clients` clients.
+pub fn stats(mut samples_ns: Vec<u64>, clients: usize, elapsed: Duration) -> LatencyStats {
+    samples_ns.sort_unstable();
+    LatencyStats {
+        clients,
+        samples: samples_ns.len(),
+        p50_us: percentile_us(&samples_ns, 50.0),
+        p99_us: percentile_us(&samples_ns, 99.0),
+        p999_us: percentile_us(&samples_ns, 99.9),
+        max_us: samples_ns.last().map_or(f64::NAN, |&v| v as f64 / 1000.0),
+        qps: samples_ns.len() as f64 / elapsed.as_secs_f64().max(1e-9),
+    }
+}
+
+/// The benchmark workload: for every (object, hand) pair of the index, k = 10, stable only,
+/// ε ≥ 0, the object rotated 30° about z and shifted, and a 100° approach cone about the world
+/// −z axis (grasps from above and the sides).
+pub fn bench_requests(index: &GraspIndex) -> Vec<QueryRequest> {
+    let mut out = Vec::new();
+    let (s, c) = (15f32.to_radians().sin(), 15f32.to_radians().cos());
+    for o in index.objects() {
+        for h in index.hands() {
+            let Some(mut r) = QueryRequest::new(0, &o.name, 10) else {
+                continue;
+            };
+            let Some(hand) = ipc::write_name(&h.name) else {
+                continue;
+            };
+            r.hand = hand;
+            r.flags = FLAG_STABLE_ONLY | FLAG_APPROACH_CONE;
+            r.min_epsilon = 0.0;
+            r.object_translation = [0.4, -0.1, 0.8];
+            r.object_rotation = [0.0, 0.0, s, c];
+            r.approach_axis = [0.0, 0.0, -1.0];
+            r.approach_max_angle = 100f32.to_radians();
+            let q = crate::index::Query::new(&o.name);
+            let known = index
+                .select(&crate::index::Query {
+                    hand: Some(&h.name),
+                    ..q
+                })
+                .is_ok();
+            if known {
+                out.push(r);
+            }
+        }
+    }
+    out
+}
+
+/// How many clients, and how long to warm up and to measure.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Window {
+    pub clients: usize,
+    pub warmup: Duration,
+    pub duration: Duration,
+}
+
+/// Runs the iceoryx2 side: a server thread in `server_wait`, `window.clients` client threads in
+/// `client_wait`, each cycling through `requests`.
+pub fn run_iceoryx(
+    index: Arc<GraspIndex>,
+    service: &str,
+    requests: &[QueryRequest],
+    server_wait: WaitMode,
+    client_wait: WaitMode,
+    window: Window,
+) -> Result<LatencyStats, BenchError> {
+    if requests.is_empty() {
+        return Err(BenchError::NothingToQuery);
+    }
+    let stop = Arc::new(AtomicBool::new(false));
+    let options = ServerOptions {
+        service: service.to_string(),
+        wait: server_wait,
+        ..ServerOptions::default()
+    };
+    let (ready_tx, ready_rx) = std::sync::mpsc::channel();
+    let server = {
+        let stop = stop.clone();
+        std::thread::Builder::new()
+            .name("bench-server".into())
+            .spawn(move || -> Result<(), BenchError> {
+                let mut s = QueryServer::new(options, Some(index))?;
+                let _ = ready_tx.send(());
+                s.run(&stop)?;
+                Ok(())
+            })
+            .map_err(|e| BenchError::Thread(e.to_string()))?
+    };
+    if ready_rx.recv().is_err() {
+        return match server.join() {
+            Ok(Err(e)) => Err(e),
+            _ => Err(BenchError::Thread("server did not start".into())),
+        };
+    }
+    let result = client_threads(window, |_| {
+        let mut c = QueryClient::connect_with(
+            service,
+            ClientOptions {
+                wait: client_wait,
+                ..ClientOptions::default()
+            },
+        )?;
+        let reqs = requests.to_vec();
+        let mut i = 0usize;
+        Ok(move |id: u64| -> Result<(), BenchError> {
+            let mut r = reqs[i % reqs.len()];
+            i += 1;
+            r.request_id = id;
+            let reply = c.query(&r)?;
+            if reply.status() != Some(Status::Ok) {
+                return Err(BenchError::BadReply {
+                    object: ipc::read_name(&r.object).unwrap_or("?").to_string(),
+                    status: reply.status(),
+                });
+            }
+            std::hint::black_box(reply.grasps().first().map(|g| g.epsilon));
+            Ok(())
+        })
+    });
+    stop.store(true, Ordering::Relaxed);
+    let joined = server
+        .join()
+        .map_err(|_| BenchError::Thread("server panicked".into()))?;
+    let stats = result?;
+    joined?;
+    Ok(stats)
+}
+
+/// Runs the UDS side: a socket server, `clients` client threads, same requests.
+pub fn run_uds(
+    index: Arc<GraspIndex>,
+    socket: &Path,
+    requests: &[QueryRequest],
+    window: Window,
+) -> Result<LatencyStats, BenchError> {
+    if requests.is_empty() {
+        return Err(BenchError::NothingToQuery);
+    }
+    let server = UdsServer::start(socket, index)?;
+    let reqs: Vec<UdsRequest> = requests.iter().map(UdsRequest::from_request).collect();
+    let result = client_threads(window, |_| {
+        let mut c = UdsClient::connect(server.path())?;
+        let reqs = reqs.clone();
+        let mut i = 0usize;
+        Ok(move |id: u64| -> Result<(), BenchError> {
+            let mut r = reqs[i % reqs.len()].clone();
+            i += 1;
+            r.request_id = id;
+            let reply = c.query(&r)?;
+            if reply.status != Status::Ok as u32 {
+                return Err(BenchError::BadReply {
+                    object: r.object,
+                    status: Status::from_code(reply.status),
+                });
+            }
+            std::hint::black_box(reply.grasps.first().map(|g| g.epsilon));
+            Ok(())
+        })
+    });
+    drop(server);
+    result
+}
+
+/// Starts `clients` threads, each making its round-trip closure and calling it in a loop;
+/// returns the statistics over the measured window.
+fn client_threads<F, Q>(window: Window, make: F) -> Result<LatencyStats, BenchError>
+where
+    F: Fn(usize) -> Result<Q, BenchError> + Sync,
+    Q: FnMut(u64) -> Result<(), BenchError>,
+{
+    let Window {
+        clients,
+        warmup,
+        duration,
+    } = window;
+    let barrier = Barrier::new(clients);
+    let results: Vec<Result<Vec<u64>, BenchError>> = std::thread::scope(|scope| {
+        let handles: Vec<_> = (0..clients)
+            .map(|ci| {
+                let (make, barrier) = (&make, &barrier);
+                scope.spawn(move || -> Result<Vec<u64>, BenchError> {
+                    let made = make(ci);
+                    barrier.wait();
+                    let mut round_trip = made?;
+                    let mut samples = Vec::with_capacity(1 << 20);
+                    let start = Instant::now();
+                    let mut id = (ci as u64) << 48;
+                    loop {
+                        let t0 = Instant::now();
+                        let since = t0 - start;
+                        if since > warmup + duration {
+                            break;
+                        }
+                        id += 1;
+                        round_trip(id)?;
+                        if since >= warmup {
+                            samples.push(t0.elapsed().as_nanos() as u64);
+                        }
+                    }
+                    Ok(samples)
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| {
+                h.join()
+                    .unwrap_or_else(|_| Err(BenchError::Thread("client panicked".into())))
+            })
+            .collect()
+    });
+    let mut all = Vec::new();
+    for r in results {
+        all.extend(r?);
+    }
+    Ok(stats(all, clients, duration))
+}
+
+/// A deterministic pseudo-random generator (SplitMix64) for the synthetic workload.
+struct SplitMix(u64);
+
+impl SplitMix {
+    fn next(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+    /// Uniform in [lo, hi).
+    fn range(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * (self.next() >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+/// A synthetic store generation for benchmarking the service without a build: a 5-finger hand
+/// with 4 revolute joints per finger (20 joints, like the SAH's joint count with couplings
+/// listed), 4 preshapes, and `grasps_per_set` grasps per object with random poses, joint values
+/// and qualities (about 70 % stable). It exercises the same index and reply code as a real store;
+/// only the grasp values are not physical. `graspdb bench query --store` uses a real store.
+pub fn synthetic_input(objects: usize, grasps_per_set: usize, seed: u64) -> IndexInput {
+    let mut rng = SplitMix(seed);
+    let mut links = vec![Link {
+        name: "palm".into(),
+        bodies: vec![],
+    }];
+    let mut joints = Vec::new();
+    for f in 0..5 {
+        let mut parent = "palm".to_string();
+        for j in 0..4 {
+            let child = format!("f{f}l{j}");
+            links.push(Link {
+                name: child.clone(),
+                bodies: vec![],
+            });
+            joints.push(Joint {
+                name: format!("f{f}j{j}"),
+                parent: parent.clone(),
+                child: child.clone(),
+                origin: Pose {
+                    translation: [0.02 * f as f64, 0.0, 0.04],
+                    rotation: [0.0, 0.0, 0.0, 1.0],
+                },
+                axis: if j == 0 {
+                    [1.0, 0.0, 0.0]
+                } else {
+                    [0.0, 1.0, 0.0]
+                },
+                limits: [-0.3, 1.6],
+                mimic: None,
+            });
+            parent = child;
+        }
+    }
+    let preshapes: Vec<Preshape> = ["cylindrical", "spherical", "pinch", "hook"]
+        .iter()
+        .map(|n| Preshape {
+            name: (*n).into(),
+            description: String::new(),
+            joints: BTreeMap::new(),
+        })
+        .collect();
+    let hand = HandModel {
+        name: "synthetic".into(),
+        description: "benchmark hand".into(),
+        root: "palm".into(),
+        links,
+        joints,
+        fingers: vec![],
+        preshapes,
+        contact_zone: ContactZone {
+            link: "f2l2".into(),
+            point: [0.0; 3],
+            palmar: [0.0, 0.0, -1.0],
+        },
+    };
+    let mut objs = Vec::new();
+    let mut sets = Vec::new();
+    for o in 0..objects {
+        let name = format!("object_{o:03}");
+        objs.push(ObjectInfo {
+            name: name.clone(),
+            object_scale: 1.0,
+        });
+        let grasps = (0..grasps_per_set)
+            .map(|i| {
+                // Uniform random unit quaternion (Shoemake).
+                let (u1, u2, u3) = (
+                    rng.range(0.0, 1.0),
+                    rng.range(0.0, std::f64::consts::TAU),
+                    rng.range(0.0, std::f64::consts::TAU),
+                );
+                let (a, b) = ((1.0 - u1).sqrt(), u1.sqrt());
+                let rotation = [a * u2.sin(), a * u2.cos(), b * u3.sin(), b * u3.cos()];
+                let epsilon = rng.range(-0.05, 0.12);
+                Grasp {
+                    preshape: hand.preshapes[i % 4].name.clone(),
+                    placement_rank: (i / 4) as u32,
+                    sample: i as u32,
+                    pose: Pose {
+                        translation: [
+                            rng.range(-0.1, 0.1),
+                            rng.range(-0.1, 0.1),
+                            rng.range(-0.1, 0.1),
+                        ],
+                        rotation,
+                    },
+                    joints: (0..20).map(|_| rng.range(0.0, 1.5)).collect(),
+                    dissimilarity: rng.range(0.0, 40.0),
+                    epsilon,
+                    stable: epsilon > 0.0,
+                    contacts: (0..(3 + i % 5))
+                        .map(|_| Contact {
+                            point: [0.0; 3],
+                            normal: [0.0, 0.0, 1.0],
+                            link: 0,
+                        })
+                        .collect(),
+                }
+            })
+            .collect();
+        sets.push(GraspSet {
+            object: name,
+            hand: hand.name.clone(),
+            grasps,
+        });
+    }
+    IndexInput {
+        generation: 1,
+        hands: vec![hand],
+        objects: objs,
+        sets,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn nearest_rank_percentiles() {
+        let v: Vec<u64> = (1..=1000).map(|i| i * 1000).collect();
+        assert_eq!(percentile_us(&v, 50.0), 500.0);
+        assert_eq!(percentile_us(&v, 99.0), 990.0);
+        assert_eq!(percentile_us(&v, 99.9), 999.0);
+        assert_eq!(percentile_us(&v, 100.0), 1000.0);
+        assert!(percentile_us(&[], 50.0).is_nan());
+    }
+
+    #[test]
+    fn synthetic_index_builds_and_every_request_is_answerable() {
+        let ix = GraspIndex::build(synthetic_input(3, 200, 1)).unwrap();
+        assert_eq!(ix.len(), 600);
+        let reqs = bench_requests(&ix);
+        assert_eq!(reqs.len(), 3);
+        for r in &reqs {
+            let mut out = graspdb_schema::ipc::QueryReply::empty(0, Status::Ok);
+            crate::answer::answer(Some(&ix), r, &mut out);
+            assert_eq!(out.status(), Some(Status::Ok));
+            assert_eq!(out.count, 10);
+            assert!(out
+                .grasps()
+                .iter()
+                .all(|g| g.stable == 1 && g.epsilon >= 0.0));
+        }
+    }
+}

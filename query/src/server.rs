@@ -1,0 +1,296 @@
+//! The iceoryx2 query server.
+//!
+//! One thread owns the server port and answers requests in place in loaned shared-memory
+//! samples (no copy of the reply). The index is an `Arc<GraspIndex>` that the loop swaps when
+//! a new one arrives on a channel ([`QueryServer::reload_channel`]): the reload thread
+//! (`crate::source::spawn_reloader`) builds the new index beside the old one, so a swap costs
+//! the loop one pointer store and requests never wait for a build.
+//!
+//! Wait modes: `spin` busy-polls (lowest latency, one core busy); `block` sleeps on the
+//! `wake-server` event that block/hybrid clients send (spinning clients are then served on the
+//! 10 ms housekeeping tick); `hybrid` spins for [`ServerOptions::hybrid_spin`] after the last
+//! request, then blocks.
+
+use crate::answer::answer;
+use crate::index::GraspIndex;
+use crate::service::{self, Ipc, ServiceError, Wake};
+use graspdb_schema::ipc::{QueryReply, QueryRequest, FLAG_NOTIFY_REPLY};
+use iceoryx2::node::Node;
+use iceoryx2::port::listener::Listener;
+use iceoryx2::port::notifier::Notifier;
+use iceoryx2::port::server::Server;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+/// How a peer waits for the other side.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum WaitMode {
+    /// Busy-poll.
+    #[default]
+    Spin,
+    /// Sleep on an iceoryx2 event until woken.
+    Block,
+    /// Spin for a while, then block.
+    Hybrid,
+}
+
+impl std::str::FromStr for WaitMode {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "spin" => Ok(WaitMode::Spin),
+            "block" => Ok(WaitMode::Block),
+            "hybrid" => Ok(WaitMode::Hybrid),
+            _ => Err(format!("unknown wait mode `{s}` (spin, block or hybrid)")),
+        }
+    }
+}
+
+impl std::fmt::Display for WaitMode {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            WaitMode::Spin => "spin",
+            WaitMode::Block => "block",
+            WaitMode::Hybrid => "hybrid",
+        })
+    }
+}
+
+/// Server settings.
+#[derive(Debug, Clone)]
+pub struct ServerOptions {
+    /// Endpoint name (default `graspdb/query`).
+    pub service: String,
+    pub wait: WaitMode,
+    /// In hybrid mode, how long to spin after the last request before blocking.
+    pub hybrid_spin: Duration,
+    /// How often dead clients' resources are reclaimed.
+    pub cleanup_interval: Duration,
+}
+
+impl Default for ServerOptions {
+    fn default() -> Self {
+        ServerOptions {
+            service: service::DEFAULT_SERVICE.to_string(),
+            wait: WaitMode::Spin,
+            hybrid_spin: Duration::from_micros(500),
+            cleanup_interval: Duration::from_millis(500),
+        }
+    }
+}
+
+/// A failure of the server itself (never caused by a request).
+#[derive(Debug, thiserror::Error)]
+pub enum ServerError {
+    #[error(transparent)]
+    Service(#[from] ServiceError),
+    #[error("iceoryx2 {op} failed on `{service}`: {reason}")]
+    Ipc {
+        service: String,
+        op: &'static str,
+        reason: String,
+    },
+}
+
+/// Counters, for logs and tests.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct ServerStats {
+    /// Requests answered (any status).
+    pub answered: u64,
+    /// Replies that could not be loaned or sent (the client went away).
+    pub send_failures: u64,
+    /// Index swaps.
+    pub reloads: u64,
+    /// Dead nodes whose resources were reclaimed.
+    pub cleanups: u64,
+}
+
+/// The query server of one endpoint.
+pub struct QueryServer {
+    options: ServerOptions,
+    // Field order is drop order: ports before the node.
+    server: Server<Ipc, QueryRequest, (), QueryReply, ()>,
+    wake_listener: Listener<Ipc>,
+    reply_notifier: Notifier<Ipc>,
+    _service: service::QueryService,
+    node: Node<Ipc>,
+    index: Option<Arc<GraspIndex>>,
+    updates: Option<mpsc::Receiver<Arc<GraspIndex>>>,
+    stats: ServerStats,
+}
+
+impl QueryServer {
+    /// Opens the endpoint and creates the server port. `index` may be `None` (requests are then
+    /// answered `NotReady` until one arrives on the reload channel).
+    pub fn new(
+        options: ServerOptions,
+        index: Option<Arc<GraspIndex>>,
+    ) -> Result<QueryServer, ServerError> {
+        let node = service::node()?;
+        // A crashed predecessor leaves its ports in the service; reclaim them before counting.
+        let _ = node.try_cleanup_dead_nodes();
+        let svc = service::open_query_service(&node, &options.service)?;
+        let server = svc
+            .server_builder()
+            .max_loaned_responses_per_request(1)
+            .create()
+            .map_err(|e| ServiceError::Port {
+                name: options.service.clone(),
+                port: "server",
+                reason: format!("{e:?}"),
+            })?;
+        let wake_listener = service::listener(&node, &options.service, Wake::Server)?;
+        let reply_notifier = service::notifier(&node, &options.service, Wake::Clients)?;
+        Ok(QueryServer {
+            options,
+            server,
+            wake_listener,
+            reply_notifier,
+            _service: svc,
+            node,
+            index,
+            updates: None,
+            stats: ServerStats::default(),
+        })
+    }
+
+    /// A sender for new indexes; the loop swaps to each index it receives.
+    pub fn reload_channel(&mut self) -> mpsc::Sender<Arc<GraspIndex>> {
+        let (tx, rx) = mpsc::channel();
+        self.updates = Some(rx);
+        tx
+    }
+
+    /// The index currently served.
+    pub fn index(&self) -> Option<&Arc<GraspIndex>> {
+        self.index.as_ref()
+    }
+
+    pub fn stats(&self) -> ServerStats {
+        self.stats
+    }
+
+    pub fn options(&self) -> &ServerOptions {
+        &self.options
+    }
+
+    /// Swaps in the newest index waiting on the reload channel, if any.
+    fn take_update(&mut self) {
+        let Some(rx) = &self.updates else { return };
+        let mut newest = None;
+        while let Ok(ix) = rx.try_recv() {
+            newest = Some(ix);
+        }
+        if let Some(ix) = newest {
+            tracing::info!(generation = ix.generation(), "serving a new index");
+            // The old index is dropped here, after the swap; the loop holds no borrow of it.
+            self.index = Some(ix);
+            self.stats.reloads += 1;
+        }
+    }
+
+    /// Answers every request waiting now. Returns how many were answered.
+    pub fn serve_pending(&mut self) -> Result<usize, ServerError> {
+        let mut n = 0;
+        loop {
+            let active = match self.server.receive() {
+                Ok(Some(a)) => a,
+                Ok(None) => break,
+                Err(e) => {
+                    // A broken connection to one client must not stop the server.
+                    tracing::debug!("receive: {e:?}");
+                    break;
+                }
+            };
+            // Copy the request out of the client's memory first: its bytes cannot then
+            // change between validation and use.
+            let req: QueryRequest = *active.payload();
+            n += 1;
+            self.stats.answered += 1;
+            let mut resp = match active.loan_uninit() {
+                Ok(r) => r,
+                Err(e) => {
+                    tracing::debug!("loan reply: {e:?}");
+                    self.stats.send_failures += 1;
+                    continue;
+                }
+            };
+            let slot = resp.payload_mut();
+            // SAFETY: QueryReply is plain old data (integers, floats and arrays of them), so the
+            // all-zero bit pattern is a valid value; after write_bytes the slot is initialised.
+            let reply = unsafe {
+                slot.as_mut_ptr().write_bytes(0, 1);
+                slot.assume_init_mut()
+            };
+            answer(self.index.as_deref(), &req, reply);
+            // SAFETY: fully initialised just above.
+            let resp = unsafe { resp.assume_init() };
+            if let Err(e) = resp.send() {
+                tracing::debug!("send reply: {e:?}");
+                self.stats.send_failures += 1;
+            }
+            if req.flags & FLAG_NOTIFY_REPLY != 0 {
+                let _ = self.reply_notifier.notify();
+            }
+        }
+        Ok(n)
+    }
+
+    fn housekeeping(&mut self) {
+        let state = self.node.try_cleanup_dead_nodes();
+        if state.cleanups > 0 {
+            tracing::info!(cleanups = state.cleanups, "reclaimed dead nodes");
+            self.stats.cleanups += state.cleanups;
+        }
+    }
+
+    /// Serves until `stop` is set.
+    pub fn run(&mut self, stop: &AtomicBool) -> Result<(), ServerError> {
+        let tick = Duration::from_millis(10);
+        let mut last_request = Instant::now();
+        let mut last_cleanup = Instant::now();
+        let mut idle_spins: u32 = 0;
+        let mut loops: u32 = 0;
+        while !stop.load(Ordering::Relaxed) {
+            loops = loops.wrapping_add(1);
+            if loops.is_multiple_of(4096) && last_cleanup.elapsed() > self.options.cleanup_interval
+            {
+                self.housekeeping();
+                last_cleanup = Instant::now();
+            }
+            self.take_update();
+            let n = self.serve_pending()?;
+            if n > 0 {
+                idle_spins = 0;
+                if self.options.wait == WaitMode::Hybrid {
+                    last_request = Instant::now();
+                }
+                continue;
+            }
+            idle_spins = idle_spins.wrapping_add(1);
+            let blocking = match self.options.wait {
+                WaitMode::Spin => false,
+                WaitMode::Block => true,
+                WaitMode::Hybrid => {
+                    idle_spins.is_multiple_of(64)
+                        && last_request.elapsed() > self.options.hybrid_spin
+                }
+            };
+            if blocking {
+                if let Err(e) = self.wake_listener.timed_wait(|_| {}, tick) {
+                    tracing::debug!("wait: {e:?}");
+                    std::thread::sleep(Duration::from_micros(100));
+                }
+            } else {
+                std::hint::spin_loop();
+            }
+            if blocking && last_cleanup.elapsed() > self.options.cleanup_interval {
+                self.housekeeping();
+                last_cleanup = Instant::now();
+            }
+        }
+        Ok(())
+    }
+}

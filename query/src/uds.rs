@@ -1,0 +1,321 @@
+//! The Unix-domain-socket baseline: the same queries answered by the same [`answer`] function,
+//! carried as bincode 2 (serde) frames over a stream socket, one thread per connection,
+//! blocking reads (the kernel wakes the reader: the best mode for a socket on few cores).
+//!
+//! Frame: a little-endian `u32` length, then the bincode (`config::standard()`) encoding of
+//! [`UdsRequest`] or [`UdsReply`]. Requests are decoded with a size limit.
+
+use crate::answer::answer;
+use crate::index::GraspIndex;
+use graspdb_schema::ipc::{self, QueryReply, QueryRequest, Status, NAME_LEN};
+use serde::{Deserialize, Serialize};
+use std::io::{Read, Write};
+use std::os::unix::net::{UnixListener, UnixStream};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::thread::JoinHandle;
+
+/// Largest accepted frame (requests are ~300 bytes, replies ~4 KiB).
+pub const MAX_FRAME: usize = 64 * 1024;
+
+/// A request on the socket: the fields of [`QueryRequest`], names as strings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct UdsRequest {
+    pub request_id: u64,
+    pub flags: u32,
+    pub object: String,
+    pub hand: String,
+    pub preshape: String,
+    pub k: u32,
+    pub min_epsilon: f32,
+    pub object_translation: [f32; 3],
+    pub object_rotation: [f32; 4],
+    pub approach_axis: [f32; 3],
+    pub approach_max_angle: f32,
+}
+
+/// One grasp of a socket reply: the fields of `ReplyGrasp`, variable-length where natural.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct UdsGrasp {
+    pub rank: u32,
+    pub preshape_index: u32,
+    pub preshape: String,
+    pub translation: [f32; 3],
+    pub rotation: [f32; 4],
+    pub joints: Vec<f32>,
+    pub dissimilarity: f32,
+    pub epsilon: f32,
+    pub stable: bool,
+    pub contact_count: u32,
+}
+
+/// A reply on the socket.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct UdsReply {
+    pub request_id: u64,
+    pub status: u32,
+    pub detail: u32,
+    pub generation: u64,
+    pub matched: u32,
+    pub grasps: Vec<UdsGrasp>,
+}
+
+/// A socket failure, naming the socket path.
+#[derive(Debug, thiserror::Error)]
+pub enum UdsError {
+    #[error("{path}: {source}")]
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("{path}: bad frame: {reason}")]
+    Frame { path: PathBuf, reason: String },
+}
+
+impl UdsRequest {
+    /// The socket form of a shared-memory request (names read up to their NUL; an unterminated
+    /// name becomes a string the server will refuse as too long).
+    pub fn from_request(r: &QueryRequest) -> UdsRequest {
+        let name = |f: &[u8; NAME_LEN]| {
+            let end = f.iter().position(|&b| b == 0).unwrap_or(NAME_LEN);
+            String::from_utf8_lossy(f.get(..end).unwrap_or(&[])).into_owned()
+        };
+        UdsRequest {
+            request_id: r.request_id,
+            flags: r.flags,
+            object: name(&r.object),
+            hand: name(&r.hand),
+            preshape: name(&r.preshape),
+            k: r.k,
+            min_epsilon: r.min_epsilon,
+            object_translation: r.object_translation,
+            object_rotation: r.object_rotation,
+            approach_axis: r.approach_axis,
+            approach_max_angle: r.approach_max_angle,
+        }
+    }
+
+    /// The shared-memory form, or `None` when a name does not fit (the server answers
+    /// `BadRequest` then, as the iceoryx2 server does for an unterminated name).
+    fn to_request(&self) -> Result<QueryRequest, ipc::RequestError> {
+        Ok(QueryRequest {
+            version: ipc::PROTOCOL_VERSION,
+            flags: self.flags,
+            request_id: self.request_id,
+            object: ipc::write_name(&self.object).ok_or(ipc::RequestError::ObjectName)?,
+            hand: ipc::write_name(&self.hand).ok_or(ipc::RequestError::HandName)?,
+            preshape: ipc::write_name(&self.preshape).ok_or(ipc::RequestError::PreshapeName)?,
+            k: self.k,
+            min_epsilon: self.min_epsilon,
+            object_translation: self.object_translation,
+            object_rotation: self.object_rotation,
+            approach_axis: self.approach_axis,
+            approach_max_angle: self.approach_max_angle,
+        })
+    }
+}
+
+impl UdsReply {
+    fn from_reply(r: &QueryReply) -> UdsReply {
+        UdsReply {
+            request_id: r.request_id,
+            status: r.status,
+            detail: r.detail,
+            generation: r.generation,
+            matched: r.matched,
+            grasps: r
+                .grasps()
+                .iter()
+                .map(|g| UdsGrasp {
+                    rank: g.rank,
+                    preshape_index: g.preshape_index,
+                    preshape: g.preshape_name().unwrap_or("").to_string(),
+                    translation: g.translation,
+                    rotation: g.rotation,
+                    joints: g.joints(r.joint_count).to_vec(),
+                    dissimilarity: g.dissimilarity,
+                    epsilon: g.epsilon,
+                    stable: g.stable != 0,
+                    contact_count: g.contact_count,
+                })
+                .collect(),
+        }
+    }
+}
+
+fn config() -> bincode::config::Configuration<
+    bincode::config::LittleEndian,
+    bincode::config::Varint,
+    bincode::config::Limit<MAX_FRAME>,
+> {
+    bincode::config::standard().with_limit::<MAX_FRAME>()
+}
+
+fn read_frame(s: &mut UnixStream, buf: &mut Vec<u8>) -> std::io::Result<bool> {
+    let mut len = [0u8; 4];
+    match s.read_exact(&mut len) {
+        Ok(()) => {}
+        Err(e) if e.kind() == std::io::ErrorKind::UnexpectedEof => return Ok(false),
+        Err(e) => return Err(e),
+    }
+    let n = u32::from_le_bytes(len) as usize;
+    if n > MAX_FRAME {
+        return Err(std::io::Error::new(
+            std::io::ErrorKind::InvalidData,
+            format!("frame of {n} bytes exceeds {MAX_FRAME}"),
+        ));
+    }
+    buf.resize(n, 0);
+    s.read_exact(buf)?;
+    Ok(true)
+}
+
+fn write_frame(s: &mut UnixStream, payload: &[u8], out: &mut Vec<u8>) -> std::io::Result<()> {
+    out.clear();
+    out.extend_from_slice(&(payload.len() as u32).to_le_bytes());
+    out.extend_from_slice(payload);
+    s.write_all(out)
+}
+
+/// A running socket server (one accept thread, one thread per connection).
+pub struct UdsServer {
+    path: PathBuf,
+    stop: Arc<AtomicBool>,
+    accept: Option<JoinHandle<()>>,
+}
+
+impl UdsServer {
+    /// Binds `path` (removing a stale socket file) and serves `index` until dropped.
+    pub fn start(path: &Path, index: Arc<GraspIndex>) -> Result<UdsServer, UdsError> {
+        let io = |source| UdsError::Io {
+            path: path.to_path_buf(),
+            source,
+        };
+        if path.exists() {
+            std::fs::remove_file(path).map_err(io)?;
+        }
+        let listener = UnixListener::bind(path).map_err(io)?;
+        let stop = Arc::new(AtomicBool::new(false));
+        let stop2 = stop.clone();
+        let accept = std::thread::Builder::new()
+            .name("graspdb-uds-accept".into())
+            .spawn(move || {
+                for conn in listener.incoming() {
+                    if stop2.load(Ordering::Relaxed) {
+                        break;
+                    }
+                    let Ok(conn) = conn else { continue };
+                    let index = index.clone();
+                    let _ = std::thread::Builder::new()
+                        .name("graspdb-uds-conn".into())
+                        .spawn(move || serve_connection(conn, &index));
+                }
+            })
+            .map_err(io)?;
+        Ok(UdsServer {
+            path: path.to_path_buf(),
+            stop,
+            accept: Some(accept),
+        })
+    }
+
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+}
+
+impl Drop for UdsServer {
+    fn drop(&mut self) {
+        self.stop.store(true, Ordering::Relaxed);
+        // Wake the accept loop so it sees `stop`.
+        let _ = UnixStream::connect(&self.path);
+        if let Some(h) = self.accept.take() {
+            let _ = h.join();
+        }
+        let _ = std::fs::remove_file(&self.path);
+    }
+}
+
+fn serve_connection(mut conn: UnixStream, index: &GraspIndex) {
+    let mut buf = Vec::with_capacity(512);
+    let mut out = Vec::with_capacity(8192);
+    let mut reply;
+    loop {
+        match read_frame(&mut conn, &mut buf) {
+            Ok(true) => {}
+            _ => return,
+        }
+        let decoded: Result<(UdsRequest, usize), _> =
+            bincode::serde::decode_from_slice(&buf, config());
+        reply = QueryReply::empty(0, Status::Ok);
+        match decoded.map(|(r, _)| (r.request_id, r.to_request())) {
+            Ok((_, Ok(req))) => answer(Some(index), &req, &mut reply),
+            Ok((id, Err(e))) => {
+                reply.request_id = id;
+                reply.status = Status::BadRequest as u32;
+                reply.detail = e.code();
+            }
+            Err(_) => {
+                reply.status = Status::BadRequest as u32;
+            }
+        }
+        let Ok(bytes) = bincode::serde::encode_to_vec(UdsReply::from_reply(&reply), config())
+        else {
+            return;
+        };
+        if write_frame(&mut conn, &bytes, &mut out).is_err() {
+            return;
+        }
+    }
+}
+
+/// A socket client.
+pub struct UdsClient {
+    path: PathBuf,
+    stream: UnixStream,
+    buf: Vec<u8>,
+    out: Vec<u8>,
+}
+
+impl UdsClient {
+    pub fn connect(path: &Path) -> Result<UdsClient, UdsError> {
+        let stream = UnixStream::connect(path).map_err(|source| UdsError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Ok(UdsClient {
+            path: path.to_path_buf(),
+            stream,
+            buf: Vec::with_capacity(8192),
+            out: Vec::with_capacity(512),
+        })
+    }
+
+    /// Sends one request and waits for its reply.
+    pub fn query(&mut self, request: &UdsRequest) -> Result<UdsReply, UdsError> {
+        let path = self.path.clone();
+        let io = |source| UdsError::Io {
+            path: path.clone(),
+            source,
+        };
+        let bytes =
+            bincode::serde::encode_to_vec(request, config()).map_err(|e| UdsError::Frame {
+                path: path.clone(),
+                reason: e.to_string(),
+            })?;
+        write_frame(&mut self.stream, &bytes, &mut self.out).map_err(io)?;
+        if !read_frame(&mut self.stream, &mut self.buf).map_err(io)? {
+            return Err(UdsError::Frame {
+                path,
+                reason: "server closed the connection".into(),
+            });
+        }
+        bincode::serde::decode_from_slice(&self.buf, config())
+            .map(|(r, _)| r)
+            .map_err(|e| UdsError::Frame {
+                path: self.path.clone(),
+                reason: e.to_string(),
+            })
+    }
+}
