@@ -63,7 +63,7 @@ fn two_link_chain_matches_hand_computation() {
         (0.0, 0.0),
         (0.7, 0.3),
         (-2.0, -0.9),
-        (1.5707963267948966, 0.8),
+        (std::f64::consts::FRAC_PI_2, 0.8),
     ] {
         let poses = kin.link_poses(&[q1, q2, 0.0]);
         // Tip point (0.3, 0, 0) of l2: T(0,0,0.1)·Rz(q1)·[T(0.2,0,0)·Ry(q2)·(0.3,0,0)].
