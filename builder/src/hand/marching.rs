@@ -15,6 +15,29 @@
 use super::signed_distance::DistanceGrid;
 use nalgebra::Point3;
 use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hasher};
+
+/// A multiplicative hasher for the (sample, sample) edge keys: SipHash is needlessly slow
+/// here and the keys are not adversarial.
+#[derive(Default)]
+struct EdgeHasher(u64);
+
+impl Hasher for EdgeHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.write_u64(u64::from(b));
+        }
+    }
+    fn write_usize(&mut self, v: usize) {
+        self.write_u64(v as u64);
+    }
+    fn write_u64(&mut self, v: u64) {
+        self.0 = (self.0.rotate_left(5) ^ v).wrapping_mul(0x517c_c1b7_2722_0a95);
+    }
+}
 
 /// Corner `c` of a cube is at offset (c & 1, (c >> 1) & 1, (c >> 2) & 1).
 /// The six tetrahedra of the Kuhn split, one per axis permutation, each listed with positive
@@ -55,7 +78,8 @@ pub fn marching_tetrahedra(grid: &DistanceGrid) -> (Vec<Point3<f64>>, Vec<[u32; 
     if nx < 2 || ny < 2 || nz < 2 || grid.values.len() < nx * ny * nz {
         return (positions, triangles);
     }
-    let mut edge_vertex: HashMap<(usize, usize), u32> = HashMap::new();
+    let mut edge_vertex: HashMap<(usize, usize), u32, BuildHasherDefault<EdgeHasher>> =
+        HashMap::default();
     let values = &grid.values;
     let corner_offset = |c: usize| (c & 1) + nx * (((c >> 1) & 1) + ny * ((c >> 2) & 1));
 

@@ -144,7 +144,9 @@ pub fn signed_distance_grid(bodies: &[PosedBody], spacing: f64) -> Result<Distan
                     let row = j * nx;
                     for i in i0..i1 {
                         let p = Point3::new(origin.x + i as f64 * spacing, y, z);
-                        let d = body.radial_distance(&p);
+                        let Some(d) = body.radial_distance_within(&p, band) else {
+                            continue;
+                        };
                         if let Some(v) = slab.get_mut(row + i) {
                             if d < *v {
                                 *v = d;

@@ -99,6 +99,19 @@ impl PosedSuperellipsoid {
         radial_distance_scaled(self.to_body(p_root), self.inv_a, self.pw, self.min_a)
     }
 
+    /// The signed radial distance, or `None` when the point is outside the body-frame box
+    /// [−a − band, a + band] (then its distance exceeds `band`, since the radial distance is
+    /// never below the Euclidean one): a cheap cull before the `powf`s.
+    #[inline]
+    pub fn radial_distance_within(&self, p_root: &Point3<f64>, band: f64) -> Option<f64> {
+        let q = self.to_body(p_root);
+        let a = &self.shape.semi_axes;
+        if q.x.abs() > a[0] + band || q.y.abs() > a[1] + band || q.z.abs() > a[2] + band {
+            return None;
+        }
+        Some(radial_distance_scaled(q, self.inv_a, self.pw, self.min_a))
+    }
+
     /// True when the root-frame point is strictly inside (F < 1).
     #[inline]
     pub fn contains(&self, p_root: &Point3<f64>) -> bool {
