@@ -19,6 +19,8 @@ pub(super) fn parse(bytes: &[u8], origin: &str) -> Result<RawMesh, MeshError> {
     if std::str::from_utf8(bytes).is_err() {
         return Err(malformed("not UTF-8 text (binary data?)".to_string()));
     }
+    // tobj's LoadOptions gains fields with its optional features; keep the update for those.
+    #[allow(clippy::needless_update)]
     let options = tobj::LoadOptions {
         single_index: false,
         triangulate: true,
