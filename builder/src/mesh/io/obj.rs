@@ -19,6 +19,9 @@ pub(super) fn parse(bytes: &[u8], origin: &str) -> Result<RawMesh, MeshError> {
     if std::str::from_utf8(bytes).is_err() {
         return Err(malformed("not UTF-8 text (binary data?)".to_string()));
     }
+    // The struct update covers fields that tobj's optional features (merging, reordering)
+    // add if anything else in the build enables them.
+    #[allow(clippy::needless_update)]
     let options = tobj::LoadOptions {
         single_index: false,
         triangulate: true,
