@@ -750,3 +750,122 @@ fn shared_meshes_load_closed_outward_with_the_documented_counts() {
         assert!(m.mesh.normals.iter().all(|n| (n.norm() - 1.0).abs() < 1e-9));
     }
 }
+
+// ---------------------------------------------------------------- demo objects
+
+use graspdb_builder::mesh::demo_objects::{
+    bottle, bottle_profile, demo_files, mug, mug_sdf, rounded_box,
+};
+
+/// Euler characteristic V − E + F of a closed triangle mesh (E = 3F/2): 2 − 2·genus.
+fn euler(m: &graspdb_builder::mesh::SurfaceMesh) -> i64 {
+    let f = m.triangles.len() as i64;
+    m.vertex_count() as i64 - 3 * f / 2 + f
+}
+
+/// Re-checks a generated mesh the way a loaded file is checked.
+fn check_demo(name: &str, m: &graspdb_builder::mesh::SurfaceMesh, genus: i64) {
+    let raw = RawMesh {
+        positions: m.positions.clone(),
+        triangles: m.triangles.clone(),
+        warnings: vec![],
+    };
+    let again = clean(raw, name).unwrap();
+    let r = &again.report;
+    assert!(
+        r.closed && r.components == 1 && r.flipped_faces == 0,
+        "{name}: {r:?}"
+    );
+    assert_eq!(
+        again.mesh.vertex_count(),
+        m.vertex_count(),
+        "{name}: not welded"
+    );
+    assert_eq!(euler(m), 2 - 2 * genus, "{name}: wrong genus");
+    assert!(
+        (2000..=6000).contains(&m.vertex_count()),
+        "{name}: {} vertices",
+        m.vertex_count()
+    );
+    assert!(m.signed_volume() > 0.0);
+    assert!(longest_side(m) <= 0.30 && longest_side(m) > 0.05, "{name}");
+}
+
+#[test]
+fn demo_mug_is_a_closed_genus_one_surface_on_its_implicit_definition() {
+    let m = mug();
+    check_demo("mug", &m, 1);
+    // Every vertex lies on the zero set of the defining function (to 0.1 mm).
+    let worst = m
+        .positions
+        .iter()
+        .map(|p| mug_sdf(p).abs())
+        .fold(0.0, f64::max);
+    assert!(worst < 1e-4, "vertex {worst} m off the surface");
+    // Volume of the ceramic: outer cylinder minus cavity, ignoring roundings and the
+    // handle (which adds ~2π²·ring·tube²·(236/360) ≈ 1.9e-5 m³): within 15 %.
+    let shell = std::f64::consts::PI * (0.042f64.powi(2) * 0.105 - 0.0345f64.powi(2) * 0.096);
+    let v = m.signed_volume();
+    assert!(
+        v > shell * 0.85 && v < (shell + 2.5e-5) * 1.15,
+        "volume {v} vs shell {shell}"
+    );
+}
+
+#[test]
+fn demo_bottle_matches_its_profile_by_pappus() {
+    let m = bottle();
+    check_demo("bottle", &m, 0);
+    // Volume of revolution π∫r² dz of the analytic profile (trapezoids on 1400 points).
+    let p = bottle_profile();
+    let v: f64 = p
+        .windows(2)
+        .map(|w| std::f64::consts::PI * (w[0].0.powi(2) + w[1].0.powi(2)) / 2.0 * (w[1].1 - w[0].1))
+        .sum();
+    let rel = (m.signed_volume() - v).abs() / v;
+    assert!(rel < 0.01, "bottle volume off by {rel}");
+}
+
+#[test]
+fn demo_box_matches_the_steiner_formulas() {
+    let m = rounded_box();
+    check_demo("box", &m, 0);
+    // Inner box (A, B, C) grown by a ball of radius r: V = ABC + r·S + πr²(A+B+C) + 4/3πr³,
+    // S_total = S + 2πr(A+B+C) + 4πr².
+    let r = 0.012;
+    let [a, b, c] = [0.1 - 2.0 * r, 0.07 - 2.0 * r, 0.18 - 2.0 * r];
+    let pi = std::f64::consts::PI;
+    let s = 2.0 * (a * b + b * c + c * a);
+    let v = a * b * c + r * s + pi * r * r * (a + b + c) + 4.0 / 3.0 * pi * r.powi(3);
+    let area = s + 2.0 * pi * r * (a + b + c) + 4.0 * pi * r * r;
+    assert!(
+        (m.signed_volume() - v).abs() / v < 0.005,
+        "volume {} vs {v}",
+        m.signed_volume()
+    );
+    assert!(
+        (m.area() - area).abs() / area < 0.005,
+        "area {} vs {area}",
+        m.area()
+    );
+}
+
+#[test]
+fn demo_files_are_committed_and_regenerate_byte_for_byte() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../data/objects");
+    let mut total = 0;
+    for (name, bytes) in demo_files() {
+        let path = dir.join(name);
+        let stored = std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        assert!(
+            stored == bytes,
+            "{name} differs from a fresh generation: rerun make_demo_objects"
+        );
+        total += stored.len();
+        // And they load as what they are.
+        let m = load_mesh(&path).unwrap();
+        assert!(m.report.closed, "{name}");
+        assert_eq!(m.report.flipped_faces, 0, "{name}");
+    }
+    assert!(total < 500_000, "demo objects take {total} bytes");
+}
