@@ -4,7 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 /// Parameters of the whole build.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(default)]
 pub struct BuildParameters {
     pub hand_mesh: HandMeshParams,
@@ -13,19 +13,6 @@ pub struct BuildParameters {
     pub matching: MatchingParams,
     pub adjustment: AdjustmentParams,
     pub stability: StabilityParams,
-}
-
-impl Default for BuildParameters {
-    fn default() -> Self {
-        BuildParameters {
-            hand_mesh: HandMeshParams::default(),
-            sampling: SamplingParams::default(),
-            geodesic: GeodesicParams::default(),
-            matching: MatchingParams::default(),
-            adjustment: AdjustmentParams::default(),
-            stability: StabilityParams::default(),
-        }
-    }
 }
 
 /// Hand mesh by marching cubes over superellipsoid distances (paper §III-A).

@@ -1,5 +1,7 @@
 //! Triangle meshes: the [`SurfaceMesh`] every stage shares, file input, clean-up and sampling.
 
+pub mod primitives;
+
 use nalgebra::{Point3, Vector3};
 
 /// A welded triangle mesh with area-weighted unit vertex normals.

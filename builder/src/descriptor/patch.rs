@@ -1,0 +1,236 @@
+//! One full [`PatchDescriptor`] (paper §IV-A to §IV-C), and all of them for a sample list.
+//!
+//! Order of work for one vertex: fast marching to R; M contours; a first resampling of each
+//! closed loop from an arbitrary (deterministic) start; the quadric fit of all M×K points in a
+//! tangent frame at the centre → κ, λmin, λmax; then each closed loop is resampled again so that
+//! point 0 lies exactly on the λmin ray (polar angle 0, the schema's rule); finally Sd (eq. 4)
+//! and the normal variation n_{m,k}·n are computed from the final points.
+
+use nalgebra::{Point3, Vector3};
+use rayon::prelude::*;
+
+use graspdb_schema::params::GeodesicParams;
+use graspdb_schema::PatchDescriptor;
+
+use super::quadric::{Curvatures, Quadric};
+use super::shape_index::{curvedness, shape_index};
+use super::symmetry::{symmetry_distance, SymmetryScratch};
+use crate::geodesic::circles::{contour_levels, resample_levels, GeodesicCircles};
+use crate::geodesic::{FastMarching, MeshTopology};
+use crate::mesh::SurfaceMesh;
+
+/// R, M and K of the geodesic circles.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DescriptorParams {
+    /// Outer radius R (m).
+    pub radius: f64,
+    /// M, circles at radii R·m/M.
+    pub circles: usize,
+    /// K, points per circle.
+    pub points: usize,
+}
+
+impl From<&GeodesicParams> for DescriptorParams {
+    fn from(p: &GeodesicParams) -> Self {
+        DescriptorParams {
+            radius: p.radius,
+            circles: p.circles as usize,
+            points: p.points as usize,
+        }
+    }
+}
+
+impl Default for DescriptorParams {
+    fn default() -> Self {
+        DescriptorParams::from(&GeodesicParams::default())
+    }
+}
+
+/// A descriptor together with the circles it was computed from (for `inspect` and pictures).
+#[derive(Debug, Clone, PartialEq)]
+pub struct DescribedPatch {
+    pub descriptor: PatchDescriptor,
+    /// The final circles (start on λmin), with normals negated when the patch was described
+    /// with negated normals.
+    pub circles: GeodesicCircles,
+}
+
+/// Why a patch could not be described.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum DescriptorError {
+    #[error("vertex {vertex} is out of range (the mesh has {count} vertices)")]
+    VertexOutOfRange { vertex: u32, count: usize },
+    #[error("invalid geodesic parameters: radius {radius} m, {circles} circles, {points} points (need R > 0, M ≥ 1, 2 ≤ K ≤ 65535, M ≤ 65535)")]
+    InvalidParams {
+        radius: f64,
+        circles: usize,
+        points: usize,
+    },
+    #[error("vertex {vertex} has no usable normal (it touches no face)")]
+    NoNormal { vertex: u32 },
+    #[error("no geodesic circle could be traced around vertex {vertex} (isolated vertex, or every neighbour beyond reach)")]
+    NoContour { vertex: u32 },
+    #[error("the quadric fit around vertex {vertex} is degenerate (the circle points do not span the tangent plane)")]
+    DegenerateFit { vertex: u32 },
+}
+
+/// Describes the patch around `vertex` (paper §IV-A to §IV-C).
+///
+/// With `negate_normals` (the hand, paper §IV-B) the surface is described as seen from the
+/// other side: every normal — the centre's and the circles' — is negated, and the circles are
+/// traversed the other way so that they stay counter-clockwise about the (negated) normal.
+/// The curvatures then change sign (a convex finger gives Si ≈ −1).
+pub fn describe_patch(
+    mesh: &SurfaceMesh,
+    topo: &MeshTopology,
+    fm: &mut FastMarching,
+    vertex: u32,
+    params: &DescriptorParams,
+    negate_normals: bool,
+) -> Result<DescribedPatch, DescriptorError> {
+    let count = mesh.vertex_count();
+    let (Some(&centre), Some(&vertex_normal)) = (
+        mesh.positions.get(vertex as usize),
+        mesh.normals.get(vertex as usize),
+    ) else {
+        return Err(DescriptorError::VertexOutOfRange { vertex, count });
+    };
+    let DescriptorParams {
+        radius,
+        circles: m,
+        points: k,
+    } = *params;
+    if !(radius > 0.0 && radius.is_finite()) || m == 0 || m > 65535 || !(2..=65535).contains(&k) {
+        return Err(DescriptorError::InvalidParams {
+            radius,
+            circles: m,
+            points: k,
+        });
+    }
+    let len = vertex_normal.norm();
+    if len.is_nan() || len <= 0.5 {
+        return Err(DescriptorError::NoNormal { vertex });
+    }
+    let sign = if negate_normals { -1.0 } else { 1.0 };
+    let n = vertex_normal * (sign / len);
+
+    fm.run(mesh, topo, vertex, radius);
+    let radii: Vec<f64> = (1..=m).map(|i| radius * i as f64 / m as f64).collect();
+    let mut levels = contour_levels(mesh, topo, fm, &radii);
+    if negate_normals {
+        for poly in levels.iter_mut().filter_map(|l| l.polyline.as_mut()) {
+            poly.reverse();
+            poly.normals.iter_mut().for_each(|x| *x = -*x);
+        }
+    }
+
+    // A deterministic tangent basis (i, j, k = n) for the fit.
+    let helper = if n.x.abs() < 0.6 {
+        Vector3::x()
+    } else if n.y.abs() < 0.6 {
+        Vector3::y()
+    } else {
+        Vector3::z()
+    };
+    let bi = (helper - n * helper.dot(&n)).normalize();
+    let bj = n.cross(&bi);
+
+    let first = resample_levels(&levels, &centre, &n, &bi, k)
+        .ok_or(DescriptorError::NoContour { vertex })?;
+    let local = |q: &Point3<f64>| {
+        let d = q - centre;
+        [d.dot(&bi), d.dot(&bj), d.dot(&n)]
+    };
+    let quadric = Quadric::fit(first.points.iter().flatten().map(local), radius)
+        .ok_or(DescriptorError::DegenerateFit { vertex })?;
+    let curv = Curvatures::from_quadric(&quadric, radius);
+    let mut lambda_min = (bi * curv.dir_min.x + bj * curv.dir_min.y).normalize();
+    if !curv.umbilic {
+        // Fix the sign of λmin intrinsically (so it follows a rigid motion): the third moment
+        // of the circle points along λmin is made non-negative.
+        let m3: f64 = first
+            .points
+            .iter()
+            .flatten()
+            .map(|q| (q - centre).dot(&lambda_min).powi(3))
+            .sum();
+        if m3 < 0.0 {
+            lambda_min = -lambda_min;
+        }
+    }
+    let lambda_max = n.cross(&lambda_min);
+
+    let circles = resample_levels(&levels, &centre, &n, &lambda_min, k)
+        .ok_or(DescriptorError::NoContour { vertex })?;
+
+    let frame_coords: Vec<[f64; 3]> = circles
+        .points
+        .iter()
+        .flatten()
+        .map(|q| {
+            let d = q - centre;
+            [d.dot(&lambda_min), d.dot(&lambda_max), d.dot(&n)]
+        })
+        .collect();
+    let sd = symmetry_distance(&frame_coords, &mut SymmetryScratch::default());
+    let normal_variation: Vec<f32> = circles
+        .normals
+        .iter()
+        .flatten()
+        .map(|x| x.dot(&n) as f32)
+        .collect();
+
+    let descriptor = PatchDescriptor {
+        vertex,
+        position: [centre.x, centre.y, centre.z],
+        frame: [
+            [lambda_min.x, lambda_min.y, lambda_min.z],
+            [lambda_max.x, lambda_max.y, lambda_max.z],
+            [n.x, n.y, n.z],
+        ],
+        kappa_min: curv.kappa_min,
+        kappa_max: curv.kappa_max,
+        shape_index: shape_index(&curv),
+        curvedness: curvedness(&curv),
+        symmetry_distance: sd,
+        umbilic: curv.umbilic,
+        circles: m as u16,
+        points: k as u16,
+        normal_variation,
+        circle_complete: circles.complete.clone(),
+    };
+    Ok(DescribedPatch {
+        descriptor,
+        circles,
+    })
+}
+
+/// Describes every vertex of `samples` in parallel (rayon, one [`FastMarching`] workspace per
+/// worker), building the topology once. Results are in `samples` order.
+pub fn describe_samples(
+    mesh: &SurfaceMesh,
+    samples: &[u32],
+    params: &DescriptorParams,
+) -> Vec<Result<PatchDescriptor, DescriptorError>> {
+    let topo = MeshTopology::new(mesh);
+    describe_samples_with(mesh, &topo, samples, params, false)
+}
+
+/// [`describe_samples`] with a prebuilt topology and the normal-negation flag (for the hand).
+pub fn describe_samples_with(
+    mesh: &SurfaceMesh,
+    topo: &MeshTopology,
+    samples: &[u32],
+    params: &DescriptorParams,
+    negate_normals: bool,
+) -> Vec<Result<PatchDescriptor, DescriptorError>> {
+    samples
+        .par_iter()
+        .map_init(
+            || FastMarching::new(mesh.vertex_count()),
+            |fm, &v| {
+                describe_patch(mesh, topo, fm, v, params, negate_normals).map(|p| p.descriptor)
+            },
+        )
+        .collect()
+}
