@@ -1,6 +1,11 @@
 //! Triangle meshes: the [`SurfaceMesh`] every stage shares, file input, clean-up and sampling.
 
+pub mod cleanup;
+pub mod io;
+pub mod ply_write;
 pub mod primitives;
+pub mod sampling;
+pub mod scale;
 
 use nalgebra::{Point3, Vector3};
 
