@@ -4,6 +4,7 @@ pub mod cleanup;
 pub mod demo_objects;
 pub mod io;
 pub mod ply_write;
+pub mod primitives;
 pub mod sampling;
 pub mod scale;
 
