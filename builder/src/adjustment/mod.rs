@@ -1,1 +1,173 @@
-//! (in progress)
+//! The final hand configuration (paper §V-A): from a matched placement, the closest
+//! penetration-free palm pose ([`palm`]), then each finger from proximal to distal opened out of
+//! penetration or closed onto the object ([`fingers`]).
+//!
+//! The stages see the hand through [`ArticulatedHand`] (forward kinematics, couplings, limits)
+//! and the object through [`crate::collision::ObjectModel`]. Penetration of a body is
+//! [`crate::collision::body_penetration`]; "free" means depth ≤
+//! `AdjustmentParams::penetration_tolerance` (0.5 mm).
+
+pub mod fingers;
+pub mod palm;
+
+use crate::collision::{body_penetration, HandBody, ObjectModel};
+use graspdb_schema::hand::HandModel;
+use nalgebra::Isometry3;
+
+pub use fingers::{adjust_fingers, FingerOutcome, FingerState};
+pub use palm::{adjust_palm, palm_neighbourhood, PalmOutcome, PalmSample, PalmStart};
+
+/// What the adjustment needs of a hand: its model, its couplings and its forward kinematics.
+pub trait ArticulatedHand {
+    /// The validated model (joints, limits, fingers).
+    fn model(&self) -> &HandModel;
+    /// Applies mimic couplings and clamps every joint into its limits, in place.
+    fn apply_couplings(&self, joints: &mut [f64]);
+    /// Every superellipsoid posed in the hand-root frame (root ← body) for `joints`.
+    fn root_bodies(&self, joints: &[f64]) -> Vec<HandBody>;
+}
+
+/// Which links each joint moves, and the fingers' joints, resolved once per hand.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HandStructure {
+    /// `moves[j][l]`: link `l` moves when joint `j` (or a joint coupled to it) moves.
+    pub moves: Vec<Vec<bool>>,
+    /// Fingers: name and actuated joint indices, proximal first.
+    pub fingers: Vec<(String, Vec<usize>)>,
+    /// Links moved by no finger joint: the palm as far as the adjustment is concerned.
+    pub palm_links: Vec<bool>,
+    /// Joint limits [lower, upper] by joint index.
+    pub limits: Vec<[f64; 2]>,
+}
+
+/// A hand model whose fingers or joints the adjustment cannot use.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum StructureError {
+    #[error("hand {hand}: {field}: {reason}")]
+    Invalid {
+        hand: String,
+        field: String,
+        reason: String,
+    },
+}
+
+impl HandStructure {
+    /// Resolves the link subtrees of every joint and the fingers' joint indices.
+    pub fn new(model: &HandModel) -> Result<HandStructure, StructureError> {
+        let err = |field: String, reason: String| StructureError::Invalid {
+            hand: model.name.clone(),
+            field,
+            reason,
+        };
+        let link_index = |name: &str| model.links.iter().position(|l| l.name == name);
+        let joint_index = |name: &str| model.joints.iter().position(|j| j.name == name);
+        let nl = model.links.len();
+        // Children of each link through joints.
+        let mut children: Vec<Vec<usize>> = vec![Vec::new(); nl];
+        let mut child_of_joint = Vec::with_capacity(model.joints.len());
+        for (j, joint) in model.joints.iter().enumerate() {
+            let p = link_index(&joint.parent).ok_or_else(|| {
+                err(
+                    format!("joints[{j}].parent"),
+                    format!("unknown link {:?}", joint.parent),
+                )
+            })?;
+            let c = link_index(&joint.child).ok_or_else(|| {
+                err(
+                    format!("joints[{j}].child"),
+                    format!("unknown link {:?}", joint.child),
+                )
+            })?;
+            children[p].push(c);
+            child_of_joint.push(c);
+        }
+        let subtree = |root: usize| {
+            let mut mark = vec![false; nl];
+            let mut stack = vec![root];
+            // A validated model is a tree; the mark stops a malformed cycle from looping.
+            while let Some(l) = stack.pop() {
+                if std::mem::replace(&mut mark[l], true) {
+                    continue;
+                }
+                stack.extend(children[l].iter().copied());
+            }
+            mark
+        };
+        let mut moves: Vec<Vec<bool>> = child_of_joint.iter().map(|&c| subtree(c)).collect();
+        // A joint also moves what its followers move.
+        for (j, joint) in model.joints.iter().enumerate() {
+            if let Some(m) = &joint.mimic {
+                if let Some(leader) = joint_index(&m.joint) {
+                    let follower = moves[j].clone();
+                    for (l, f) in follower.into_iter().enumerate() {
+                        moves[leader][l] |= f;
+                    }
+                }
+            }
+        }
+        let mut fingers = Vec::new();
+        let mut palm_links = vec![true; nl];
+        for (f, finger) in model.fingers.iter().enumerate() {
+            let mut idx = Vec::new();
+            for (k, name) in finger.joints.iter().enumerate() {
+                let j = joint_index(name).ok_or_else(|| {
+                    err(
+                        format!("fingers[{f}].joints[{k}]"),
+                        format!("unknown joint {name:?}"),
+                    )
+                })?;
+                for (l, m) in moves[j].iter().enumerate() {
+                    if *m {
+                        palm_links[l] = false;
+                    }
+                }
+                idx.push(j);
+            }
+            fingers.push((finger.name.clone(), idx));
+        }
+        let limits = model.joints.iter().map(|j| j.limits).collect();
+        Ok(HandStructure {
+            moves,
+            fingers,
+            palm_links,
+            limits,
+        })
+    }
+
+    /// Links moved by any joint of finger `f`.
+    pub fn finger_links(&self, f: usize) -> Vec<bool> {
+        let nl = self.palm_links.len();
+        let mut out = vec![false; nl];
+        if let Some((_, joints)) = self.fingers.get(f) {
+            for &j in joints {
+                for (l, m) in self.moves[j].iter().enumerate() {
+                    out[l] |= *m;
+                }
+            }
+        }
+        out
+    }
+}
+
+/// Largest penetration depth of the bodies of the links marked in `links`, with the hand at
+/// `joints` and object ← root `pose`. Stops early once above `stop_above`.
+pub fn links_penetration(
+    hand: &impl ArticulatedHand,
+    object: &ObjectModel,
+    pose: &Isometry3<f64>,
+    joints: &[f64],
+    links: &[bool],
+    stop_above: f64,
+) -> f64 {
+    let mut worst: f64 = 0.0;
+    for b in hand.root_bodies(joints) {
+        if !links.get(b.link as usize).copied().unwrap_or(false) {
+            continue;
+        }
+        worst = worst.max(body_penetration(object, &b.moved(pose), stop_above));
+        if worst > stop_above {
+            break;
+        }
+    }
+    worst
+}

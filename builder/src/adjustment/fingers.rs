@@ -1,0 +1,155 @@
+//! Finger adjustment (paper §V-A): finger by finger, each actuated joint from proximal to
+//! distal. A joint whose moving links (its subtree, with coupled joints) penetrate is opened
+//! in steps of `finger_step` until they are free; a free one is closed in steps until the
+//! next step would penetrate, and the contact angle is then refined by bisection, so the
+//! links end touching with depth ≤ `penetration_tolerance`; or the joint reaches its limit
+//! free. Every value set goes through the hand's couplings and is clamped into the limits.
+
+use super::{links_penetration, ArticulatedHand, HandStructure};
+use crate::collision::ObjectModel;
+use graspdb_schema::params::AdjustmentParams;
+use nalgebra::Isometry3;
+
+/// Bisection steps that refine a contact angle (step / 2⁶ ≈ 0.02°).
+const BISECTIONS: usize = 6;
+
+/// How a joint ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FingerState {
+    /// Touching the object with depth ≤ tolerance.
+    Contact,
+    /// Closed to its upper limit without touching.
+    FreeAtLimit,
+    /// Still penetrating at its opening limit.
+    Penetrating,
+}
+
+/// The finger adjustment's result.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FingerOutcome {
+    /// Joint values, couplings applied.
+    pub joints: Vec<f64>,
+    /// Per finger, per actuated joint (structure order).
+    pub states: Vec<Vec<FingerState>>,
+    /// Penetration evaluations performed.
+    pub evaluations: usize,
+}
+
+impl FingerOutcome {
+    /// True when some joint stayed penetrating.
+    pub fn penetrating(&self) -> bool {
+        self.states
+            .iter()
+            .flatten()
+            .any(|s| *s == FingerState::Penetrating)
+    }
+
+    /// True when at least one joint ended in contact.
+    pub fn any_contact(&self) -> bool {
+        self.states
+            .iter()
+            .flatten()
+            .any(|s| *s == FingerState::Contact)
+    }
+}
+
+fn set_joint(hand: &impl ArticulatedHand, q: &mut [f64], j: usize, value: f64) {
+    if let Some(v) = q.get_mut(j) {
+        *v = value;
+    }
+    hand.apply_couplings(q);
+}
+
+/// Adjusts every finger at object ← root `pose`, starting from `joints`.
+pub fn adjust_fingers(
+    hand: &impl ArticulatedHand,
+    structure: &HandStructure,
+    object: &ObjectModel,
+    pose: &Isometry3<f64>,
+    joints: &[f64],
+    params: &AdjustmentParams,
+) -> FingerOutcome {
+    let tol = params.penetration_tolerance;
+    let step = params.finger_step.abs().max(1e-4);
+    let mut q = joints.to_vec();
+    hand.apply_couplings(&mut q);
+    let mut evaluations = 0usize;
+    let mut states = Vec::with_capacity(structure.fingers.len());
+    for (_, finger_joints) in &structure.fingers {
+        let mut finger_states = Vec::with_capacity(finger_joints.len());
+        for &j in finger_joints {
+            let (Some(links), Some(&[lower, upper])) =
+                (structure.moves.get(j), structure.limits.get(j))
+            else {
+                continue;
+            };
+            let mut pen = |q: &[f64]| {
+                evaluations += 1;
+                links_penetration(hand, object, pose, q, links, tol)
+            };
+            let start = q.get(j).copied().unwrap_or(lower);
+            let state = if pen(&q) > tol {
+                // Open until free.
+                let mut deep = start;
+                let mut state = FingerState::Penetrating;
+                loop {
+                    let next = (deep - step).max(lower);
+                    set_joint(hand, &mut q, j, next);
+                    if pen(&q) <= tol {
+                        // Free at `next`, penetrating at `deep`: refine towards the contact.
+                        let mut free = next;
+                        for _ in 0..BISECTIONS {
+                            let mid = 0.5 * (free + deep);
+                            set_joint(hand, &mut q, j, mid);
+                            if pen(&q) <= tol {
+                                free = mid;
+                            } else {
+                                deep = mid;
+                            }
+                        }
+                        set_joint(hand, &mut q, j, free);
+                        state = FingerState::Contact;
+                        break;
+                    }
+                    if next <= lower {
+                        break;
+                    }
+                    deep = next;
+                }
+                state
+            } else {
+                // Close until the next step would penetrate.
+                let mut free = start;
+                loop {
+                    if free >= upper {
+                        break FingerState::FreeAtLimit;
+                    }
+                    let next = (free + step).min(upper);
+                    set_joint(hand, &mut q, j, next);
+                    if pen(&q) > tol {
+                        let mut deep = next;
+                        for _ in 0..BISECTIONS {
+                            let mid = 0.5 * (free + deep);
+                            set_joint(hand, &mut q, j, mid);
+                            if pen(&q) <= tol {
+                                free = mid;
+                            } else {
+                                deep = mid;
+                            }
+                        }
+                        set_joint(hand, &mut q, j, free);
+                        break FingerState::Contact;
+                    }
+                    free = next;
+                }
+            };
+            finger_states.push(state);
+        }
+        states.push(finger_states);
+    }
+    FingerOutcome {
+        joints: q,
+        states,
+        evaluations,
+    }
+}

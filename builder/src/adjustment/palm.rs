@@ -1,0 +1,158 @@
+//! Palm adjustment (paper §V-A): the penetration-free palm pose closest to the matched one.
+//!
+//! The 6-D neighbourhood of the placement is sampled deterministically (SplitMix64 from
+//! `AdjustmentParams::seed`): `palm_samples` translations uniform in the ball of radius
+//! `palm_translation` and rotation vectors uniform in the ball of radius `palm_rotation`,
+//! rotations taken about the placement's contact point (the pivot), so a pure rotation keeps
+//! the matched patch where it was. Candidates are tried in increasing distance
+//! d = |Δt| + w·|Δθ| (w = `rotation_weight`, m/rad), the placement itself first; the first
+//! one that passes is the closest sampled penetration-free pose.
+//!
+//! A pose passes when the palm bodies are free and every finger is free either in the
+//! preshape or opened to its limits (the fingers are adjusted afterwards).
+
+use super::{links_penetration, ArticulatedHand, HandStructure};
+use crate::collision::ObjectModel;
+use graspdb_schema::params::AdjustmentParams;
+use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
+
+/// A sampled palm perturbation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PalmSample {
+    pub translation: Vector3<f64>,
+    /// Rotation vector (axis · angle, rad).
+    pub rotation: Vector3<f64>,
+    /// d = |Δt| + w·|Δθ|.
+    pub distance: f64,
+}
+
+/// The outcome of the palm adjustment.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PalmOutcome {
+    /// Object ← hand root, penetration-free.
+    pub pose: Isometry3<f64>,
+    /// The perturbation applied (zero when the placement was already free).
+    pub sample: PalmSample,
+    /// Candidates tested (1 = the placement itself).
+    pub tested: usize,
+}
+
+struct SplitMix64(u64);
+
+impl SplitMix64 {
+    fn next_f64(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^= z >> 31;
+        (z >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// Uniform in the unit ball, by rejection from the cube.
+    fn in_unit_ball(&mut self) -> Vector3<f64> {
+        loop {
+            let v = Vector3::new(
+                2.0 * self.next_f64() - 1.0,
+                2.0 * self.next_f64() - 1.0,
+                2.0 * self.next_f64() - 1.0,
+            );
+            if v.norm_squared() <= 1.0 {
+                return v;
+            }
+        }
+    }
+}
+
+/// The deterministic neighbourhood, sorted by distance, the zero perturbation first.
+pub fn palm_neighbourhood(params: &AdjustmentParams) -> Vec<PalmSample> {
+    let mut rng = SplitMix64(params.seed);
+    let zero = PalmSample {
+        translation: Vector3::zeros(),
+        rotation: Vector3::zeros(),
+        distance: 0.0,
+    };
+    let mut out = vec![zero];
+    let rt = params.palm_translation.max(0.0);
+    let rr = params.palm_rotation.max(0.0);
+    for _ in 0..params.palm_samples {
+        let translation = rng.in_unit_ball() * rt;
+        let rotation = rng.in_unit_ball() * rr;
+        let distance = translation.norm() + params.rotation_weight * rotation.norm();
+        out.push(PalmSample {
+            translation,
+            rotation,
+            distance,
+        });
+    }
+    out.sort_by(|a, b| a.distance.total_cmp(&b.distance));
+    out
+}
+
+/// `pose` perturbed by `s`, rotating about `pivot` (object frame).
+pub fn perturbed(pose: &Isometry3<f64>, pivot: &Point3<f64>, s: &PalmSample) -> Isometry3<f64> {
+    let rot = UnitQuaternion::from_scaled_axis(s.rotation);
+    let about =
+        Translation3::from(pivot.coords + s.translation) * rot * Translation3::from(-pivot.coords);
+    about * pose
+}
+
+/// Where the palm adjustment starts.
+#[derive(Debug, Clone, Copy)]
+pub struct PalmStart<'a> {
+    /// Object ← hand root of the placement.
+    pub pose: Isometry3<f64>,
+    /// The matched contact point (object frame): rotations are about it.
+    pub pivot: Point3<f64>,
+    /// The preshape's joint values, couplings applied.
+    pub joints: &'a [f64],
+}
+
+/// The closest sampled penetration-free palm pose, or `None` when no sample passes.
+pub fn adjust_palm(
+    hand: &impl ArticulatedHand,
+    structure: &HandStructure,
+    object: &ObjectModel,
+    start: &PalmStart<'_>,
+    neighbourhood: &[PalmSample],
+    params: &AdjustmentParams,
+) -> Option<PalmOutcome> {
+    let (pose, pivot, joints) = (&start.pose, &start.pivot, start.joints);
+    let tol = params.penetration_tolerance;
+    // Each finger opened fully: its joints at their lower limits, couplings applied.
+    let opened: Vec<Vec<f64>> = structure
+        .fingers
+        .iter()
+        .map(|(_, js)| {
+            let mut q = joints.to_vec();
+            for &j in js {
+                if let (Some(v), Some(l)) = (q.get_mut(j), structure.limits.get(j)) {
+                    *v = l[0];
+                }
+            }
+            hand.apply_couplings(&mut q);
+            q
+        })
+        .collect();
+    let finger_links: Vec<Vec<bool>> = (0..structure.fingers.len())
+        .map(|f| structure.finger_links(f))
+        .collect();
+    for (tested, s) in neighbourhood.iter().enumerate() {
+        let candidate = perturbed(pose, pivot, s);
+        if links_penetration(hand, object, &candidate, joints, &structure.palm_links, tol) > tol {
+            continue;
+        }
+        let fingers_ok = finger_links.iter().zip(&opened).all(|(links, open)| {
+            links_penetration(hand, object, &candidate, joints, links, tol) <= tol
+                || links_penetration(hand, object, &candidate, open, links, tol) <= tol
+        });
+        if fingers_ok {
+            return Some(PalmOutcome {
+                pose: candidate,
+                sample: *s,
+                tested: tested + 1,
+            });
+        }
+    }
+    None
+}
