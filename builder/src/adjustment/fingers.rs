@@ -69,7 +69,7 @@ pub fn adjust_fingers(
     joints: &[f64],
     params: &AdjustmentParams,
 ) -> FingerOutcome {
-    let tol = params.penetration_tolerance;
+    let tol = super::free_threshold(params);
     let step = params.finger_step.abs().max(1e-4);
     let mut q = joints.to_vec();
     hand.apply_couplings(&mut q);

@@ -5,7 +5,7 @@
 //! The stages see the hand through [`ArticulatedHand`] (forward kinematics, couplings, limits)
 //! and the object through [`crate::collision::ObjectModel`]. Penetration of a body is
 //! [`crate::collision::body_penetration`]; "free" means depth ≤
-//! `AdjustmentParams::penetration_tolerance` (0.5 mm).
+//! [`free_threshold`] (half of `AdjustmentParams::penetration_tolerance`, 0.5 mm).
 
 pub mod fingers;
 pub mod palm;
@@ -16,6 +16,14 @@ use nalgebra::Isometry3;
 
 pub use fingers::{adjust_fingers, FingerOutcome, FingerState};
 pub use palm::{adjust_palm, palm_neighbourhood, PalmOutcome, PalmSample, PalmStart};
+
+/// Measured depth at or below which the adjustment calls a body free: half the tolerance.
+/// Depth is measured at surface points ≤ `surface_spacing` apart, which can miss the deepest
+/// point of a curved body by up to s²/(2r) (0.12 mm for s = 2 mm, a fingertip of r = 8 mm);
+/// the other half of the tolerance absorbs that, so the true depth stays ≤ the tolerance.
+pub fn free_threshold(params: &graspdb_schema::params::AdjustmentParams) -> f64 {
+    0.5 * params.penetration_tolerance
+}
 
 /// What the adjustment needs of a hand: its model, its couplings and its forward kinematics.
 pub trait ArticulatedHand {

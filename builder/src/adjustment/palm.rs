@@ -5,7 +5,8 @@
 //! `palm_translation` and rotation vectors uniform in the ball of radius `palm_rotation`,
 //! rotations taken about the placement's contact point (the pivot), so a pure rotation keeps
 //! the matched patch where it was. Candidates are tried in increasing distance
-//! d = |Δt| + w·|Δθ| (w = `rotation_weight`, m/rad), the placement itself first; the first
+//! d = |Δt| + w·|Δθ| (w = `rotation_weight`, m/rad), the placement itself first, with pure
+//! retreats along the contact normal added; the first
 //! one that passes is the closest sampled penetration-free pose.
 //!
 //! A pose passes when the palm bodies are free and every finger is free either in the
@@ -64,8 +65,15 @@ impl SplitMix64 {
     }
 }
 
-/// The deterministic neighbourhood, sorted by distance, the zero perturbation first.
-pub fn palm_neighbourhood(params: &AdjustmentParams) -> Vec<PalmSample> {
+/// Pure retreats along the contact normal added to the random samples (1/16 of the radius
+/// apart): backing straight off the surface is the most common fix, and random samples in
+/// 6-D are too sparse to land near that one direction.
+const RETREAT_STEPS: usize = 16;
+
+/// The deterministic neighbourhood, sorted by distance, the zero perturbation first: the
+/// random samples plus [`RETREAT_STEPS`] translations along `retreat` (the object's outward
+/// normal at the contact; ignored when zero).
+pub fn palm_neighbourhood(params: &AdjustmentParams, retreat: &Vector3<f64>) -> Vec<PalmSample> {
     let mut rng = SplitMix64(params.seed);
     let zero = PalmSample {
         translation: Vector3::zeros(),
@@ -84,6 +92,16 @@ pub fn palm_neighbourhood(params: &AdjustmentParams) -> Vec<PalmSample> {
             rotation,
             distance,
         });
+    }
+    if let Some(dir) = retreat.try_normalize(1e-12) {
+        for k in 1..=RETREAT_STEPS {
+            let translation = dir * (rt * k as f64 / RETREAT_STEPS as f64);
+            out.push(PalmSample {
+                translation,
+                rotation: Vector3::zeros(),
+                distance: translation.norm(),
+            });
+        }
     }
     out.sort_by(|a, b| a.distance.total_cmp(&b.distance));
     out
@@ -118,7 +136,7 @@ pub fn adjust_palm(
     params: &AdjustmentParams,
 ) -> Option<PalmOutcome> {
     let (pose, pivot, joints) = (&start.pose, &start.pivot, start.joints);
-    let tol = params.penetration_tolerance;
+    let tol = super::free_threshold(params);
     // Each finger opened fully: its joints at their lower limits, couplings applied.
     let opened: Vec<Vec<f64>> = structure
         .fingers
