@@ -16,6 +16,7 @@ pub mod geodesic;
 pub mod hand;
 pub mod matching;
 pub mod mesh;
+pub mod pipeline;
 pub mod scene;
 pub mod stability;
 pub mod testdata;

@@ -403,6 +403,7 @@ pub fn synthetic_input(objects: usize, grasps_per_set: usize, seed: u64) -> Inde
                             link: 0,
                         })
                         .collect(),
+                    bodies: vec![],
                 }
             })
             .collect();

@@ -587,6 +587,7 @@ pub(crate) mod tests {
             epsilon: eps,
             stable: eps > 0.0,
             contacts: vec![],
+            bodies: vec![],
         }
     }
 

@@ -50,4 +50,21 @@ pub struct Grasp {
     pub stable: bool,
     /// Contacts, clustered per link, object frame.
     pub contacts: Vec<Contact>,
+    /// Every superellipsoid of the hand at this grasp, posed in the object frame, so the grasp
+    /// can be checked without the hand's kinematics.
+    #[serde(default)]
+    pub bodies: Vec<BodyPose>,
+}
+
+/// One hand superellipsoid posed in the object frame.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BodyPose {
+    /// Index of the hand link (into `HandModel::links`).
+    pub link: u16,
+    /// Object ← body.
+    pub pose: Pose,
+    /// a1, a2, a3 (m).
+    pub semi_axes: [f64; 3],
+    /// ε1, ε2.
+    pub exponents: [f64; 2],
 }

@@ -9,13 +9,14 @@ pub mod descriptor;
 pub mod grasp;
 pub mod hand;
 pub mod ipc;
+pub mod json;
 pub mod keys;
 pub mod params;
 pub mod pose;
 pub mod store_records;
 
 pub use descriptor::PatchDescriptor;
-pub use grasp::{Contact, Grasp, HandPlacement};
+pub use grasp::{BodyPose, Contact, Grasp, HandPlacement};
 pub use hand::{HandModel, HandModelError};
 pub use params::BuildParameters;
 pub use pose::Pose;

@@ -141,6 +141,8 @@ pub struct StabilityParams {
     pub friction: f64,
     /// Edges of the linearised friction cone.
     pub cone_edges: u32,
+    /// Contact clusters kept per hand link (k-means), so the 6-D wrench hull stays small.
+    pub contacts_per_link: u32,
 }
 
 impl Default for StabilityParams {
@@ -149,6 +151,7 @@ impl Default for StabilityParams {
             contact_distance: 0.006,
             friction: 0.5,
             cone_edges: 8,
+            contacts_per_link: 2,
         }
     }
 }

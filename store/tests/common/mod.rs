@@ -90,6 +90,7 @@ pub fn grasp(preshape: &str, rank: u32) -> Grasp {
             normal: [0.0, 0.0, 1.0],
             link: 0,
         }],
+        bodies: vec![],
     }
 }
 

@@ -1,0 +1,208 @@
+//! The per-object flow after matching, shared by `graspdb plan` and the batch build: for each
+//! ranked placement, the palm adjustment, the finger adjustment, a whole-hand penetration
+//! check, the clustered contacts and the Ferrari–Canny ε (paper §V).
+//!
+//! [`final_configuration`] handles one placement; [`finalize_placements`] runs the top
+//! candidates in parallel (rayon; each task builds its own qhull instance) and explains, when
+//! no stable grasp comes out, why.
+
+use crate::adjustment::{
+    adjust_fingers, adjust_palm, free_threshold, links_penetration, palm_neighbourhood,
+    ArticulatedHand, HandStructure, PalmStart,
+};
+use crate::collision::ObjectModel;
+use crate::stability::contacts::hand_contacts;
+use crate::stability::{grasp_quality, FrictionModel};
+use graspdb_schema::grasp::{BodyPose, Grasp, HandPlacement};
+use graspdb_schema::params::BuildParameters;
+use graspdb_schema::Pose;
+use nalgebra::{Isometry3, Point3, Quaternion, Translation3, UnitQuaternion, Vector3};
+use rayon::prelude::*;
+
+/// Why a placement gave no grasp.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum Rejection {
+    #[error("placement pose is not a valid rigid transform")]
+    InvalidPose,
+    #[error("no penetration-free palm pose in the sampled neighbourhood")]
+    NoPenetrationFreePose,
+    #[error("a finger penetrates the object even opened to its limit")]
+    FingerPenetrates,
+    #[error("contact quality failed: {0}")]
+    Quality(String),
+}
+
+/// A placement to finish: the matched pose, the contact point rotations are taken about, and
+/// the object's outward normal there (the retreat direction).
+#[derive(Debug, Clone, Copy)]
+pub struct Candidate<'a> {
+    pub placement: &'a HandPlacement,
+    /// 0-based rank by Ds.
+    pub rank: u32,
+    pub pivot: Point3<f64>,
+    pub retreat: Vector3<f64>,
+}
+
+/// schema pose → nalgebra isometry; `None` when not finite or the quaternion is not unit.
+pub fn isometry_of(p: &Pose) -> Option<Isometry3<f64>> {
+    if !p.is_valid(1e-6) {
+        return None;
+    }
+    let [x, y, z, w] = p.rotation;
+    let q = UnitQuaternion::from_quaternion(Quaternion::new(w, x, y, z));
+    Some(Isometry3::from_parts(
+        Translation3::from(Vector3::from(p.translation)),
+        q,
+    ))
+}
+
+/// nalgebra isometry → schema pose (`[x, y, z, w]`).
+pub fn pose_of(iso: &Isometry3<f64>) -> Pose {
+    let q = iso.rotation.quaternion();
+    Pose {
+        translation: iso.translation.vector.into(),
+        rotation: [q.i, q.j, q.k, q.w],
+    }
+}
+
+/// One placement → one grasp (stable or not), or the reason it has none.
+pub fn final_configuration(
+    hand: &impl ArticulatedHand,
+    structure: &HandStructure,
+    object: &ObjectModel,
+    preshape: (&str, &[f64]),
+    candidate: &Candidate<'_>,
+    params: &BuildParameters,
+) -> Result<Grasp, Rejection> {
+    let adj = &params.adjustment;
+    let pose = isometry_of(&candidate.placement.pose).ok_or(Rejection::InvalidPose)?;
+    let hood = palm_neighbourhood(adj, &candidate.retreat);
+    let start = PalmStart {
+        pose,
+        pivot: candidate.pivot,
+        joints: preshape.1,
+    };
+    let palm = adjust_palm(hand, structure, object, &start, &hood, adj)
+        .ok_or(Rejection::NoPenetrationFreePose)?;
+    let fingers = adjust_fingers(hand, structure, object, &palm.pose, preshape.1, adj);
+    let all = vec![true; structure.palm_links.len()];
+    let tol = free_threshold(adj);
+    if fingers.penetrating()
+        || links_penetration(hand, object, &palm.pose, &fingers.joints, &all, tol) > tol
+    {
+        return Err(Rejection::FingerPenetrates);
+    }
+    let bodies: Vec<_> = hand
+        .root_bodies(&fingers.joints)
+        .into_iter()
+        .map(|b| b.moved(&palm.pose))
+        .collect();
+    let st = &params.stability;
+    let contacts = hand_contacts(
+        object,
+        &bodies,
+        st.contact_distance,
+        st.contacts_per_link as usize,
+    );
+    let model = FrictionModel {
+        mu: st.friction,
+        edges: st.cone_edges,
+        torque_scale: object.max_radius.max(1e-9),
+        centre: object.centroid,
+    };
+    let pairs: Vec<_> = contacts
+        .iter()
+        .map(|c| (Point3::from(c.point), Vector3::from(c.normal)))
+        .collect();
+    let q = grasp_quality(&pairs, &model).map_err(|e| Rejection::Quality(e.to_string()))?;
+    Ok(Grasp {
+        preshape: preshape.0.to_string(),
+        placement_rank: candidate.rank,
+        sample: candidate.placement.sample,
+        pose: pose_of(&palm.pose),
+        joints: fingers.joints,
+        dissimilarity: candidate.placement.dissimilarity,
+        epsilon: q.epsilon,
+        stable: q.stable,
+        contacts,
+        bodies: bodies
+            .iter()
+            .map(|b| BodyPose {
+                link: b.link,
+                pose: pose_of(&b.pose),
+                semi_axes: b.shape.semi_axes,
+                exponents: b.shape.exponents,
+            })
+            .collect(),
+    })
+}
+
+/// The final configurations of many candidates.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Finalized {
+    /// Penetration-free grasps, stable first, then by Ds.
+    pub grasps: Vec<Grasp>,
+    /// Candidates tried.
+    pub tried: usize,
+    /// Human-readable reasons, one line per cause with its count (always filled; the first
+    /// line says why there is no stable grasp when there is none).
+    pub reasons: Vec<String>,
+}
+
+/// Runs [`final_configuration`] on every candidate (in parallel) and tallies the outcomes.
+pub fn finalize_placements<H: ArticulatedHand + Sync>(
+    hand: &H,
+    structure: &HandStructure,
+    object: &ObjectModel,
+    preshape: (&str, &[f64]),
+    candidates: &[Candidate<'_>],
+    params: &BuildParameters,
+) -> Finalized {
+    let results: Vec<Result<Grasp, Rejection>> = candidates
+        .par_iter()
+        .map(|c| final_configuration(hand, structure, object, preshape, c, params))
+        .collect();
+    let mut grasps = Vec::new();
+    let mut tally: std::collections::BTreeMap<String, usize> = Default::default();
+    for r in results {
+        match r {
+            Ok(g) => grasps.push(g),
+            Err(e) => *tally.entry(e.to_string()).or_default() += 1,
+        }
+    }
+    let unstable = grasps.iter().filter(|g| !g.stable).count();
+    let stable = grasps.len() - unstable;
+    grasps.sort_by(|a, b| {
+        b.stable
+            .cmp(&a.stable)
+            .then(a.dissimilarity.total_cmp(&b.dissimilarity))
+    });
+    let mut reasons = Vec::new();
+    if candidates.is_empty() {
+        reasons.push("no stable grasp: matching produced no placement to finish".to_string());
+    } else if stable == 0 {
+        let main = tally
+            .iter()
+            .max_by_key(|(_, n)| **n)
+            .map(|(r, n)| (r.clone(), *n));
+        let why = match main {
+            Some((r, n)) if n >= unstable => r,
+            _ => "no penetration-free configuration has force closure (ε = 0)".to_string(),
+        };
+        reasons.push(format!("no stable grasp: {why}"));
+    }
+    for (r, n) in &tally {
+        reasons.push(format!("{n} of {} placements: {r}", candidates.len()));
+    }
+    if unstable > 0 {
+        reasons.push(format!(
+            "{unstable} of {} placements: penetration-free but not force-closure (ε = 0)",
+            candidates.len()
+        ));
+    }
+    Finalized {
+        grasps,
+        tried: candidates.len(),
+        reasons,
+    }
+}

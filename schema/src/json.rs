@@ -1,0 +1,181 @@
+//! The machine-readable grasp JSON shared by `graspdb plan --json` and `graspdb query --json`
+//! (design.md): plain serde structs built from schema types only, so `query` need not link the
+//! builder.
+//!
+//! `{"object", "object_scale", "hand", "grasps": [{"rank", "preshape", "pose": {"translation",
+//! "rotation"}, "joints": {NAME: rad}, "dissimilarity", "epsilon", "stable", "contacts":
+//! [{"point", "normal", "link"}], "bodies": [{"link", "pose", "semi_axes", "exponents"}]}]}`.
+//! Links are named by the hand model's link names; poses are object ← hand root (grasp) and
+//! object ← body (bodies), quaternions `[x, y, z, w]`.
+
+use crate::grasp::Grasp;
+use crate::hand::HandModel;
+use crate::pose::Pose;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+
+/// The whole reply for one object and hand.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GraspsJson {
+    pub object: String,
+    pub object_scale: f64,
+    pub hand: String,
+    pub grasps: Vec<GraspJson>,
+}
+
+/// One grasp.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GraspJson {
+    /// 0-based position in this reply.
+    pub rank: usize,
+    pub preshape: String,
+    /// Object ← hand root.
+    pub pose: Pose,
+    /// Joint name → value (rad), couplings applied.
+    pub joints: BTreeMap<String, f64>,
+    pub dissimilarity: f64,
+    pub epsilon: f64,
+    pub stable: bool,
+    pub contacts: Vec<ContactJson>,
+    pub bodies: Vec<BodyJson>,
+}
+
+/// A contact: point on the object, the object's outward normal, the touching link.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ContactJson {
+    pub point: [f64; 3],
+    pub normal: [f64; 3],
+    pub link: String,
+}
+
+/// A hand superellipsoid in the object frame.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BodyJson {
+    pub link: String,
+    /// Object ← body.
+    pub pose: Pose,
+    pub semi_axes: [f64; 3],
+    pub exponents: [f64; 2],
+}
+
+fn link_name(hand: &HandModel, link: u16) -> String {
+    hand.links
+        .get(link as usize)
+        .map(|l| l.name.clone())
+        .unwrap_or_else(|| format!("#{link}"))
+}
+
+impl GraspJson {
+    /// The JSON view of `grasp` of `hand`, at position `rank` in its reply. Joint values past
+    /// the model's joints (a mismatched record) are named `#i`.
+    pub fn from_grasp(rank: usize, grasp: &Grasp, hand: &HandModel) -> GraspJson {
+        let joints = grasp
+            .joints
+            .iter()
+            .enumerate()
+            .map(|(i, v)| {
+                let name = hand
+                    .joints
+                    .get(i)
+                    .map(|j| j.name.clone())
+                    .unwrap_or_else(|| format!("#{i}"));
+                (name, *v)
+            })
+            .collect();
+        GraspJson {
+            rank,
+            preshape: grasp.preshape.clone(),
+            pose: grasp.pose,
+            joints,
+            dissimilarity: grasp.dissimilarity,
+            epsilon: grasp.epsilon,
+            stable: grasp.stable,
+            contacts: grasp
+                .contacts
+                .iter()
+                .map(|c| ContactJson {
+                    point: c.point,
+                    normal: c.normal,
+                    link: link_name(hand, c.link),
+                })
+                .collect(),
+            bodies: grasp
+                .bodies
+                .iter()
+                .map(|b| BodyJson {
+                    link: link_name(hand, b.link),
+                    pose: b.pose,
+                    semi_axes: b.semi_axes,
+                    exponents: b.exponents,
+                })
+                .collect(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::grasp::{BodyPose, Contact};
+    use crate::hand::{ContactZone, Joint, Link};
+
+    #[test]
+    fn names_links_and_joints() {
+        let hand = HandModel {
+            name: "h".into(),
+            description: String::new(),
+            root: "palm".into(),
+            links: vec![
+                Link {
+                    name: "palm".into(),
+                    bodies: vec![],
+                },
+                Link {
+                    name: "tip".into(),
+                    bodies: vec![],
+                },
+            ],
+            joints: vec![Joint {
+                name: "j0".into(),
+                parent: "palm".into(),
+                child: "tip".into(),
+                origin: Pose::IDENTITY,
+                axis: [0.0, 0.0, 1.0],
+                limits: [0.0, 1.0],
+                mimic: None,
+            }],
+            fingers: vec![],
+            preshapes: vec![],
+            contact_zone: ContactZone {
+                link: "palm".into(),
+                point: [0.0; 3],
+                palmar: [0.0, 0.0, 1.0],
+            },
+        };
+        let g = Grasp {
+            preshape: "p".into(),
+            placement_rank: 3,
+            sample: 7,
+            pose: Pose::IDENTITY,
+            joints: vec![0.5],
+            dissimilarity: 1.0,
+            epsilon: 0.1,
+            stable: true,
+            contacts: vec![Contact {
+                point: [1.0, 0.0, 0.0],
+                normal: [1.0, 0.0, 0.0],
+                link: 1,
+            }],
+            bodies: vec![BodyPose {
+                link: 0,
+                pose: Pose::IDENTITY,
+                semi_axes: [0.01; 3],
+                exponents: [1.0, 1.0],
+            }],
+        };
+        let j = GraspJson::from_grasp(0, &g, &hand);
+        assert_eq!(j.joints.get("j0"), Some(&0.5));
+        assert_eq!(j.contacts[0].link, "tip");
+        assert_eq!(j.bodies[0].link, "palm");
+    }
+}
