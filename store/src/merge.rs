@@ -77,7 +77,6 @@ pub fn merge(into: &Path, shards: &[PathBuf]) -> Result<MergeReport, StoreError>
                             ps.push(p);
                         }
                     }
-                    ps.sort();
                 }
                 None => meta.hands.push((hand, preshapes)),
             }
@@ -119,7 +118,6 @@ pub fn merge(into: &Path, shards: &[PathBuf]) -> Result<MergeReport, StoreError>
             }
         }
     }
-    meta.hands.sort();
     meta.failed.sort();
     meta.failed.dedup();
     if meta.started_unix == u64::MAX {

@@ -1,0 +1,87 @@
+//! The seam between the batch driver and the geometry: the [`Stages`] trait.
+//!
+//! The driver (incremental bookkeeping, sharding, parallelism, progress, failure records,
+//! store writes) is independent of how each stage is computed. The CLI plugs in the real
+//! pipeline (mesh I/O, descriptors, matching, adjustment, stability); tests of the driver's own
+//! logic plug in small deterministic stages. Every method returns a plain `String` reason on
+//! failure: the driver records it against the input file and carries on.
+
+use crate::mesh::SurfaceMesh;
+use graspdb_schema::store_records::HandPatchRecord;
+use graspdb_schema::{BuildParameters, Grasp, HandModel, HandPlacement, PatchDescriptor};
+use std::path::Path;
+
+/// How an object's file coordinates are scaled into the object frame.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub enum ScaleSpec {
+    /// Multiply by this factor (1.0: as given).
+    Factor(f64),
+    /// Scale uniformly about the file origin so the bounding box's longest side is this (m).
+    LongestSide(f64),
+}
+
+/// A loaded, cleaned and scaled object mesh.
+#[derive(Debug, Clone)]
+pub struct PreparedObject {
+    /// Welded, oriented mesh in the object frame.
+    pub mesh: SurfaceMesh,
+    /// Factor applied to the file's coordinates.
+    pub object_scale: f64,
+    /// No boundary edges.
+    pub closed: bool,
+    /// Clean-up warnings (components, boundary edges, ...).
+    pub warnings: Vec<String>,
+}
+
+/// What planning one (object, hand, preshape) gave.
+#[derive(Debug, Clone, Default)]
+pub struct PlanOutput {
+    /// Ranked placements (by Ds, eq. 5).
+    pub placements: Vec<HandPlacement>,
+    /// Final grasps of the top candidates.
+    pub grasps: Vec<Grasp>,
+    /// Why no (stable) grasp exists, when none does.
+    pub reasons: Vec<String>,
+}
+
+/// The per-object and per-hand computations the driver schedules.
+pub trait Stages: Sync {
+    /// Reads and validates a hand file.
+    fn load_hand(&self, path: &Path, text: &str) -> Result<HandModel, String>;
+
+    /// Parses, cleans and scales a mesh file whose bytes the driver has already read (and
+    /// hashed). `path` is for messages and the format (by extension).
+    fn load_object(
+        &self,
+        path: &Path,
+        bytes: &[u8],
+        scale: ScaleSpec,
+    ) -> Result<PreparedObject, String>;
+
+    /// Patch descriptors of the object's sampled vertices (paper §IV-A to §IV-C).
+    fn describe_object(
+        &self,
+        object: &PreparedObject,
+        params: &BuildParameters,
+    ) -> Result<Vec<PatchDescriptor>, String>;
+
+    /// The hand patch of one preshape: hand mesh, contact-zone descriptor with negated normals.
+    /// The driver fills in `input_hash`.
+    fn hand_patch(
+        &self,
+        hand: &HandModel,
+        preshape: &str,
+        params: &BuildParameters,
+    ) -> Result<HandPatchRecord, String>;
+
+    /// Matching, final configuration and stability for one (object, hand, preshape).
+    /// `params.stability.friction` is already the object's friction.
+    fn plan(
+        &self,
+        object: &PreparedObject,
+        descriptors: &[PatchDescriptor],
+        hand: &HandModel,
+        hand_patch: &HandPatchRecord,
+        params: &BuildParameters,
+    ) -> Result<PlanOutput, String>;
+}
