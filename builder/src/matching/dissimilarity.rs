@@ -10,6 +10,9 @@
 
 use graspdb_schema::PatchDescriptor;
 
+/// Circles up to this many points are widened to `f64` on the stack once per pair.
+const STACK_POINTS: usize = 256;
+
 /// Errors from preparing or comparing circle data. Each names the value at fault.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum DissimilarityError {
@@ -104,16 +107,29 @@ impl HandCircles {
         }
         let k = self.points;
         let mut total = 0.0;
+        let mut wide = [0.0f64; STACK_POINTS];
         for ((hand, obj), shift) in self
             .doubled
             .chunks_exact(2 * k)
             .zip(object.chunks_exact(k))
             .zip(shifts.iter_mut())
         {
+            // Widen the object circle once, not once per shift.
+            let widened = k <= STACK_POINTS;
+            if widened {
+                for (w, &o) in wide.iter_mut().zip(obj) {
+                    *w = o.into();
+                }
+            }
             let mut best = f64::INFINITY;
             let mut best_shift = 0usize;
             for i in 0..k {
-                let cost = window_cost(&hand[k - i..2 * k - i], obj);
+                let window = &hand[k - i..2 * k - i];
+                let cost = if widened {
+                    window_cost(window, &wide[..k])
+                } else {
+                    window_cost(window, obj)
+                };
                 // `<` keeps the smallest shift on ties; a NaN cost never replaces the best.
                 if cost < best {
                     best = cost;
@@ -167,6 +183,24 @@ impl HandCircles {
             }
         }
         Ok(())
+    }
+
+    /// The shared-shift cost of one shift `i` only (see [`HandCircles::shared_shift_costs`]);
+    /// `i` is taken modulo K.
+    pub fn shared_shift_cost<T: Copy + Into<f64>>(
+        &self,
+        object: &[T],
+        i: usize,
+    ) -> Result<f64, DissimilarityError> {
+        self.check_object(object)?;
+        let k = self.points;
+        let i = i % k;
+        Ok(self
+            .doubled
+            .chunks_exact(2 * k)
+            .zip(object.chunks_exact(k))
+            .map(|(hand, obj)| window_cost(&hand[k - i..2 * k - i], obj))
+            .sum())
     }
 
     fn check_object<T>(&self, object: &[T]) -> Result<(), DissimilarityError> {

@@ -93,10 +93,24 @@ pub fn match_object(
         let ds = circles
             .dissimilarity(&object.normal_variation, &mut shifts)
             .map_err(MatchError::HandPatch)?;
-        circles
-            .shared_shift_costs(&object.normal_variation, &mut costs)
-            .map_err(MatchError::HandPatch)?;
-        let roll = choose_roll(&costs, !(hand.umbilic || object.umbilic));
+        let principal = !(hand.umbilic || object.umbilic);
+        if principal {
+            // Only φ = 0 and φ = π are candidates: two shared shifts, not K.
+            costs.fill(f64::INFINITY);
+            let odd_extra = (!k.is_multiple_of(2)).then_some((k / 2 + 1) % k);
+            for i in [0, k / 2].into_iter().chain(odd_extra) {
+                if let Some(c) = costs.get_mut(i) {
+                    *c = circles
+                        .shared_shift_cost(&object.normal_variation, i)
+                        .map_err(MatchError::HandPatch)?;
+                }
+            }
+        } else {
+            circles
+                .shared_shift_costs(&object.normal_variation, &mut costs)
+                .map_err(MatchError::HandPatch)?;
+        }
+        let roll = choose_roll(&costs, principal);
         let Some(pose) = place_hand(hand, object, roll.angle) else {
             outcome.invalid += 1;
             continue;
