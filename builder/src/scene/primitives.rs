@@ -1,0 +1,143 @@
+//! Small closed marker meshes: spheres for contact points and arrows for contact normals
+//! (paper Fig. 7). Both are closed, outward-oriented triangle meshes with every vertex on the
+//! ideal surface, so they shade and export like any object.
+
+use crate::mesh::SurfaceMesh;
+use nalgebra::{Point3, Rotation3, Unit, Vector3};
+use std::f64::consts::PI;
+
+/// A UV sphere of `radius` centred at the origin: `segments` around the z axis (≥ 3) and
+/// `rings` from pole to pole (≥ 2), one vertex at each pole. Vertices lie exactly on the
+/// sphere; the mesh is closed with `segments·(rings − 1) + 2` vertices.
+pub fn uv_sphere(radius: f64, segments: usize, rings: usize) -> SurfaceMesh {
+    let segments = segments.max(3);
+    let rings = rings.max(2);
+    let mut positions = Vec::with_capacity(segments * (rings - 1) + 2);
+    positions.push(Point3::new(0.0, 0.0, radius));
+    for r in 1..rings {
+        let theta = PI * r as f64 / rings as f64;
+        for s in 0..segments {
+            let phi = 2.0 * PI * s as f64 / segments as f64;
+            positions.push(Point3::new(
+                radius * theta.sin() * phi.cos(),
+                radius * theta.sin() * phi.sin(),
+                radius * theta.cos(),
+            ));
+        }
+    }
+    positions.push(Point3::new(0.0, 0.0, -radius));
+    let south = (positions.len() - 1) as u32;
+    let ring = |r: usize, s: usize| (1 + (r - 1) * segments + s % segments) as u32;
+    let mut triangles = Vec::with_capacity(2 * segments * (rings - 1));
+    for s in 0..segments {
+        // Counter-clockwise seen from outside: φ grows anticlockwise about +z.
+        triangles.push([0, ring(1, s), ring(1, s + 1)]);
+        triangles.push([south, ring(rings - 1, s + 1), ring(rings - 1, s)]);
+    }
+    for r in 1..rings - 1 {
+        for s in 0..segments {
+            let (a, b) = (ring(r, s), ring(r, s + 1));
+            let (c, d) = (ring(r + 1, s), ring(r + 1, s + 1));
+            triangles.push([a, c, d]);
+            triangles.push([a, d, b]);
+        }
+    }
+    let mut mesh = SurfaceMesh::new(positions, triangles);
+    // The exact sphere normals, not the faceted area-weighted ones.
+    mesh.normals = mesh
+        .positions
+        .iter()
+        .map(|p| p.coords.normalize())
+        .collect();
+    mesh
+}
+
+/// An arrow from `tail` along `direction` of total `length`: a cylindrical shaft of
+/// `radius` over the first 70 % and a cone of twice the radius to the tip, `segments`
+/// around (≥ 3). `None` when the direction is zero or not finite, or a size is not positive.
+pub fn arrow(
+    tail: &Point3<f64>,
+    direction: &Vector3<f64>,
+    length: f64,
+    radius: f64,
+    segments: usize,
+) -> Option<SurfaceMesh> {
+    let dir = Unit::try_new(*direction, 1e-12)?;
+    if !(length.is_finite() && length > 0.0 && radius.is_finite() && radius > 0.0)
+        || !dir.iter().all(|v| v.is_finite())
+        || !tail.coords.iter().all(|v| v.is_finite())
+    {
+        return None;
+    }
+    let segments = segments.max(3);
+    let shaft = 0.7 * length;
+    // Built along +z, then turned onto `dir`.
+    let mut positions = vec![Point3::origin()];
+    let circle = |r: f64, z: f64, positions: &mut Vec<Point3<f64>>| {
+        for s in 0..segments {
+            let phi = 2.0 * PI * s as f64 / segments as f64;
+            positions.push(Point3::new(r * phi.cos(), r * phi.sin(), z));
+        }
+    };
+    circle(radius, 0.0, &mut positions); // 1..: shaft bottom
+    circle(radius, shaft, &mut positions); // 1+n..: shaft top
+    circle(2.0 * radius, shaft, &mut positions); // 1+2n..: head base
+    positions.push(Point3::new(0.0, 0.0, length));
+    let tip = (positions.len() - 1) as u32;
+    let at = |ring: usize, s: usize| (1 + ring * segments + s % segments) as u32;
+    let mut triangles = Vec::with_capacity(6 * segments);
+    for s in 0..segments {
+        // Bottom cap faces −z.
+        triangles.push([0, at(0, s + 1), at(0, s)]);
+        // Shaft side.
+        triangles.push([at(0, s), at(0, s + 1), at(1, s + 1)]);
+        triangles.push([at(0, s), at(1, s + 1), at(1, s)]);
+        // Annulus under the head, facing −z.
+        triangles.push([at(1, s), at(1, s + 1), at(2, s + 1)]);
+        triangles.push([at(1, s), at(2, s + 1), at(2, s)]);
+        // Cone.
+        triangles.push([at(2, s), at(2, s + 1), tip]);
+    }
+    let rotation = Rotation3::rotation_between(&Vector3::z(), &dir)
+        .unwrap_or_else(|| Rotation3::from_axis_angle(&Vector3::x_axis(), PI));
+    for p in &mut positions {
+        *p = tail + rotation * p.coords;
+    }
+    Some(SurfaceMesh::new(positions, triangles))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sphere_vertices_lie_on_the_sphere_and_enclose_less_than_the_ball() {
+        let m = uv_sphere(0.5, 24, 12);
+        assert_eq!(m.positions.len(), 24 * 11 + 2);
+        for p in &m.positions {
+            assert!((p.coords.norm() - 0.5).abs() < 1e-12);
+        }
+        let ball = 4.0 / 3.0 * PI * 0.125;
+        let v = m.signed_volume();
+        // An inscribed polyhedron: positive (outward), below the ball, and close to it.
+        assert!(v > 0.95 * ball && v < ball, "{v} vs {ball}");
+    }
+
+    #[test]
+    fn arrow_points_along_its_direction_and_is_outward() {
+        let d = Vector3::new(1.0, -2.0, 0.5);
+        let tail = Point3::new(0.1, 0.2, 0.3);
+        let m = arrow(&tail, &d, 0.2, 0.01, 16).unwrap();
+        let tip = m.positions.last().unwrap();
+        assert!((tip - (tail + d.normalize() * 0.2)).norm() < 1e-12);
+        // Volume of shaft + cone, inscribed polygons: 16-gon area = 8 r² sin(π/8)·2.
+        let poly = |r: f64| 0.5 * 16.0 * r * r * (2.0 * PI / 16.0).sin();
+        let expect = poly(0.01) * 0.14 + poly(0.02) * 0.06 / 3.0;
+        assert!((m.signed_volume() - expect).abs() < 1e-9 * expect.max(1.0));
+        assert!(arrow(&tail, &Vector3::zeros(), 0.2, 0.01, 16).is_none());
+        // Straight down still works (rotation_between has no unique answer there).
+        let down = arrow(&tail, &-Vector3::z(), 0.2, 0.01, 8).unwrap();
+        assert!((down.positions.last().unwrap().z - (0.3 - 0.2)).abs() < 1e-12);
+        assert!(down.signed_volume() > 0.0);
+    }
+}
