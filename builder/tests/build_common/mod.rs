@@ -202,6 +202,7 @@ impl Stages for CountingStages {
                 epsilon: params.stability.friction * 0.01,
                 stable: p.sample % 2 == 0,
                 contacts: vec![],
+                bodies: vec![],
             })
             .collect();
         Ok(PlanOutput {
