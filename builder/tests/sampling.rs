@@ -167,3 +167,33 @@ proptest! {
         prop_assert!(cover <= sep + 1e-12);
     }
 }
+
+/// Plain O(n·m) farthest-point sampling from a given start (ties → lowest index).
+fn reference_fps(m: &SurfaceMesh, k: usize, start: u32) -> Vec<u32> {
+    let mut d = vec![f64::INFINITY; m.vertex_count()];
+    let mut out = vec![start];
+    while out.len() < k {
+        let c = m.positions[*out.last().unwrap() as usize];
+        for (i, di) in d.iter_mut().enumerate() {
+            *di = di.min((m.positions[i] - c).norm_squared());
+        }
+        let mut best = 0;
+        for i in 0..d.len() {
+            if d[i] > d[best] {
+                best = i;
+            }
+        }
+        out.push(best as u32);
+    }
+    out
+}
+
+#[test]
+fn blocked_search_equals_plain_farthest_point_sampling() {
+    for (mesh, k) in [(sphere(40, 80), 250), (skewed_square(), 120)] {
+        for seed in 0..3 {
+            let s = sample_vertices(&mesh, k, seed);
+            assert_eq!(s, reference_fps(&mesh, k, s[0]), "seed {seed}");
+        }
+    }
+}

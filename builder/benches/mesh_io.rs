@@ -1,0 +1,73 @@
+//! Mesh input and sampling speed: loading the 48k-vertex GaTech horse (binary PLY) and the
+//! YCB banana (OBJ), and farthest-point sampling of m = 1000 vertices on the horse.
+//! `cargo bench -p graspdb-builder --bench mesh_io`. Shared meshes are skipped when absent
+//! (a generated 50k-vertex sphere stands in for the sampling bench).
+
+use std::hint::black_box;
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use graspdb_builder::mesh::io::load_mesh;
+use graspdb_builder::mesh::sampling::sample_vertices;
+use graspdb_builder::mesh::SurfaceMesh;
+use graspdb_builder::testdata::shared_file;
+use nalgebra::Point3;
+
+/// A UV sphere with about `n_lat · n_lon` vertices (radius 0.15 m).
+fn sphere(n_lat: usize, n_lon: usize) -> SurfaceMesh {
+    let mut pos = vec![Point3::new(0.0, 0.0, 0.15)];
+    for i in 1..n_lat {
+        let th = std::f64::consts::PI * i as f64 / n_lat as f64;
+        for j in 0..n_lon {
+            let ph = std::f64::consts::TAU * j as f64 / n_lon as f64;
+            pos.push(Point3::new(th.sin() * ph.cos(), th.sin() * ph.sin(), th.cos()) * 0.15);
+        }
+    }
+    pos.push(Point3::new(0.0, 0.0, -0.15));
+    let ring = |i: usize, j: usize| (1 + (i - 1) * n_lon + j % n_lon) as u32;
+    let south = pos.len() as u32 - 1;
+    let mut t = Vec::new();
+    for j in 0..n_lon {
+        t.push([0, ring(1, j), ring(1, j + 1)]);
+        t.push([south, ring(n_lat - 1, j + 1), ring(n_lat - 1, j)]);
+    }
+    for i in 1..n_lat - 1 {
+        for j in 0..n_lon {
+            t.push([ring(i, j), ring(i + 1, j), ring(i + 1, j + 1)]);
+            t.push([ring(i, j), ring(i + 1, j + 1), ring(i, j + 1)]);
+        }
+    }
+    SurfaceMesh::new(pos, t)
+}
+
+fn benches(c: &mut Criterion) {
+    let mut g = c.benchmark_group("mesh_io");
+    g.sample_size(20);
+    let mut horse = None;
+    if let Some(path) = shared_file("meshes/horse_gatech.ply") {
+        g.bench_function("load horse_gatech.ply (48k V, binary PLY)", |b| {
+            b.iter(|| black_box(load_mesh(&path).unwrap()))
+        });
+        horse = load_mesh(&path).ok().map(|m| m.mesh);
+    }
+    if let Some(path) = shared_file("meshes/banana_ycb011.obj") {
+        g.bench_function("load banana_ycb011.obj (8k V, OBJ with UV seams)", |b| {
+            b.iter(|| black_box(load_mesh(&path).unwrap()))
+        });
+    }
+    if let Some(path) = shared_file("meshes/teddy.off") {
+        g.bench_function("load teddy.off (12.5k V, OFF)", |b| {
+            b.iter(|| black_box(load_mesh(&path).unwrap()))
+        });
+    }
+    let (name, mesh) = match horse {
+        Some(m) => ("sample m=1000 on horse_gatech (48k V)", m),
+        None => ("sample m=1000 on a 50k-vertex sphere", sphere(200, 250)),
+    };
+    g.bench_function(name, |b| {
+        b.iter(|| black_box(sample_vertices(&mesh, 1000, 1)))
+    });
+    g.finish();
+}
+
+criterion_group!(mesh_io, benches);
+criterion_main!(mesh_io);
