@@ -206,3 +206,177 @@ pub fn finalize_placements<H: ArticulatedHand + Sync>(
         reasons,
     }
 }
+
+// ---- whole-object flow (needs hand, geodesic, matching on main) ----
+
+/// Everything `plan` needs of one object and one preshape.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlanResult {
+    /// Ranked placements from matching (all survivors of both filters, by Ds).
+    pub placements: Vec<HandPlacement>,
+    /// Penetration-free grasps of the top candidates, stable first then by Ds.
+    pub grasps: Vec<Grasp>,
+    /// Why there is no stable grasp (first line) and how each candidate ended.
+    pub reasons: Vec<String>,
+}
+
+/// Stages of [`plan_object`] that can fail outright (a bad hand or preshape, a mesh the
+/// descriptors cannot use). Per-candidate failures are reasons, not errors.
+#[derive(Debug, thiserror::Error)]
+pub enum PlanError {
+    #[error("hand: {0}")]
+    Hand(#[from] crate::hand::HandError),
+    #[error("hand patch of preshape {preshape:?}: {reason}")]
+    HandPatch { preshape: String, reason: String },
+    #[error("matching: {0}")]
+    Matching(#[from] crate::matching::MatchError),
+    #[error("collision model: {0}")]
+    Collision(#[from] crate::collision::CollisionError),
+    #[error(transparent)]
+    Structure(#[from] crate::adjustment::StructureError),
+}
+
+/// The object's smallest width: its extent along the principal axis of least spread.
+pub fn object_min_width(mesh: &crate::mesh::SurfaceMesh) -> f64 {
+    let n = mesh.positions.len();
+    if n == 0 {
+        return 0.0;
+    }
+    let mean = mesh
+        .positions
+        .iter()
+        .fold(Vector3::zeros(), |a, p| a + p.coords)
+        / n as f64;
+    let mut cov = nalgebra::Matrix3::zeros();
+    for p in &mesh.positions {
+        let d = p.coords - mean;
+        cov += d * d.transpose();
+    }
+    let eig = nalgebra::SymmetricEigen::new(cov);
+    let mut widths = [0.0f64; 3];
+    for (k, w) in widths.iter_mut().enumerate() {
+        let axis = eig.eigenvectors.column(k).into_owned();
+        let (lo, hi) =
+            mesh.positions
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+                    let t = (p.coords - mean).dot(&axis);
+                    (lo.min(t), hi.max(t))
+                });
+        *w = hi - lo;
+    }
+    widths.iter().copied().fold(f64::INFINITY, f64::min)
+}
+
+/// The largest span of the hand opened fully (every finger joint at its lower limit): the
+/// diameter of its bodies' bounding sphere about the hand's centre, an upper bound on any
+/// aperture.
+pub fn hand_span(hand: &impl ArticulatedHand, structure: &HandStructure, joints: &[f64]) -> f64 {
+    let mut q = joints.to_vec();
+    for (_, js) in &structure.fingers {
+        for &j in js {
+            if let (Some(v), Some(l)) = (q.get_mut(j), structure.limits.get(j)) {
+                *v = l[0];
+            }
+        }
+    }
+    hand.apply_couplings(&mut q);
+    let bodies = hand.root_bodies(&q);
+    let mut best: f64 = 0.0;
+    for a in &bodies {
+        for b in &bodies {
+            let d = (a.pose.translation.vector - b.pose.translation.vector).norm()
+                + a.shape.bounding_radius()
+                + b.shape.bounding_radius();
+            best = best.max(d);
+        }
+    }
+    best
+}
+
+/// The whole per-object flow for one preshape: hand patch, object descriptors, matching, then
+/// the final configuration of the top `matching.top_candidates` placements.
+pub fn plan_object(
+    mesh: &crate::mesh::SurfaceMesh,
+    kin: &crate::hand::kinematics::HandKinematics,
+    preshape: &str,
+    params: &BuildParameters,
+) -> Result<PlanResult, PlanError> {
+    use crate::descriptor::patch::{describe_patch, describe_samples, DescriptorParams};
+    let dparams = DescriptorParams {
+        radius: params.geodesic.radius,
+        circles: usize::from(params.geodesic.circles),
+        points: usize::from(params.geodesic.points),
+    };
+    // The hand patch (paper §IV-B): the contact-zone patch of the preshape's hand mesh, normals
+    // negated. (`matching::hand_patch` does the same once it is exported.)
+    let joints = kin.preshape(preshape)?;
+    let hmesh = crate::hand::hand_mesh(kin, &joints, params.hand_mesh.grid_spacing)?;
+    let topo = crate::geodesic::MeshTopology::new(&hmesh.mesh);
+    let mut fm = crate::geodesic::FastMarching::new(hmesh.mesh.vertex_count());
+    let hand_descriptor = describe_patch(
+        &hmesh.mesh,
+        &topo,
+        &mut fm,
+        hmesh.contact_vertex,
+        &dparams,
+        true,
+    )
+    .map_err(|e| PlanError::HandPatch {
+        preshape: preshape.to_string(),
+        reason: e.to_string(),
+    })?
+    .descriptor;
+    let samples = crate::mesh::sampling::sample_vertices(
+        mesh,
+        params.sampling.samples as usize,
+        params.sampling.seed,
+    );
+    let descriptors: Vec<_> = describe_samples(mesh, &samples, &dparams)
+        .into_iter()
+        .filter_map(Result::ok)
+        .collect();
+    let matched = crate::matching::match_object(&hand_descriptor, &descriptors, &params.matching)?;
+    let object = ObjectModel::new(mesh, params.adjustment.surface_spacing)?;
+    let structure = HandStructure::new(kin.model())?;
+    let top = (params.matching.top_candidates as usize).min(matched.placements.len());
+    let candidates: Vec<Candidate<'_>> = matched.placements[..top]
+        .iter()
+        .enumerate()
+        .filter_map(|(rank, p)| {
+            let d = descriptors.get(p.sample as usize)?;
+            Some(Candidate {
+                placement: p,
+                rank: rank as u32,
+                pivot: Point3::from(d.position),
+                retreat: Vector3::from(d.frame[2]),
+            })
+        })
+        .collect();
+    let mut done = finalize_placements(
+        kin,
+        &structure,
+        &object,
+        (preshape, &joints),
+        &candidates,
+        params,
+    );
+    if !done.grasps.iter().any(|g| g.stable) {
+        let width = object_min_width(mesh);
+        let span = hand_span(kin, &structure, &joints);
+        if width > span {
+            done.reasons.insert(
+                0,
+                format!(
+                    "no stable grasp: hand cannot open wide enough (the object's smallest width \
+                     {width:.3} m exceeds the open hand's largest span {span:.3} m)"
+                ),
+            );
+        }
+    }
+    Ok(PlanResult {
+        placements: matched.placements,
+        grasps: done.grasps,
+        reasons: done.reasons,
+    })
+}

@@ -179,3 +179,22 @@ pub fn links_penetration(
     }
     worst
 }
+
+impl ArticulatedHand for crate::hand::kinematics::HandKinematics {
+    fn model(&self) -> &HandModel {
+        crate::hand::kinematics::HandKinematics::model(self)
+    }
+    fn apply_couplings(&self, joints: &mut [f64]) {
+        crate::hand::kinematics::HandKinematics::apply_couplings(self, joints)
+    }
+    fn root_bodies(&self, joints: &[f64]) -> Vec<HandBody> {
+        self.bodies(joints)
+            .into_iter()
+            .map(|b| HandBody {
+                link: b.link,
+                pose: b.pose,
+                shape: crate::collision::SuperellipsoidShape::from(&b.shape),
+            })
+            .collect()
+    }
+}
