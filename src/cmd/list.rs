@@ -1,10 +1,78 @@
-//! `graspdb list` (unfinished).
+//! `graspdb list`: hands, preshapes, objects, counts and build parameters of a store.
 
+use graspdb_store::Store;
+use serde_json::json;
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[derive(clap::Args)]
-pub struct Args {}
+pub struct Args {
+    /// Store directory.
+    #[arg(long)]
+    store: PathBuf,
+    /// Print JSON: {"generation","hands":[{"name","preshapes"}],"objects":[{"name",
+    /// "object_scale","grasps","stable"}],"failed":[{"file","reason"}],"parameters"}.
+    #[arg(long)]
+    json: bool,
+}
 
-pub fn run(_args: Args) -> anyhow::Result<ExitCode> {
-    anyhow::bail!("`graspdb list` is not finished yet")
+pub fn run(a: Args) -> anyhow::Result<ExitCode> {
+    let store = Store::open(&a.store)?;
+    let meta = store.metadata()?;
+    let hands = store.hands()?;
+    let mut objects = Vec::new();
+    for o in store.objects()? {
+        let (mut grasps, mut stable) = (0usize, 0usize);
+        for h in &hands {
+            for g in store.grasps(&o.name, &h.name)? {
+                grasps += 1;
+                stable += usize::from(g.stable);
+            }
+        }
+        objects.push((o, grasps, stable));
+    }
+    if a.json {
+        let v = json!({
+            "generation": store.generation(),
+            "hands": hands.iter().map(|h| json!({
+                "name": h.name,
+                "preshapes": h.preshapes.iter().map(|p| p.name.clone()).collect::<Vec<_>>(),
+            })).collect::<Vec<_>>(),
+            "objects": objects.iter().map(|(o, g, s)| json!({
+                "name": o.name,
+                "object_scale": o.object_scale,
+                "grasps": g,
+                "stable": s,
+            })).collect::<Vec<_>>(),
+            "failed": meta.failed.iter().map(|f| json!({"file": f.file, "reason": f.reason})).collect::<Vec<_>>(),
+            "parameters": serde_json::to_value(&meta.parameters)?,
+        });
+        println!("{}", serde_json::to_string_pretty(&v)?);
+        return Ok(ExitCode::SUCCESS);
+    }
+    println!(
+        "store {} generation {} (schema {}, graspdb {})",
+        a.store.display(),
+        store.generation(),
+        meta.schema_version,
+        meta.builder_version
+    );
+    for h in &hands {
+        let ps: Vec<&str> = h.preshapes.iter().map(|p| p.name.as_str()).collect();
+        println!("hand {}: preshapes {}", h.name, ps.join(", "));
+    }
+    for (o, g, s) in &objects {
+        println!(
+            "object {}: scale {}, {} vertices, {} grasps ({} stable)",
+            o.name, o.object_scale, o.vertex_count, g, s
+        );
+    }
+    for f in &meta.failed {
+        println!("failed {}: {}", f.file, f.reason);
+    }
+    println!(
+        "last build: {:.2} s, {} units built, {} skipped",
+        meta.wall_seconds, meta.units_built, meta.units_skipped
+    );
+    Ok(ExitCode::SUCCESS)
 }

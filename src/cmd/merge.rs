@@ -1,10 +1,27 @@
-//! `graspdb merge` (unfinished).
+//! `graspdb merge`: combine shard stores built with `build --shard I/N`.
 
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[derive(clap::Args)]
-pub struct Args {}
+pub struct Args {
+    /// Store directory to write the merged generation into (created if missing).
+    #[arg(long)]
+    into: PathBuf,
+    /// Shard store directories.
+    #[arg(required = true, num_args = 1..)]
+    shards: Vec<PathBuf>,
+}
 
-pub fn run(_args: Args) -> anyhow::Result<ExitCode> {
-    anyhow::bail!("`graspdb merge` is not finished yet")
+pub fn run(a: Args) -> anyhow::Result<ExitCode> {
+    let r = graspdb_store::merge(&a.into, &a.shards)?;
+    println!(
+        "merged {} shards into {} generation {}: {} objects, {} records",
+        r.shards,
+        a.into.display(),
+        r.generation,
+        r.objects,
+        r.records
+    );
+    Ok(ExitCode::SUCCESS)
 }

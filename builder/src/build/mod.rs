@@ -25,6 +25,7 @@
 //! and the next build redoes only what that generation lacks. Unfinished: no intermediate
 //! checkpoints, so a killed build loses the work of that run.
 
+pub mod geometry;
 pub mod inputs;
 pub mod progress;
 pub mod shard;
