@@ -194,8 +194,12 @@ impl QueryClient {
         if pending.number_of_server_connections() == 0 {
             return Ok(None);
         }
-        if blocking {
+        // A block client wakes the server at once; a hybrid client only when its spin phase
+        // ends without a reply (a spinning or hybrid server that is awake needs no syscall).
+        let mut woke_server = false;
+        if self.options.wait == WaitMode::Block {
             let _ = ports.wake_server.notify();
+            woke_server = true;
         }
         let start = Instant::now();
         let mut spins: u32 = 0;
@@ -219,10 +223,17 @@ impl QueryClient {
                 WaitMode::Hybrid => elapsed > self.options.hybrid_spin,
             };
             if block {
+                if !woke_server {
+                    let _ = ports.wake_server.notify();
+                    woke_server = true;
+                }
                 let left = self.options.timeout.saturating_sub(elapsed);
                 let _ = ports
                     .wake_me
                     .timed_wait(|_| {}, left.min(Duration::from_millis(10)));
+            } else if self.options.wait == WaitMode::Hybrid {
+                // Hybrid is meant for more waiters than cores: give the core away while spinning.
+                std::thread::yield_now();
             } else {
                 std::hint::spin_loop();
             }

@@ -283,6 +283,9 @@ impl QueryServer {
                     tracing::debug!("wait: {e:?}");
                     std::thread::sleep(Duration::from_micros(100));
                 }
+            } else if self.options.wait == WaitMode::Hybrid {
+                // Hybrid is meant for more waiters than cores: give the core away while spinning.
+                std::thread::yield_now();
             } else {
                 std::hint::spin_loop();
             }

@@ -63,6 +63,10 @@ fn service_name(name: &str) -> Result<ServiceName, ServiceError> {
 /// A node for one process or thread. Signal handling is left to the caller (the CLI), so a
 /// library user's own SIGINT handling is not replaced.
 pub fn node() -> Result<Node<Ipc>, ServiceError> {
+    // iceoryx2 logs a warning on every node when no config file exists; keep its log to errors
+    // unless IOX2_LOG_LEVEL says otherwise.
+    static LOG: std::sync::Once = std::sync::Once::new();
+    LOG.call_once(|| set_log_level_from_env_or(LogLevel::Error));
     NodeBuilder::new()
         .signal_handling_mode(SignalHandlingMode::Disabled)
         .create::<Ipc>()

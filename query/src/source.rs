@@ -76,3 +76,66 @@ pub fn spawn_reloader<S: IndexSource>(
             }
         })
 }
+
+/// A store directory (`graspdb_store::Store`) as an index source.
+#[derive(Debug, Clone)]
+pub struct StoreSource {
+    pub dir: std::path::PathBuf,
+}
+
+impl StoreSource {
+    pub fn new(dir: &std::path::Path) -> StoreSource {
+        StoreSource {
+            dir: dir.to_path_buf(),
+        }
+    }
+}
+
+/// Reads an opened store into an index input: every hand, every object, and the grasps of each
+/// (object, hand) over all preshapes.
+pub fn input_from_store(
+    store: &graspdb_store::Store,
+) -> Result<IndexInput, graspdb_store::StoreError> {
+    let hands = store.hands()?;
+    let objects = store
+        .objects()?
+        .into_iter()
+        .map(|o| crate::index::ObjectInfo {
+            name: o.name,
+            object_scale: o.object_scale,
+        })
+        .collect();
+    let mut sets: std::collections::BTreeMap<(String, String), Vec<graspdb_schema::Grasp>> =
+        std::collections::BTreeMap::new();
+    for set in store.all_grasp_sets()? {
+        sets.entry((set.object, set.hand))
+            .or_default()
+            .extend(set.grasps);
+    }
+    Ok(IndexInput {
+        generation: store.generation(),
+        hands,
+        objects,
+        sets: sets
+            .into_iter()
+            .map(|((object, hand), grasps)| crate::index::GraspSet {
+                object,
+                hand,
+                grasps,
+            })
+            .collect(),
+    })
+}
+
+impl IndexSource for StoreSource {
+    fn current_generation(&self) -> Result<Option<u64>, SourceError> {
+        graspdb_store::Store::current_generation_id(&self.dir)
+            .map_err(|e| SourceError(e.to_string()))
+    }
+
+    fn load(&self) -> Result<IndexInput, SourceError> {
+        let store =
+            graspdb_store::Store::open(&self.dir).map_err(|e| SourceError(e.to_string()))?;
+        input_from_store(&store).map_err(|e| SourceError(e.to_string()))
+    }
+}

@@ -62,7 +62,9 @@ pub struct Joint {
     /// [lower, upper] (rad).
     pub limits: [f64; 2],
     /// When set, this joint's value is `multiplier · leader + offset` and is not free.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    // No `skip_serializing_if`: bincode (the store) is not self-describing, and a skipped field
+    // makes the record undecodable.
+    #[serde(default)]
     pub mimic: Option<Mimic>,
 }
 

@@ -1,10 +1,82 @@
-//! `graspdb serve` (unfinished).
+//! `graspdb serve --store DIR [--service NAME] [--wait spin|block|hybrid]`: the iceoryx2 query
+//! server over the current store generation, reloading when a new generation appears.
 
+use anyhow::Context;
+use graspdb_query::source::{build_index, spawn_reloader, StoreSource};
+use graspdb_query::{QueryServer, ServerOptions, WaitMode};
+use graspdb_store::{Store, StoreError};
+use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::atomic::AtomicBool;
+use std::sync::Arc;
+use std::time::Duration;
 
 #[derive(clap::Args)]
-pub struct Args {}
+pub struct Args {
+    /// The store directory (as given to `graspdb build --store`).
+    #[arg(long)]
+    store: PathBuf,
+    /// iceoryx2 service name of the endpoint.
+    #[arg(long, default_value = graspdb_query::service::DEFAULT_SERVICE)]
+    service: String,
+    /// How the server waits for requests: `spin` (lowest latency, one core busy), `block`
+    /// (sleeps until a block/hybrid client wakes it), `hybrid` (spins briefly, then blocks).
+    #[arg(long, default_value = "spin")]
+    wait: WaitMode,
+    /// How often the store's CURRENT pointer is polled for a new generation (ms).
+    #[arg(long, default_value_t = 200)]
+    poll_ms: u64,
+}
 
-pub fn run(_args: Args) -> anyhow::Result<ExitCode> {
-    anyhow::bail!("`graspdb serve` is not finished yet")
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    // A store that is missing or of another schema version is refused up front, with the
+    // store's own message; an existing store with no finished build yet is served as
+    // "not ready" until its first generation appears.
+    let source = StoreSource::new(&args.store);
+    let (index, generation) = match Store::open(&args.store) {
+        Ok(_) => {
+            let ix = build_index(&source)
+                .with_context(|| format!("loading the store {}", args.store.display()))?;
+            let g = ix.generation();
+            (Some(Arc::new(ix)), Some(g))
+        }
+        Err(StoreError::NoGeneration { .. }) => {
+            eprintln!(
+                "graspdb serve: {} has no finished build yet; answering \"not ready\" until one appears",
+                args.store.display()
+            );
+            (None, None)
+        }
+        Err(e) => {
+            eprintln!("graspdb serve: cannot serve {}: {e}", args.store.display());
+            return Ok(ExitCode::from(2));
+        }
+    };
+    let grasps = index.as_ref().map_or(0, |ix| ix.len());
+    let mut server = QueryServer::new(
+        ServerOptions {
+            service: args.service.clone(),
+            wait: args.wait,
+            ..ServerOptions::default()
+        },
+        index,
+    )
+    .context("starting the iceoryx2 server")?;
+    let stop = Arc::new(AtomicBool::new(false));
+    let _reloader = spawn_reloader(
+        source.clone(),
+        generation,
+        Duration::from_millis(args.poll_ms.max(1)),
+        server.reload_channel(),
+        stop.clone(),
+    )
+    .context("starting the reload thread")?;
+    eprintln!(
+        "graspdb serve: {grasps} grasps of generation {} on `{}` (wait: {})",
+        generation.map_or("-".to_string(), |g| g.to_string()),
+        args.service,
+        args.wait
+    );
+    server.run(&stop).context("serving")?;
+    Ok(ExitCode::SUCCESS)
 }

@@ -1,0 +1,535 @@
+//! The query service with real processes: `graspdb serve` as the server, `graspdb query
+//! --via-service` and in-test `QueryClient`s as clients, over small stores written through the
+//! store API. Every test uses its own service name (pid + counter) and store directory, so the
+//! tests run in parallel.
+
+use graspdb_query::service::MAX_CLIENTS;
+use graspdb_query::{ClientError, ClientOptions, QueryClient};
+use graspdb_schema::hand::{ContactZone, HandModel, Joint, Link, Preshape, Superellipsoid};
+use graspdb_schema::ipc::{self, QueryRequest, RequestError, Status, NAME_LEN};
+use graspdb_schema::store_records::GraspSet;
+use graspdb_schema::{BuildMetadata, BuildParameters, Contact, Grasp, ObjectRecord, Pose};
+use graspdb_schema::{StoredMesh, SCHEMA_VERSION};
+use graspdb_store::StoreWriter;
+use serde_json::Value;
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::process::{Child, Command, Output, Stdio};
+use std::sync::atomic::{AtomicU32, Ordering};
+use std::time::{Duration, Instant};
+
+const BIN: &str = env!("CARGO_BIN_EXE_graspdb");
+
+fn unique_service(tag: &str) -> String {
+    static N: AtomicU32 = AtomicU32::new(0);
+    format!(
+        "graspdb/test/{}/{tag}/{}",
+        std::process::id(),
+        N.fetch_add(1, Ordering::Relaxed)
+    )
+}
+
+/// A two-link hand with one body per link and two preshapes.
+fn hand() -> HandModel {
+    let body = Superellipsoid {
+        semi_axes: [0.01, 0.01, 0.02],
+        exponents: [1.0, 1.0],
+        pose: Pose::IDENTITY,
+    };
+    HandModel {
+        name: "duo".into(),
+        description: String::new(),
+        root: "palm".into(),
+        links: vec![
+            Link {
+                name: "palm".into(),
+                bodies: vec![body.clone()],
+            },
+            Link {
+                name: "finger".into(),
+                bodies: vec![body],
+            },
+        ],
+        joints: vec![Joint {
+            name: "j0".into(),
+            parent: "palm".into(),
+            child: "finger".into(),
+            origin: Pose {
+                translation: [0.0, 0.0, 0.05],
+                rotation: [0.0, 0.0, 0.0, 1.0],
+            },
+            axis: [0.0, 1.0, 0.0],
+            limits: [-1.6, 1.6],
+            mimic: None,
+        }],
+        fingers: vec![],
+        preshapes: ["open", "closed"]
+            .iter()
+            .map(|n| Preshape {
+                name: (*n).into(),
+                description: String::new(),
+                joints: BTreeMap::new(),
+            })
+            .collect(),
+        contact_zone: ContactZone {
+            link: "finger".into(),
+            point: [0.0; 3],
+            palmar: [0.0, 0.0, -1.0],
+        },
+    }
+}
+
+/// Deterministic grasps with varied qualities and poses; `salt` changes every value.
+fn grasps(object: usize, preshape: &str, n: usize, salt: f64) -> Vec<Grasp> {
+    (0..n)
+        .map(|i| {
+            let a = (i as f64 * 0.7 + object as f64 + salt).sin();
+            let b = (i as f64 * 1.3 + salt).cos();
+            let half = 0.5 * (a * 3.0);
+            Grasp {
+                preshape: preshape.into(),
+                placement_rank: i as u32,
+                sample: i as u32,
+                pose: Pose {
+                    translation: [0.05 * a, 0.05 * b, 0.1],
+                    rotation: [0.0, half.sin(), 0.0, half.cos()],
+                },
+                joints: vec![0.8 * b],
+                dissimilarity: 1.0 + i as f64 * 0.25,
+                epsilon: 0.05 * a,
+                stable: a > 0.0,
+                contacts: vec![
+                    Contact {
+                        point: [0.01, 0.0, 0.0],
+                        normal: [1.0, 0.0, 0.0],
+                        link: 1,
+                    };
+                    1 + i % 3
+                ],
+            }
+        })
+        .collect()
+}
+
+/// Writes one generation with `objects` objects and returns its number.
+fn write_store(dir: &Path, objects: usize, salt: f64) -> u64 {
+    let w = StoreWriter::begin(dir).unwrap();
+    let h = hand();
+    w.put_hand(&h).unwrap();
+    for o in 0..objects {
+        let name = format!("thing{o}");
+        w.put_object(
+            &ObjectRecord {
+                name: name.clone(),
+                file: format!("{name}.obj"),
+                mesh_hash: o as u64,
+                object_scale: 1.0,
+                friction: 0.5,
+                vertex_count: 0,
+                face_count: 0,
+                area: 0.0,
+                volume: 0.0,
+                closed: true,
+                descriptors: 0,
+                warnings: vec![],
+                input_hash: o as u64,
+            },
+            &StoredMesh::default(),
+            &[],
+        )
+        .unwrap();
+        for p in &h.preshapes {
+            w.put_results(
+                &GraspSet {
+                    object: name.clone(),
+                    hand: h.name.clone(),
+                    preshape: p.name.clone(),
+                    grasps: grasps(o, &p.name, 30, salt),
+                    reasons: vec![],
+                    input_hash: 0,
+                },
+                &[],
+            )
+            .unwrap();
+        }
+    }
+    w.commit(&BuildMetadata {
+        schema_version: SCHEMA_VERSION,
+        builder_version: "test".into(),
+        parameters: BuildParameters::default(),
+        hands: vec![(h.name.clone(), vec!["open".into(), "closed".into()])],
+        shard: None,
+        started_unix: 0,
+        finished_unix: 0,
+        wall_seconds: 0.0,
+        stages: vec![],
+        units_built: 0,
+        units_skipped: 0,
+        failed: vec![],
+    })
+    .unwrap()
+}
+
+/// A child process killed (SIGKILL) when dropped.
+struct Proc(Child);
+
+impl Drop for Proc {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+fn serve(store: &Path, service: &str, wait: &str) -> Proc {
+    Proc(
+        Command::new(BIN)
+            .args(["serve", "--store"])
+            .arg(store)
+            .args(["--service", service, "--wait", wait, "--poll-ms", "50"])
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap(),
+    )
+}
+
+fn client(service: &str, timeout_ms: u64) -> QueryClient {
+    QueryClient::connect_with(
+        service,
+        ClientOptions {
+            timeout: Duration::from_millis(timeout_ms),
+            ..ClientOptions::default()
+        },
+    )
+    .unwrap()
+}
+
+fn request(object: &str) -> QueryRequest {
+    let mut r = QueryRequest::new(1, object, 5).unwrap();
+    r.hand = ipc::write_name("duo").unwrap();
+    r
+}
+
+/// Waits until the server answers `ok` (it has to start and load the store first).
+fn wait_ready(c: &mut QueryClient) {
+    let start = Instant::now();
+    loop {
+        match c.query(&request("thing0")) {
+            Ok(r) if r.status() == Some(Status::Ok) => return,
+            Ok(r) => eprintln!("not ready: {:?}", r.status()),
+            Err(e) => eprintln!("not ready: {e}"),
+        }
+        assert!(
+            start.elapsed() < Duration::from_secs(20),
+            "server never became ready"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+fn query_args(store: &Path) -> Vec<String> {
+    let mut v: Vec<String> = vec!["query".into(), "--store".into()];
+    v.push(store.to_string_lossy().into_owned());
+    v.extend(
+        [
+            "--object",
+            "thing1",
+            "--hand",
+            "duo",
+            "-k",
+            "7",
+            "--stable-only",
+            "--object-pose",
+            "0.3,-0.2,0.5,0,0,0.3826834,0.9238795",
+            "--approach",
+            "0,0,-1",
+            "--max-angle",
+            "120",
+            "--json",
+        ]
+        .map(String::from),
+    );
+    v
+}
+
+fn close(a: &Value, b: &Value, path: &str) {
+    match (a, b) {
+        (Value::Number(x), Value::Number(y)) => {
+            let (x, y) = (x.as_f64().unwrap(), y.as_f64().unwrap());
+            assert!(
+                (x - y).abs() <= 1e-5 * (1.0 + x.abs()),
+                "{path}: {x} vs {y}"
+            );
+        }
+        (Value::Array(x), Value::Array(y)) => {
+            assert_eq!(x.len(), y.len(), "{path}: lengths");
+            for (i, (p, q)) in x.iter().zip(y).enumerate() {
+                close(p, q, &format!("{path}[{i}]"));
+            }
+        }
+        (Value::Object(x), Value::Object(y)) => {
+            for (k, v) in x {
+                if k == "contacts" {
+                    continue; // the shared-memory reply carries only the contact count
+                }
+                close(v, &y[k], &format!("{path}.{k}"));
+            }
+        }
+        _ => assert_eq!(a, b, "{path}"),
+    }
+}
+
+fn json_of(out: &Output) -> Value {
+    assert!(
+        out.status.success(),
+        "exit {:?}: {}",
+        out.status,
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+#[test]
+fn malformed_and_unknown_requests_get_error_statuses() {
+    let dir = tempfile::tempdir().unwrap();
+    write_store(dir.path(), 2, 0.0);
+    let service = unique_service("malformed");
+    let mut server = serve(dir.path(), &service, "spin");
+    let mut c = client(&service, 2000);
+    wait_ready(&mut c);
+
+    let bad = |c: &mut QueryClient, r: QueryRequest| -> (Option<Status>, Option<RequestError>) {
+        let rep = c.query(&r).unwrap();
+        assert_eq!(rep.request_id, r.request_id);
+        (rep.status(), RequestError::from_code(rep.detail))
+    };
+    let mut r = request("thing0");
+    r.object_translation[0] = f32::NAN;
+    assert_eq!(
+        bad(&mut c, r),
+        (Some(Status::BadRequest), Some(RequestError::Translation))
+    );
+    let mut r = request("thing0");
+    r.object_rotation = [f32::NAN, 0.0, 0.0, 1.0];
+    assert_eq!(
+        bad(&mut c, r),
+        (Some(Status::BadRequest), Some(RequestError::Rotation))
+    );
+    for k in [0, 33, u32::MAX] {
+        let mut r = request("thing0");
+        r.k = k;
+        assert_eq!(
+            bad(&mut c, r),
+            (Some(Status::BadRequest), Some(RequestError::K))
+        );
+    }
+    let mut r = request("thing0");
+    r.object = [b'x'; NAME_LEN];
+    assert_eq!(
+        bad(&mut c, r),
+        (Some(Status::BadRequest), Some(RequestError::ObjectName))
+    );
+    let mut r = request("thing0");
+    r.hand = [0xFF; NAME_LEN];
+    assert_eq!(
+        bad(&mut c, r),
+        (Some(Status::BadRequest), Some(RequestError::HandName))
+    );
+    let mut r = request("thing0");
+    r.flags = ipc::FLAG_APPROACH_CONE;
+    r.approach_axis = [0.0, 0.0, 0.0];
+    assert_eq!(
+        bad(&mut c, r),
+        (Some(Status::BadRequest), Some(RequestError::ApproachAxis))
+    );
+    assert_eq!(
+        bad(&mut c, request("nothing")).0,
+        Some(Status::UnknownObject)
+    );
+    let mut r = request("thing0");
+    r.hand = ipc::write_name("barrett").unwrap();
+    assert_eq!(bad(&mut c, r).0, Some(Status::UnknownHand));
+    let mut r = request("thing0");
+    r.preshape = ipc::write_name("fist").unwrap();
+    assert_eq!(bad(&mut c, r).0, Some(Status::UnknownPreshape));
+
+    // Still alive, still right.
+    let rep = c.query(&request("thing0")).unwrap();
+    assert_eq!((rep.status(), rep.count), (Some(Status::Ok), 5));
+    drop(rep);
+    assert!(server.0.try_wait().unwrap().is_none(), "the server exited");
+}
+
+#[test]
+fn eight_client_processes_get_the_direct_query_results() {
+    let dir = tempfile::tempdir().unwrap();
+    write_store(dir.path(), 3, 0.0);
+    let service = unique_service("eight");
+    let _server = serve(dir.path(), &service, "spin");
+    wait_ready(&mut client(&service, 2000));
+
+    let direct = json_of(
+        &Command::new(BIN)
+            .args(query_args(dir.path()))
+            .output()
+            .unwrap(),
+    );
+    assert!(
+        !direct["grasps"].as_array().unwrap().is_empty(),
+        "the query selects nothing"
+    );
+    let children: Vec<Child> = (0..8)
+        .map(|_| {
+            Command::new(BIN)
+                .args(query_args(dir.path()))
+                .args(["--via-service", "--service", &service, "--repeat", "300"])
+                .stdout(Stdio::piped())
+                .stderr(Stdio::piped())
+                .spawn()
+                .unwrap()
+        })
+        .collect();
+    for ch in children {
+        let via = json_of(&ch.wait_with_output().unwrap());
+        close(&direct, &via, "$");
+    }
+}
+
+#[test]
+fn killed_clients_do_no_harm_and_their_ports_are_reclaimed() {
+    let dir = tempfile::tempdir().unwrap();
+    write_store(dir.path(), 1, 0.0);
+    let service = unique_service("killed");
+    let mut server = serve(dir.path(), &service, "spin");
+    wait_ready(&mut client(&service, 2000));
+    // More killed clients than the service has client slots: unless dead clients' ports are
+    // reclaimed, the later ones (and the final check) could not connect.
+    let mut args = query_args(dir.path());
+    args[4] = "thing0".into();
+    for _ in 0..MAX_CLIENTS + 4 {
+        let mut ch = Command::new(BIN)
+            .args(&args)
+            .args([
+                "--via-service",
+                "--service",
+                &service,
+                "--repeat",
+                "100000000",
+            ])
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(Duration::from_millis(40));
+        ch.kill().unwrap(); // SIGKILL, most likely mid-request
+        ch.wait().unwrap();
+    }
+    assert!(server.0.try_wait().unwrap().is_none(), "the server died");
+    let mut c = client(&service, 2000);
+    let rep = c.query(&request("thing0")).unwrap();
+    assert_eq!(rep.status(), Some(Status::Ok));
+    drop(rep);
+    let out = Command::new(BIN)
+        .args(&args)
+        .args(["--via-service", "--service", &service, "--repeat", "10"])
+        .output()
+        .unwrap();
+    json_of(&out);
+}
+
+#[test]
+fn clients_reconnect_after_a_server_restart() {
+    let dir = tempfile::tempdir().unwrap();
+    write_store(dir.path(), 1, 0.0);
+    let service = unique_service("restart");
+    let server = serve(dir.path(), &service, "spin");
+    let mut c = client(&service, 300);
+    wait_ready(&mut c);
+    drop(server); // SIGKILL
+    let r = c.query(&request("thing0")).map(|r| r.status());
+    assert!(
+        matches!(
+            r,
+            Err(ClientError::NoServer(_)) | Err(ClientError::Timeout { .. })
+        ),
+        "{r:?}"
+    );
+    let _again = serve(dir.path(), &service, "hybrid");
+    wait_ready(&mut c);
+    let rep = c.query(&request("thing0")).unwrap();
+    assert_eq!((rep.status(), rep.count), (Some(Status::Ok), 5));
+}
+
+#[test]
+fn a_new_generation_is_served_without_failed_requests() {
+    let dir = tempfile::tempdir().unwrap();
+    let g1 = write_store(dir.path(), 1, 0.0);
+    let service = unique_service("reload");
+    let _server = serve(dir.path(), &service, "spin");
+    let mut c = client(&service, 2000);
+    wait_ready(&mut c);
+    assert_eq!(c.query(&request("thing0")).unwrap().generation, g1);
+    let writer = std::thread::spawn({
+        let dir = dir.path().to_path_buf();
+        move || write_store(&dir, 2, 1.0)
+    });
+    let start = Instant::now();
+    let mut seen_new = false;
+    while start.elapsed() < Duration::from_secs(20) {
+        let rep = c.query(&request("thing0")).unwrap();
+        assert_eq!(
+            rep.status(),
+            Some(Status::Ok),
+            "a request failed during the reload"
+        );
+        if rep.generation > g1 {
+            seen_new = true;
+            break;
+        }
+    }
+    let g2 = writer.join().unwrap();
+    assert!(seen_new, "generation {g2} was never served");
+    assert_eq!(
+        c.query(&request("thing1")).unwrap().status(),
+        Some(Status::Ok)
+    );
+}
+
+#[test]
+fn serve_refuses_a_missing_store_and_a_wrong_schema() {
+    let dir = tempfile::tempdir().unwrap();
+    let missing = dir.path().join("nowhere");
+    let out = Command::new(BIN)
+        .args(["serve", "--store"])
+        .arg(&missing)
+        .args(["--service", &unique_service("missing")])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("does not exist") && err.contains("nowhere"),
+        "{err}"
+    );
+
+    let store = dir.path().join("old");
+    std::fs::create_dir(&store).unwrap();
+    let g = write_store(&store, 1, 0.0);
+    graspdb_store::generation::write_pointer(
+        &store,
+        graspdb_store::generation::Pointer {
+            generation: g,
+            schema: SCHEMA_VERSION + 1,
+        },
+    )
+    .unwrap();
+    let out = Command::new(BIN)
+        .args(["serve", "--store"])
+        .arg(&store)
+        .args(["--service", &unique_service("schema")])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("schema version"), "{err}");
+}
