@@ -47,11 +47,7 @@ pub struct HandPatch {
 
 /// Descriptor parameters from the build's geodesic parameters (the objects use the same).
 pub fn descriptor_params(geodesic: &GeodesicParams) -> DescriptorParams {
-    DescriptorParams {
-        radius: geodesic.radius,
-        circles: usize::from(geodesic.circles),
-        points: usize::from(geodesic.points),
-    }
+    DescriptorParams::from(geodesic)
 }
 
 /// Describes the patch at the contact vertex of an already built hand mesh, normals negated.

@@ -3,6 +3,7 @@
 pub mod cleanup;
 pub mod io;
 pub mod ply_write;
+pub mod primitives;
 pub mod sampling;
 pub mod scale;
 
