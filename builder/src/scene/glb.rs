@@ -213,7 +213,7 @@ pub fn glb_bytes(scene: &Scene) -> Result<Vec<u8>, SceneError> {
 }
 
 fn pad(bytes: &mut Vec<u8>, with: u8) {
-    while bytes.len() % 4 != 0 {
+    while !bytes.len().is_multiple_of(4) {
         bytes.push(with);
     }
 }

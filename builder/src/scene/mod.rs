@@ -169,7 +169,7 @@ pub struct ContactStyle {
 
 impl ContactStyle {
     /// Markers scaled to a scene of the given size (e.g. the object's bounding-box diagonal),
-    /// so they read at the same size in every picture: spheres 1.5 % of it, arrows 10 %.
+    /// so they read at the same size in every picture: spheres 2.5 % of it, arrows 10 %.
     pub fn for_extent(extent: f64) -> ContactStyle {
         let e = if extent.is_finite() && extent > 0.0 {
             extent
@@ -177,7 +177,7 @@ impl ContactStyle {
             0.3
         };
         ContactStyle {
-            sphere_radius: 0.015 * e,
+            sphere_radius: 0.025 * e,
             arrow_length: 0.10 * e,
             arrow_radius: 0.004 * e,
         }
@@ -189,6 +189,39 @@ impl ContactStyle {
 pub struct ContactMarker {
     pub point: Point3<f64>,
     pub normal: Vector3<f64>,
+}
+
+/// One superellipsoid of a posed hand, e.g. from the hand's forward kinematics.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HandBody {
+    /// Hand root ← body.
+    pub pose: Isometry3<f64>,
+    /// Semi-axes a1, a2, a3 (m).
+    pub semi_axes: [f64; 3],
+    /// Exponents ε1, ε2.
+    pub exponents: [f64; 2],
+}
+
+/// The union of a posed hand's superellipsoids as one mesh in the hand root frame: each
+/// body meshed exactly ([`primitives::superellipsoid`], 24 × 16) and the meshes
+/// concatenated. Overlaps are left in place, which a z-buffer and a viewer draw correctly;
+/// the welded single-surface hand mesh is the hand stage's (`hand::hand_mesh`).
+pub fn hand_body_mesh(bodies: &[HandBody]) -> SurfaceMesh {
+    let mut positions = Vec::new();
+    let mut triangles = Vec::new();
+    let mut normals = Vec::new();
+    for b in bodies {
+        let m = primitives::superellipsoid(b.semi_axes, b.exponents, 24, 16);
+        let base = positions.len() as u32;
+        positions.extend(m.positions.iter().map(|p| b.pose * p));
+        normals.extend(m.normals.iter().map(|n| b.pose.rotation * n));
+        triangles.extend(m.triangles.iter().map(|t| t.map(|i| i + base)));
+    }
+    SurfaceMesh {
+        positions,
+        triangles,
+        normals,
+    }
 }
 
 /// A list of coloured parts in one frame (the object frame).

@@ -10,27 +10,69 @@ use std::f64::consts::PI;
 /// `rings` from pole to pole (≥ 2), one vertex at each pole. Vertices lie exactly on the
 /// sphere; the mesh is closed with `segments·(rings − 1) + 2` vertices.
 pub fn uv_sphere(radius: f64, segments: usize, rings: usize) -> SurfaceMesh {
+    let mut mesh = uv_surface(segments, rings, |eta, omega| {
+        Point3::new(
+            radius * eta.cos() * omega.cos(),
+            radius * eta.cos() * omega.sin(),
+            radius * eta.sin(),
+        )
+    });
+    // The exact sphere normals, not the faceted area-weighted ones.
+    mesh.normals = mesh
+        .positions
+        .iter()
+        .map(|p| p.coords.try_normalize(0.0).unwrap_or_else(Vector3::z))
+        .collect();
+    mesh
+}
+
+/// A superellipsoid in its own frame (Barr's parametrisation, the shape of the hand
+/// bodies): x = a1·cos^ε1 η·cos^ε2 ω, y = a2·cos^ε1 η·sin^ε2 ω, z = a3·sin^ε1 η with signed
+/// powers, so that F = ((x/a1)^(2/ε2) + (y/a2)^(2/ε2))^(ε2/ε1) + (z/a3)^(2/ε1) = 1 at every
+/// vertex. Same topology as [`uv_sphere`]; area-weighted normals (the edges of box-like
+/// bodies stay crisp).
+pub fn superellipsoid(
+    semi_axes: [f64; 3],
+    exponents: [f64; 2],
+    segments: usize,
+    rings: usize,
+) -> SurfaceMesh {
+    let spow = |v: f64, e: f64| v.signum() * v.abs().powf(e);
+    let [a1, a2, a3] = semi_axes;
+    let [e1, e2] = exponents;
+    uv_surface(segments, rings, |eta, omega| {
+        let ce = spow(eta.cos(), e1);
+        Point3::new(
+            a1 * ce * spow(omega.cos(), e2),
+            a2 * ce * spow(omega.sin(), e2),
+            a3 * spow(eta.sin(), e1),
+        )
+    })
+}
+
+/// A closed UV-parametrised surface: latitude η from +π/2 (north pole, one vertex) to −π/2
+/// (south pole), longitude ω anticlockwise about +z, faces counter-clockwise from outside.
+fn uv_surface(
+    segments: usize,
+    rings: usize,
+    point: impl Fn(f64, f64) -> Point3<f64>,
+) -> SurfaceMesh {
     let segments = segments.max(3);
     let rings = rings.max(2);
     let mut positions = Vec::with_capacity(segments * (rings - 1) + 2);
-    positions.push(Point3::new(0.0, 0.0, radius));
+    positions.push(point(0.5 * PI, 0.0));
     for r in 1..rings {
-        let theta = PI * r as f64 / rings as f64;
+        let eta = 0.5 * PI - PI * r as f64 / rings as f64;
         for s in 0..segments {
-            let phi = 2.0 * PI * s as f64 / segments as f64;
-            positions.push(Point3::new(
-                radius * theta.sin() * phi.cos(),
-                radius * theta.sin() * phi.sin(),
-                radius * theta.cos(),
-            ));
+            let omega = 2.0 * PI * s as f64 / segments as f64;
+            positions.push(point(eta, omega));
         }
     }
-    positions.push(Point3::new(0.0, 0.0, -radius));
+    positions.push(point(-0.5 * PI, 0.0));
     let south = (positions.len() - 1) as u32;
     let ring = |r: usize, s: usize| (1 + (r - 1) * segments + s % segments) as u32;
     let mut triangles = Vec::with_capacity(2 * segments * (rings - 1));
     for s in 0..segments {
-        // Counter-clockwise seen from outside: φ grows anticlockwise about +z.
         triangles.push([0, ring(1, s), ring(1, s + 1)]);
         triangles.push([south, ring(rings - 1, s + 1), ring(rings - 1, s)]);
     }
@@ -42,14 +84,7 @@ pub fn uv_sphere(radius: f64, segments: usize, rings: usize) -> SurfaceMesh {
             triangles.push([a, d, b]);
         }
     }
-    let mut mesh = SurfaceMesh::new(positions, triangles);
-    // The exact sphere normals, not the faceted area-weighted ones.
-    mesh.normals = mesh
-        .positions
-        .iter()
-        .map(|p| p.coords.normalize())
-        .collect();
-    mesh
+    SurfaceMesh::new(positions, triangles)
 }
 
 /// An arrow from `tail` along `direction` of total `length`: a cylindrical shaft of
@@ -63,10 +98,13 @@ pub fn arrow(
     segments: usize,
 ) -> Option<SurfaceMesh> {
     let dir = Unit::try_new(*direction, 1e-12)?;
-    if !(length.is_finite() && length > 0.0 && radius.is_finite() && radius > 0.0)
-        || !dir.iter().all(|v| v.is_finite())
-        || !tail.coords.iter().all(|v| v.is_finite())
-    {
+    let usable = length.is_finite()
+        && length > 0.0
+        && radius.is_finite()
+        && radius > 0.0
+        && dir.iter().all(|v| v.is_finite())
+        && tail.coords.iter().all(|v| v.is_finite());
+    if !usable {
         return None;
     }
     let segments = segments.max(3);
@@ -139,5 +177,26 @@ mod tests {
         let down = arrow(&tail, &-Vector3::z(), 0.2, 0.01, 8).unwrap();
         assert!((down.positions.last().unwrap().z - (0.3 - 0.2)).abs() < 1e-12);
         assert!(down.signed_volume() > 0.0);
+    }
+
+    #[test]
+    fn superellipsoid_vertices_satisfy_the_inside_outside_function() {
+        let (a, e) = ([0.03, 0.01, 0.02], [0.4, 0.8]);
+        let m = superellipsoid(a, e, 24, 16);
+        for p in &m.positions {
+            let f = ((p.x / a[0]).abs().powf(2.0 / e[1]) + (p.y / a[1]).abs().powf(2.0 / e[1]))
+                .powf(e[1] / e[0])
+                + (p.z / a[2]).abs().powf(2.0 / e[0]);
+            assert!((f - 1.0).abs() < 1e-9, "F = {f}");
+        }
+        // Box-like: the volume approaches the box's 8·a1·a2·a3 from below, outward.
+        let v = m.signed_volume();
+        let bx = 8.0 * a[0] * a[1] * a[2];
+        assert!(v > 0.5 * bx && v < bx, "{v} vs {bx}");
+        // ε = 1, 1 is the ellipsoid.
+        let ell = superellipsoid([0.5, 0.5, 0.5], [1.0, 1.0], 24, 12);
+        for (p, q) in ell.positions.iter().zip(&uv_sphere(0.5, 24, 12).positions) {
+            assert!((p - q).norm() < 1e-12);
+        }
     }
 }

@@ -462,7 +462,7 @@ impl Target {
                 let Some(zb) = self.depth.get_mut(i) else {
                     continue;
                 };
-                if !(depth < *zb) {
+                if depth.partial_cmp(zb) != Some(std::cmp::Ordering::Less) {
                     continue;
                 }
                 *zb = depth;
