@@ -1,10 +1,146 @@
-//! `graspdb inspect` (unfinished).
+//! `graspdb inspect`: the descriptor of one patch (its geodesic circles, QSD and Sd), and
+//! optionally the whole truncated geodesic distance field.
 
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::PathBuf;
 use std::process::ExitCode;
 
-#[derive(clap::Args)]
-pub struct Args {}
+use anyhow::Context;
+use graspdb_builder::descriptor::{describe_patch, DescriptorParams};
+use graspdb_builder::geodesic::{FastMarching, MeshTopology};
+use graspdb_builder::mesh::io::load_mesh;
+use graspdb_builder::mesh::scale::scale_to_longest_side;
+use graspdb_schema::params::GeodesicParams;
+use serde_json::json;
 
-pub fn run(_args: Args) -> anyhow::Result<ExitCode> {
-    anyhow::bail!("`graspdb inspect` is not finished yet")
+/// Describe one surface patch of a mesh.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Mesh file (OBJ, OFF, PLY or STL).
+    #[arg(long)]
+    pub mesh: PathBuf,
+    /// Scale the mesh about its origin so that its longest bounding-box side is M metres.
+    #[arg(long, value_name = "M")]
+    pub longest_side: Option<f64>,
+    /// Index of the centre vertex in the welded mesh.
+    #[arg(long, value_name = "I")]
+    pub vertex: u32,
+    /// Outer geodesic radius R (m); default 0.03.
+    #[arg(long, value_name = "R")]
+    pub radius: Option<f64>,
+    /// Print JSON: {"vertex", "position", "normal", "kappa_min", "kappa_max", "shape_index",
+    /// "curvedness", "symmetry_distance", "circles": [{"radius", "points", "normals"}]}, plus
+    /// "object_scale".
+    #[arg(long)]
+    pub json: bool,
+    /// Write one line per vertex, "x y z d", with d = inf beyond the radius.
+    #[arg(long, value_name = "FILE")]
+    pub distances: Option<PathBuf>,
+}
+
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let loaded = load_mesh(&args.mesh)?;
+    for w in &loaded.report.warnings {
+        tracing::warn!("{}: {w}", args.mesh.display());
+    }
+    let mut mesh = loaded.mesh;
+    let object_scale = match args.longest_side {
+        Some(m) => {
+            anyhow::ensure!(
+                m.is_finite() && m > 0.0,
+                "--longest-side must be a positive length in metres, got {m}"
+            );
+            scale_to_longest_side(&mut mesh, m)
+        }
+        None => 1.0,
+    };
+    let defaults = GeodesicParams::default();
+    let params = DescriptorParams {
+        radius: args.radius.unwrap_or(defaults.radius),
+        ..DescriptorParams::from(&defaults)
+    };
+    let topo = MeshTopology::new(&mesh);
+    let mut fm = FastMarching::new(mesh.vertex_count());
+    let patch = describe_patch(&mesh, &topo, &mut fm, args.vertex, &params, false)
+        .with_context(|| format!("{}: vertex {}", args.mesh.display(), args.vertex))?;
+
+    if let Some(path) = &args.distances {
+        // The patch's own run left the field of this vertex at this radius in `fm`.
+        let field = fm.field();
+        let file =
+            File::create(path).with_context(|| format!("cannot create {}", path.display()))?;
+        let mut out = BufWriter::new(file);
+        for (v, p) in mesh.positions.iter().enumerate() {
+            let d = field.distance(v as u32);
+            if d.is_finite() {
+                writeln!(out, "{} {} {} {}", p.x, p.y, p.z, d)?;
+            } else {
+                writeln!(out, "{} {} {} inf", p.x, p.y, p.z)?;
+            }
+        }
+        out.flush()
+            .with_context(|| format!("cannot write {}", path.display()))?;
+    }
+
+    let d = &patch.descriptor;
+    if args.json {
+        let circles: Vec<_> = (0..patch.circles.points.len())
+            .map(|m| {
+                json!({
+                    "radius": patch.circles.radii[m],
+                    "points": patch.circles.points[m].iter().map(|p| [p.x, p.y, p.z]).collect::<Vec<_>>(),
+                    "normals": patch.circles.normals[m].iter().map(|n| [n.x, n.y, n.z]).collect::<Vec<_>>(),
+                    "complete": patch.circles.complete[m],
+                })
+            })
+            .collect();
+        let value = json!({
+            "vertex": d.vertex,
+            "position": d.position,
+            "normal": d.frame[2],
+            "kappa_min": d.kappa_min,
+            "kappa_max": d.kappa_max,
+            "shape_index": d.shape_index,
+            "curvedness": d.curvedness,
+            "symmetry_distance": d.symmetry_distance,
+            "circles": circles,
+            "object_scale": object_scale,
+        });
+        println!("{}", serde_json::to_string_pretty(&value)?);
+    } else {
+        println!("{} vertex {}", args.mesh.display(), d.vertex);
+        println!(
+            "  position   {:.6} {:.6} {:.6} (object scale {object_scale})",
+            d.position[0], d.position[1], d.position[2]
+        );
+        println!(
+            "  normal     {:.4} {:.4} {:.4}",
+            d.frame[2][0], d.frame[2][1], d.frame[2][2]
+        );
+        println!(
+            "  κmin {:.3} 1/m  κmax {:.3} 1/m  shape index {:.3}  curvedness {:.3} 1/m{}",
+            d.kappa_min,
+            d.kappa_max,
+            d.shape_index,
+            d.curvedness,
+            if d.umbilic { "  (umbilic)" } else { "" }
+        );
+        println!("  symmetry distance {:.6} m", d.symmetry_distance);
+        for m in 0..d.circles as usize {
+            let nv = d.circle(m);
+            let mean = nv.iter().map(|&x| x as f64).sum::<f64>() / nv.len().max(1) as f64;
+            println!(
+                "  circle {m}: r = {:.4} m, {} points, mean n·n0 = {mean:.4}{}",
+                patch.circles.radii[m],
+                nv.len(),
+                if d.circle_complete[m] {
+                    ""
+                } else {
+                    "  (incomplete)"
+                }
+            );
+        }
+    }
+    Ok(ExitCode::SUCCESS)
 }
