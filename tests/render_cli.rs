@@ -143,7 +143,15 @@ fn test_hand() -> HandModel {
         root: "palm".into(),
         links: vec![Link {
             name: "palm".into(),
-            bodies: vec![],
+            // A flat paddle 8 cm above the object's centre.
+            bodies: vec![hand::Superellipsoid {
+                semi_axes: [0.04, 0.03, 0.01],
+                exponents: [0.3, 0.3],
+                pose: Pose {
+                    translation: [0.0, 0.0, 0.08],
+                    rotation: [0.0, 0.0, 0.0, 1.0],
+                },
+            }],
         }],
         joints: vec![],
         fingers: vec![],
@@ -201,6 +209,8 @@ fn ball_store(dir: &Path) -> PathBuf {
                     normal: [a.cos(), 0.0, a.sin()],
                     link: 0,
                 }],
+                // Empty: the CLI poses the hand by forward kinematics.
+                bodies: vec![],
             }
         })
         .collect();
@@ -253,14 +263,27 @@ fn top_n_from_a_store_renders_a_grid_with_contacts_and_exports_every_grasp() {
     // Default grid: 2 columns × 2 rows of 320 × 340.
     assert_eq!((w, h), (640, 680));
     let yellow = |p: &[u8; 3]| p[0] > 120 && p[1] > 100 && p[2] < 60;
+    // The hand's orange: red well above green, green well above blue.
+    let orange = |p: &[u8; 3]| {
+        let [r, g, b] = p.map(i32::from);
+        r > 60 && r > g + 25 && g > b + 10 && r < 2 * g + 60
+    };
     for tile in 0..4u32 {
         let (x0, y0) = ((tile % 2) * 320, (tile / 2) * 340);
         let n = (y0..y0 + 340)
             .flat_map(|y| (x0..x0 + 320).map(move |x| (x, y)))
             .filter(|&(x, y)| yellow(&px[(y * w + x) as usize]))
             .count();
+        let hand = (y0..y0 + 340)
+            .flat_map(|y| (x0..x0 + 320).map(move |x| (x, y)))
+            .filter(|&(x, y)| orange(&px[(y * w + x) as usize]))
+            .count();
         if tile < 3 {
             assert!(n > 10, "tile {tile} shows its contact: {n} yellow pixels");
+            assert!(
+                hand > 500,
+                "tile {tile} shows the hand: {hand} orange pixels"
+            );
         } else {
             assert_eq!(n, 0, "the fourth tile is empty");
         }
@@ -285,6 +308,7 @@ fn top_n_from_a_store_renders_a_grid_with_contacts_and_exports_every_grasp() {
         assert!(names.contains(&format!("rank_{r}/normal_0")), "{names:?}");
     }
     assert!(names.contains(&"ball".to_string()));
+    assert!(names.contains(&"rank_0/hand".to_string()), "{names:?}");
 }
 
 #[test]

@@ -290,11 +290,13 @@ fn select_from_store(sel: &Selection, dir: &Path, object: &str) -> anyhow::Resul
             );
         }
         for (rank, g) in grasps.iter().enumerate().skip(first).take(count) {
+            let pose = isometry(&g.pose).with_context(|| format!("grasp of rank {rank}"))?;
             shown.push(Shown {
                 rank,
                 preshape: g.preshape.clone(),
-                pose: isometry(&g.pose).with_context(|| format!("grasp of rank {rank}"))?,
-                bodies: hand_bodies(&hand, &g.joints),
+                pose,
+                bodies: grasp_bodies(&hand, g, &pose)
+                    .with_context(|| format!("hand bodies of the grasp of rank {rank}"))?,
                 contacts: g
                     .contacts
                     .iter()
@@ -361,27 +363,57 @@ pub fn isometry(pose: &Pose) -> anyhow::Result<Isometry3<f64>> {
     ))
 }
 
-/// Joint values of a named preshape in `HandModel::joints` order (unlisted joints 0).
+/// Joint values of a named preshape, couplings applied (`HandKinematics::preshape`).
 fn preshape_joints(hand: &HandModel, preshape: &str) -> Option<Vec<f64>> {
-    let p = hand.preshapes.iter().find(|p| p.name == preshape)?;
-    Some(
-        hand.joints
-            .iter()
-            .map(|j| p.joints.get(&j.name).copied().unwrap_or(0.0))
-            .collect(),
-    )
+    let kin = graspdb_builder::hand::kinematics::HandKinematics::new(hand).ok()?;
+    kin.preshape(preshape).ok()
 }
 
-/// The hand's superellipsoids posed by forward kinematics at `joints`, in the hand root
-/// frame. Unfinished: the forward kinematics (`builder::hand::kinematics`) is not on main
-/// yet, so for now the hand is left out of the scene (with a warning) and only the object
-/// and the contacts are drawn.
-fn hand_bodies(hand: &HandModel, _joints: &[f64]) -> Option<Vec<HandBody>> {
-    tracing::warn!(
-        "hand {:?} is not drawn: hand forward kinematics is not available in this build",
-        hand.name
-    );
-    None
+/// The hand's superellipsoids posed by its forward kinematics (`HandKinematics::bodies`) at
+/// `joints`, in the hand root frame. `None` (with a warning naming the hand) when the stored
+/// hand model does not validate; the object and the contacts are still drawn.
+fn hand_bodies(hand: &HandModel, joints: &[f64]) -> Option<Vec<HandBody>> {
+    match graspdb_builder::hand::kinematics::HandKinematics::new(hand) {
+        Ok(kin) => Some(
+            kin.bodies(joints)
+                .into_iter()
+                .map(|b| HandBody {
+                    pose: b.pose,
+                    semi_axes: b.shape.semi_axes,
+                    exponents: b.shape.exponents,
+                })
+                .collect(),
+        ),
+        Err(e) => {
+            tracing::warn!("hand {:?} is not drawn: {e}", hand.name);
+            None
+        }
+    }
+}
+
+/// A grasp's hand: from the body poses stored with it (object ← body, turned into hand
+/// root ← body with the grasp pose), else from the forward kinematics of its joints.
+fn grasp_bodies(
+    hand: &HandModel,
+    grasp: &Grasp,
+    pose: &Isometry3<f64>,
+) -> anyhow::Result<Option<Vec<HandBody>>> {
+    if grasp.bodies.is_empty() {
+        return Ok(hand_bodies(hand, &grasp.joints));
+    }
+    let root_from_object = pose.inverse();
+    grasp
+        .bodies
+        .iter()
+        .map(|b| {
+            Ok(HandBody {
+                pose: root_from_object * isometry(&b.pose)?,
+                semi_axes: b.semi_axes,
+                exponents: b.exponents,
+            })
+        })
+        .collect::<anyhow::Result<Vec<_>>>()
+        .map(Some)
 }
 
 #[derive(clap::Args)]
