@@ -8,6 +8,7 @@
 //! [`hand_patch`] computes the hand side once per preshape.
 
 pub mod dissimilarity;
+pub mod hand_patch;
 pub mod placement;
 pub mod ranking;
 pub mod shape_index_filter;
