@@ -45,6 +45,7 @@ fn grasp(stable: bool) -> Grasp {
         epsilon: if stable { 0.02 } else { 0.0 },
         stable,
         contacts: vec![],
+        bodies: vec![],
     }
 }
 

@@ -201,6 +201,7 @@ fn ball_store(dir: &Path) -> PathBuf {
                     normal: [a.cos(), 0.0, a.sin()],
                     link: 0,
                 }],
+                bodies: vec![],
             }
         })
         .collect();

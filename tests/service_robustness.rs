@@ -106,6 +106,7 @@ fn grasps(object: usize, preshape: &str, n: usize, salt: f64) -> Vec<Grasp> {
                     };
                     1 + i % 3
                 ],
+                bodies: vec![],
             }
         })
         .collect()
