@@ -82,7 +82,11 @@ fn sigkill_at_random_moments_never_breaks_the_store() {
     let mut rng = 0x5EED_u64;
     let (mut killed, mut finished) = (0, 0);
     let mut generations = std::collections::BTreeSet::new();
-    for round in 0..24u32 {
+    // Rounds until 24 kills have landed (a child that finished first is not a kill).
+    for round in 0..80u32 {
+        if killed >= 24 {
+            break;
+        }
         // Change one object every round so every run has real work to be killed in.
         std::fs::write(
             objects.join(format!("obj{}.off", round as usize % OBJECTS)),
