@@ -294,6 +294,62 @@ pub fn hand_span(hand: &impl ArticulatedHand, structure: &HandStructure, joints:
     best
 }
 
+/// Descriptor parameters from the build's geodesic parameters (objects and hand alike).
+fn descriptor_params(params: &BuildParameters) -> crate::descriptor::patch::DescriptorParams {
+    crate::descriptor::patch::DescriptorParams {
+        radius: params.geodesic.radius,
+        circles: usize::from(params.geodesic.circles),
+        points: usize::from(params.geodesic.points),
+    }
+}
+
+/// The object half of the descriptors: `sampling.samples` vertices spread over the surface,
+/// each described by its geodesic circles (paper §IV-A to §IV-C). Patches that cannot be
+/// described (a degenerate neighbourhood) are left out; the returned list is what
+/// `HandPlacement::sample` indexes.
+pub fn describe_object(
+    mesh: &crate::mesh::SurfaceMesh,
+    params: &BuildParameters,
+) -> Vec<graspdb_schema::PatchDescriptor> {
+    let samples = crate::mesh::sampling::sample_vertices(
+        mesh,
+        params.sampling.samples as usize,
+        params.sampling.seed,
+    );
+    crate::descriptor::patch::describe_samples(mesh, &samples, &descriptor_params(params))
+        .into_iter()
+        .filter_map(Result::ok)
+        .collect()
+}
+
+/// The hand patch of one preshape (paper §IV-B): the contact-zone patch of the preshape's hand
+/// mesh, with normals negated. Returns the descriptor and the hand mesh it was computed on.
+pub fn describe_hand_patch(
+    kin: &crate::hand::kinematics::HandKinematics,
+    preshape: &str,
+    params: &BuildParameters,
+) -> Result<(graspdb_schema::PatchDescriptor, crate::hand::HandMesh), PlanError> {
+    use crate::descriptor::patch::describe_patch;
+    let joints = kin.preshape(preshape)?;
+    let hmesh = crate::hand::hand_mesh(kin, &joints, params.hand_mesh.grid_spacing)?;
+    let topo = crate::geodesic::MeshTopology::new(&hmesh.mesh);
+    let mut fm = crate::geodesic::FastMarching::new(hmesh.mesh.vertex_count());
+    let descriptor = describe_patch(
+        &hmesh.mesh,
+        &topo,
+        &mut fm,
+        hmesh.contact_vertex,
+        &descriptor_params(params),
+        true,
+    )
+    .map_err(|e| PlanError::HandPatch {
+        preshape: preshape.to_string(),
+        reason: e.to_string(),
+    })?
+    .descriptor;
+    Ok((descriptor, hmesh))
+}
+
 /// The whole per-object flow for one preshape: hand patch, object descriptors, matching, then
 /// the final configuration of the top `matching.top_candidates` placements.
 pub fn plan_object(
@@ -302,41 +358,24 @@ pub fn plan_object(
     preshape: &str,
     params: &BuildParameters,
 ) -> Result<PlanResult, PlanError> {
-    use crate::descriptor::patch::{describe_patch, describe_samples, DescriptorParams};
-    let dparams = DescriptorParams {
-        radius: params.geodesic.radius,
-        circles: usize::from(params.geodesic.circles),
-        points: usize::from(params.geodesic.points),
-    };
-    // The hand patch (paper §IV-B): the contact-zone patch of the preshape's hand mesh, normals
-    // negated. (`matching::hand_patch` does the same once it is exported.)
+    let (hand_descriptor, _) = describe_hand_patch(kin, preshape, params)?;
+    let descriptors = describe_object(mesh, params);
+    plan_with_descriptors(mesh, &descriptors, &hand_descriptor, kin, preshape, params)
+}
+
+/// [`plan_object`] from descriptors computed earlier (the batch build reuses stored object
+/// descriptors and hand patches): matching, then the final configuration of the top
+/// candidates, with the reasons when no stable grasp exists.
+pub fn plan_with_descriptors(
+    mesh: &crate::mesh::SurfaceMesh,
+    descriptors: &[graspdb_schema::PatchDescriptor],
+    hand_descriptor: &graspdb_schema::PatchDescriptor,
+    kin: &crate::hand::kinematics::HandKinematics,
+    preshape: &str,
+    params: &BuildParameters,
+) -> Result<PlanResult, PlanError> {
     let joints = kin.preshape(preshape)?;
-    let hmesh = crate::hand::hand_mesh(kin, &joints, params.hand_mesh.grid_spacing)?;
-    let topo = crate::geodesic::MeshTopology::new(&hmesh.mesh);
-    let mut fm = crate::geodesic::FastMarching::new(hmesh.mesh.vertex_count());
-    let hand_descriptor = describe_patch(
-        &hmesh.mesh,
-        &topo,
-        &mut fm,
-        hmesh.contact_vertex,
-        &dparams,
-        true,
-    )
-    .map_err(|e| PlanError::HandPatch {
-        preshape: preshape.to_string(),
-        reason: e.to_string(),
-    })?
-    .descriptor;
-    let samples = crate::mesh::sampling::sample_vertices(
-        mesh,
-        params.sampling.samples as usize,
-        params.sampling.seed,
-    );
-    let descriptors: Vec<_> = describe_samples(mesh, &samples, &dparams)
-        .into_iter()
-        .filter_map(Result::ok)
-        .collect();
-    let matched = crate::matching::match_object(&hand_descriptor, &descriptors, &params.matching)?;
+    let matched = crate::matching::match_object(hand_descriptor, descriptors, &params.matching)?;
     let object = ObjectModel::new(mesh, params.adjustment.surface_spacing)?;
     let structure = HandStructure::new(kin.model())?;
     let top = (params.matching.top_candidates as usize).min(matched.placements.len());

@@ -1,17 +1,15 @@
 //! [`GeometryStages`]: the real pipeline behind the build driver.
 //!
-//! Mesh input is wired to `mesh::io` (every format, clean-up) and `mesh::scale`.
-//!
-//! **Unfinished:** the descriptor, hand-patch and planning stages (`geodesic`/`descriptor`,
-//! `hand::hand_mesh`, `pipeline::plan_object`) were not on `main` when this was written, so
-//! those three methods return an error naming the missing stage and every object is reported
-//! as failed with that reason. Wiring them is three calls: `descriptor::describe_samples` on
-//! `mesh::sampling::sample_vertices`, `hand::hand_mesh` + `describe_patch` at the contact
-//! vertex with negated normals, and `pipeline::plan_object`.
+//! Mesh input goes through `mesh::io` (every format, clean-up) and `mesh::scale`; object
+//! descriptors through `pipeline::describe_object`; the hand patch through
+//! `pipeline::describe_hand_patch`; matching, the final configuration and stability through
+//! `pipeline::plan_with_descriptors`, so that stored descriptors and hand patches are reused.
 
 use super::stages::{PlanOutput, PreparedObject, ScaleSpec, Stages};
+use crate::hand::kinematics::HandKinematics;
 use crate::mesh::io::{load_mesh_bytes, MeshFormat};
 use crate::mesh::scale::scale_to_longest_side;
+use crate::pipeline;
 use graspdb_schema::store_records::HandPatchRecord;
 use graspdb_schema::{BuildParameters, HandModel, PatchDescriptor};
 use std::path::Path;
@@ -20,18 +18,10 @@ use std::path::Path;
 #[derive(Debug, Default, Clone, Copy)]
 pub struct GeometryStages;
 
-fn not_merged(stage: &str) -> String {
-    format!("the {stage} stage is not available in this build of graspdb (not merged yet)")
-}
-
 impl Stages for GeometryStages {
     fn load_hand(&self, path: &Path, text: &str) -> Result<HandModel, String> {
-        let model: HandModel = toml::from_str(text)
-            .map_err(|e| format!("{}: not a hand model: {e}", path.display()))?;
-        if model.name.is_empty() {
-            return Err(format!("{}: name: must not be empty", path.display()));
-        }
-        Ok(model)
+        let origin = path.display().to_string();
+        HandModel::from_toml_str(text, &origin).map_err(|e| e.to_string())
     }
 
     fn load_object(
@@ -68,29 +58,60 @@ impl Stages for GeometryStages {
 
     fn describe_object(
         &self,
-        _object: &PreparedObject,
-        _params: &BuildParameters,
+        object: &PreparedObject,
+        params: &BuildParameters,
     ) -> Result<Vec<PatchDescriptor>, String> {
-        Err(not_merged("patch descriptor (geodesic circles, QSD)"))
+        let descriptors = pipeline::describe_object(&object.mesh, params);
+        if descriptors.is_empty() {
+            return Err(
+                "no surface patch could be described (mesh too small or degenerate)".into(),
+            );
+        }
+        Ok(descriptors)
     }
 
     fn hand_patch(
         &self,
-        _hand: &HandModel,
-        _preshape: &str,
-        _params: &BuildParameters,
+        hand: &HandModel,
+        preshape: &str,
+        params: &BuildParameters,
     ) -> Result<HandPatchRecord, String> {
-        Err(not_merged("hand mesh"))
+        let kin = HandKinematics::new(hand).map_err(|e| e.to_string())?;
+        let (descriptor, hmesh) =
+            pipeline::describe_hand_patch(&kin, preshape, params).map_err(|e| e.to_string())?;
+        Ok(HandPatchRecord {
+            hand: hand.name.clone(),
+            preshape: preshape.to_string(),
+            descriptor,
+            mesh_vertices: u32::try_from(hmesh.mesh.positions.len()).unwrap_or(u32::MAX),
+            mesh_faces: u32::try_from(hmesh.mesh.triangles.len()).unwrap_or(u32::MAX),
+            // The driver fills in the hash of its inputs.
+            input_hash: 0,
+        })
     }
 
     fn plan(
         &self,
-        _object: &PreparedObject,
-        _descriptors: &[PatchDescriptor],
-        _hand: &HandModel,
-        _hand_patch: &HandPatchRecord,
-        _params: &BuildParameters,
+        object: &PreparedObject,
+        descriptors: &[PatchDescriptor],
+        hand: &HandModel,
+        hand_patch: &HandPatchRecord,
+        params: &BuildParameters,
     ) -> Result<PlanOutput, String> {
-        Err(not_merged("final configuration and stability"))
+        let kin = HandKinematics::new(hand).map_err(|e| e.to_string())?;
+        let planned = pipeline::plan_with_descriptors(
+            &object.mesh,
+            descriptors,
+            &hand_patch.descriptor,
+            &kin,
+            &hand_patch.preshape,
+            params,
+        )
+        .map_err(|e| e.to_string())?;
+        Ok(PlanOutput {
+            placements: planned.placements,
+            grasps: planned.grasps,
+            reasons: planned.reasons,
+        })
     }
 }
