@@ -323,31 +323,20 @@ pub fn describe_object(
 }
 
 /// The hand patch of one preshape (paper §IV-B): the contact-zone patch of the preshape's hand
-/// mesh, with normals negated. Returns the descriptor and the hand mesh it was computed on.
+/// mesh, with normals negated (`matching::hand_patch`). Returns the descriptor and the hand
+/// mesh it was computed on.
 pub fn describe_hand_patch(
     kin: &crate::hand::kinematics::HandKinematics,
     preshape: &str,
     params: &BuildParameters,
 ) -> Result<(graspdb_schema::PatchDescriptor, crate::hand::HandMesh), PlanError> {
-    use crate::descriptor::patch::describe_patch;
-    let joints = kin.preshape(preshape)?;
-    let hmesh = crate::hand::hand_mesh(kin, &joints, params.hand_mesh.grid_spacing)?;
-    let topo = crate::geodesic::MeshTopology::new(&hmesh.mesh);
-    let mut fm = crate::geodesic::FastMarching::new(hmesh.mesh.vertex_count());
-    let descriptor = describe_patch(
-        &hmesh.mesh,
-        &topo,
-        &mut fm,
-        hmesh.contact_vertex,
-        &descriptor_params(params),
-        true,
-    )
-    .map_err(|e| PlanError::HandPatch {
-        preshape: preshape.to_string(),
-        reason: e.to_string(),
-    })?
-    .descriptor;
-    Ok((descriptor, hmesh))
+    let patch =
+        crate::matching::hand_patch::hand_patch(kin, preshape, &params.hand_mesh, &params.geodesic)
+            .map_err(|e| PlanError::HandPatch {
+                preshape: preshape.to_string(),
+                reason: e.to_string(),
+            })?;
+    Ok((patch.descriptor, patch.mesh))
 }
 
 /// The whole per-object flow for one preshape: hand patch, object descriptors, matching, then
