@@ -9,15 +9,17 @@
 //!   longer tuple that starts with them, and of nothing else, so a sled prefix scan over
 //!   `(object, hand)` returns exactly the keys of that object and hand (all preshapes).
 //!
-//! Element encoding (after FoundationDB's tuple layer):
+//! Element encoding (after FoundationDB's tuple layer, with a different escape):
 //!
 //! | element | bytes |
 //! |---|---|
-//! | string | `0x02`, the UTF-8 bytes with every `0x00` written `0x00 0xFF`, then `0x00` |
+//! | string | `0x02`, the UTF-8 bytes with `0x00` written `0x01 0x01` and `0x01` written `0x01 0x02`, then `0x00` |
 //! | u32 | `0x03`, 4 bytes big-endian |
 //!
-//! The terminator `0x00` sorts below every continuation byte (including the escaped `0x00 0xFF`),
-//! so `"a" < "a\0" < "ab"` holds for the encodings too.
+//! The terminator `0x00` never occurs inside an encoded string and sorts below every byte that
+//! does, so `"a" < "a\0" < "a\x01" < "ab"` holds for the encodings too, and no string's encoding
+//! is a prefix of another's. (FoundationDB's `0x00 0xFF` escape makes `("")` a byte prefix of
+//! `("\0")`, which would let a prefix scan return another name's keys.)
 
 use std::fmt;
 
@@ -56,7 +58,7 @@ pub enum KeyError {
     Truncated { offset: usize },
     #[error("key byte {offset}: string element is not UTF-8")]
     NotUtf8 { offset: usize },
-    #[error("key byte {offset}: bad escape after 0x00")]
+    #[error("key byte {offset}: bad escape after 0x01")]
     BadEscape { offset: usize },
 }
 
@@ -66,9 +68,10 @@ pub fn push(out: &mut Vec<u8>, part: KeyPart<'_>) {
         KeyPart::Str(s) => {
             out.push(TAG_STR);
             for &b in s.as_bytes() {
-                out.push(b);
-                if b == 0 {
-                    out.push(0xFF);
+                match b {
+                    0x00 => out.extend_from_slice(&[0x01, 0x01]),
+                    0x01 => out.extend_from_slice(&[0x01, 0x02]),
+                    _ => out.push(b),
                 }
             }
             out.push(0x00);
@@ -102,16 +105,20 @@ pub fn decode(bytes: &[u8]) -> Result<Vec<OwnedKeyPart>, KeyError> {
                 loop {
                     match bytes.get(i) {
                         None => return Err(KeyError::Truncated { offset: start }),
-                        Some(0x00) => match bytes.get(i + 1) {
-                            Some(0xFF) => {
+                        Some(0x00) => {
+                            i += 1;
+                            break;
+                        }
+                        Some(0x01) => match bytes.get(i + 1) {
+                            Some(0x01) => {
                                 s.push(0);
                                 i += 2;
                             }
-                            Some(&TAG_STR) | Some(&TAG_U32) | None => {
-                                i += 1;
-                                break;
+                            Some(0x02) => {
+                                s.push(1);
+                                i += 2;
                             }
-                            Some(_) => return Err(KeyError::BadEscape { offset: i }),
+                            _ => return Err(KeyError::BadEscape { offset: i }),
                         },
                         Some(&b) => {
                             s.push(b);
