@@ -17,7 +17,6 @@ use gltf_json as json;
 use json::validation::Checked::Valid;
 use json::validation::USize64;
 use std::collections::BTreeMap;
-use std::io::Write;
 use std::path::Path;
 
 const GLB_MAGIC: &[u8; 4] = b"glTF";
@@ -26,14 +25,7 @@ const CHUNK_BIN: u32 = 0x004E_4942;
 
 /// Writes `scene` as a `.glb` file at `path`.
 pub fn write_glb(scene: &Scene, path: &Path) -> Result<(), SceneError> {
-    let bytes = glb_bytes(scene)?;
-    let io = |source| SceneError::Io {
-        path: path.to_path_buf(),
-        source,
-    };
-    let mut file = std::fs::File::create(path).map_err(io)?;
-    file.write_all(&bytes).map_err(io)?;
-    file.flush().map_err(io)
+    super::write_file(path, &glb_bytes(scene)?)
 }
 
 /// The `.glb` file of `scene`, in memory.

@@ -314,3 +314,15 @@ impl Scene {
 pub(crate) fn channel_u8(c: f32) -> u8 {
     (c.clamp(0.0, 1.0) * 255.0).round() as u8
 }
+
+/// Writes `bytes` to `path`, naming the path in the error (shared by the glb and PLY writers).
+fn write_file(path: &std::path::Path, bytes: &[u8]) -> Result<(), SceneError> {
+    use std::io::Write;
+    let io = |source| SceneError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    let mut file = std::fs::File::create(path).map_err(io)?;
+    file.write_all(bytes).map_err(io)?;
+    file.flush().map_err(io)
+}

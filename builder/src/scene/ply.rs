@@ -7,19 +7,11 @@
 //! notion of parts: the colours are what tells them apart.
 
 use super::{channel_u8, Scene, SceneError};
-use std::io::Write;
 use std::path::Path;
 
 /// Writes `scene` merged into one coloured PLY file at `path`.
 pub fn write_ply(scene: &Scene, path: &Path) -> Result<(), SceneError> {
-    let bytes = ply_bytes(scene)?;
-    let io = |source| SceneError::Io {
-        path: path.to_path_buf(),
-        source,
-    };
-    let mut file = std::fs::File::create(path).map_err(io)?;
-    file.write_all(&bytes).map_err(io)?;
-    file.flush().map_err(io)
+    super::write_file(path, &ply_bytes(scene)?)
 }
 
 /// The PLY file of `scene`, in memory.
