@@ -60,6 +60,30 @@ fn set_joint(hand: &impl ArticulatedHand, q: &mut [f64], j: usize, value: f64) {
     hand.apply_couplings(q);
 }
 
+/// Refines joint `j` between a free value and a penetrating one by bisection and returns the
+/// free end, the closest tested value at which the links do not penetrate (zero-depth contact).
+#[allow(clippy::too_many_arguments)]
+fn bisect_contact(
+    hand: &impl ArticulatedHand,
+    q: &mut [f64],
+    j: usize,
+    mut free: f64,
+    mut deep: f64,
+    tol: f64,
+    pen: &mut impl FnMut(&[f64]) -> f64,
+) -> f64 {
+    for _ in 0..BISECTIONS {
+        let mid = 0.5 * (free + deep);
+        set_joint(hand, q, j, mid);
+        if pen(q) <= tol {
+            free = mid;
+        } else {
+            deep = mid;
+        }
+    }
+    free
+}
+
 /// Adjusts every finger at object ← root `pose`, starting from `joints`.
 pub fn adjust_fingers(
     hand: &impl ArticulatedHand,
@@ -97,16 +121,7 @@ pub fn adjust_fingers(
                     set_joint(hand, &mut q, j, next);
                     if pen(&q) <= tol {
                         // Free at `next`, penetrating at `deep`: refine towards the contact.
-                        let mut free = next;
-                        for _ in 0..BISECTIONS {
-                            let mid = 0.5 * (free + deep);
-                            set_joint(hand, &mut q, j, mid);
-                            if pen(&q) <= tol {
-                                free = mid;
-                            } else {
-                                deep = mid;
-                            }
-                        }
+                        let free = bisect_contact(hand, &mut q, j, next, deep, tol, &mut pen);
                         set_joint(hand, &mut q, j, free);
                         state = FingerState::Contact;
                         break;
@@ -127,16 +142,7 @@ pub fn adjust_fingers(
                     let next = (free + step).min(upper);
                     set_joint(hand, &mut q, j, next);
                     if pen(&q) > tol {
-                        let mut deep = next;
-                        for _ in 0..BISECTIONS {
-                            let mid = 0.5 * (free + deep);
-                            set_joint(hand, &mut q, j, mid);
-                            if pen(&q) <= tol {
-                                free = mid;
-                            } else {
-                                deep = mid;
-                            }
-                        }
+                        let free = bisect_contact(hand, &mut q, j, free, next, tol, &mut pen);
                         set_joint(hand, &mut q, j, free);
                         break FingerState::Contact;
                     }
