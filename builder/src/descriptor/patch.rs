@@ -132,7 +132,27 @@ pub fn describe_patch(
     } else {
         Vector3::z()
     };
-    let bi = (helper - n * helper.dot(&n)).normalize();
+    // Start the fitting resampling on an intrinsic direction, so that its points (and the fit)
+    // follow a rigid motion of the mesh: towards the contour point farthest from the centre.
+    // The world-axis helper is only the fallback when that direction is degenerate.
+    let farthest = levels
+        .iter()
+        .filter_map(|l| l.polyline.as_ref())
+        .flat_map(|poly| poly.points.iter())
+        .map(|q| q - centre)
+        .map(|d| d - n * d.dot(&n))
+        .fold(Vector3::zeros(), |best, d| {
+            if d.norm_squared() > best.norm_squared() {
+                d
+            } else {
+                best
+            }
+        });
+    let bi = if farthest.norm() > 1e-12 {
+        farthest.normalize()
+    } else {
+        (helper - n * helper.dot(&n)).normalize()
+    };
     let bj = n.cross(&bi);
 
     let first = resample_levels(&levels, &centre, &n, &bi, k)
