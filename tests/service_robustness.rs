@@ -106,7 +106,15 @@ fn grasps(object: usize, preshape: &str, n: usize, salt: f64) -> Vec<Grasp> {
                     };
                     1 + i % 3
                 ],
-                bodies: vec![],
+                bodies: vec![graspdb_schema::BodyPose {
+                    link: 1,
+                    pose: Pose {
+                        translation: [0.01 * b, 0.02, 0.05 + 0.01 * a],
+                        rotation: [0.0, 0.0, half.sin(), half.cos()],
+                    },
+                    semi_axes: [0.01, 0.01, 0.02],
+                    exponents: [1.0, 1.0],
+                }],
             }
         })
         .collect()
@@ -269,10 +277,9 @@ fn close(a: &Value, b: &Value, path: &str) {
             }
         }
         (Value::Object(x), Value::Object(y)) => {
+            let keys = |m: &serde_json::Map<String, Value>| m.keys().cloned().collect::<Vec<_>>();
+            assert_eq!(keys(x), keys(y), "{path}: keys");
             for (k, v) in x {
-                if k == "contacts" {
-                    continue; // the shared-memory reply carries only the contact count
-                }
                 close(v, &y[k], &format!("{path}.{k}"));
             }
         }
@@ -533,4 +540,63 @@ fn serve_refuses_a_missing_store_and_a_wrong_schema() {
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("schema version"), "{err}");
+}
+
+/// Sends `signal` (`-INT` or `-TERM`) to a child with the `kill` utility.
+fn signal(child: &Child, signal: &str) {
+    let st = Command::new("kill")
+        .args([signal, &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(st.success(), "kill {signal} failed");
+}
+
+#[test]
+fn serve_exits_cleanly_on_sigint_and_sigterm_in_every_wait_mode() {
+    let dir = tempfile::tempdir().unwrap();
+    write_store(dir.path(), 1, 0.0);
+    for (wait, sig, name) in [
+        ("spin", "-INT", "SIGINT"),
+        ("block", "-TERM", "SIGTERM"),
+        ("hybrid", "-INT", "SIGINT"),
+        ("hybrid", "-TERM", "SIGTERM"),
+    ] {
+        let service = unique_service("signal");
+        let mut child = Command::new(BIN)
+            .args(["serve", "--store"])
+            .arg(dir.path())
+            .args(["--service", &service, "--wait", wait, "--poll-ms", "50"])
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        {
+            let mut c = client(&service, 2000);
+            wait_ready(&mut c);
+        } // the client's ports and node are gone: only the server holds the endpoint now
+        assert!(graspdb_query::service::endpoint_exists(&service).unwrap());
+        signal(&child, sig);
+        let start = Instant::now();
+        let status = loop {
+            if let Some(st) = child.try_wait().unwrap() {
+                break st;
+            }
+            if start.elapsed() > Duration::from_secs(10) {
+                let _ = child.kill();
+                panic!("{wait}: serve did not exit within 10 s of {name}");
+            }
+            std::thread::sleep(Duration::from_millis(10));
+        };
+        let out = child.wait_with_output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(status.success(), "{wait}/{name}: exit {status:?}: {err}");
+        assert!(
+            err.contains(&format!("stopped by {name}")),
+            "{wait}/{name}: no shutdown log line: {err}"
+        );
+        assert!(
+            !graspdb_query::service::endpoint_exists(&service).unwrap(),
+            "{wait}/{name}: the endpoint's services were left behind"
+        );
+    }
 }

@@ -100,6 +100,7 @@ fn write_grasp(
     slot.epsilon = e.epsilon as f32;
     slot.stable = e.stable as u32;
     slot.contact_count = e.contact_count;
+    slot.grasp_id = e.source;
 }
 
 #[cfg(test)]

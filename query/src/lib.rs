@@ -9,6 +9,7 @@ pub mod client;
 pub mod index;
 pub mod server;
 pub mod service;
+pub mod shutdown;
 pub mod source;
 pub mod uds;
 

@@ -150,3 +150,20 @@ pub fn listener(node: &Node<Ipc>, name: &str, wake: Wake) -> Result<Listener<Ipc
             reason: format!("{e:?}"),
         })
 }
+
+/// Whether any of the endpoint's three services (`NAME`, `NAME/wake-server`,
+/// `NAME/wake-clients`) still exists in this machine's iceoryx2 namespace. After every server
+/// and client of an endpoint has closed cleanly this is `false`: nothing is left behind.
+pub fn endpoint_exists(name: &str) -> Result<bool, ServiceError> {
+    use iceoryx2::service::Service as _;
+    let config = iceoryx2::config::Config::global_config();
+    let check = |full: &str, pattern: MessagingPattern| {
+        Ipc::does_exist(&service_name(full)?, config, pattern).map_err(|e| ServiceError::Open {
+            name: full.to_string(),
+            reason: format!("{e:?}"),
+        })
+    };
+    Ok(check(name, MessagingPattern::RequestResponse)?
+        || check(&event_name(name, Wake::Server), MessagingPattern::Event)?
+        || check(&event_name(name, Wake::Clients), MessagingPattern::Event)?)
+}

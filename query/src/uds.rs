@@ -48,6 +48,7 @@ pub struct UdsGrasp {
     pub epsilon: f32,
     pub stable: bool,
     pub contact_count: u32,
+    pub grasp_id: u32,
 }
 
 /// A reply on the socket.
@@ -138,6 +139,7 @@ impl UdsReply {
                     epsilon: g.epsilon,
                     stable: g.stable != 0,
                     contact_count: g.contact_count,
+                    grasp_id: g.grasp_id,
                 })
                 .collect(),
         }

@@ -20,7 +20,7 @@ pub const MAX_K: usize = 32;
 /// Most joints of a hand whose values fit in a reply grasp.
 pub const MAX_JOINTS: usize = 24;
 /// Protocol version carried in every request and reply; bump with any layout change.
-pub const PROTOCOL_VERSION: u32 = 1;
+pub const PROTOCOL_VERSION: u32 = 2;
 
 /// Request flag: only grasps with ε > 0.
 pub const FLAG_STABLE_ONLY: u32 = 1 << 0;
@@ -319,6 +319,11 @@ pub struct ReplyGrasp {
     pub stable: u32,
     /// Number of contacts of the stored grasp.
     pub contact_count: u32,
+    /// Stable id of the grasp within its (object, hand) pair in the reply's `generation`: its
+    /// position in the store's grasp list of that pair (every preshape's `GraspSet` in store
+    /// order, concatenated). A client with the store at hand joins the full record (contacts,
+    /// bodies) by this id; `graspdb query --via-service` does.
+    pub grasp_id: u32,
 }
 
 /// The reply to one [`QueryRequest`], written in place in the shared-memory sample.
@@ -372,6 +377,7 @@ impl QueryReply {
             epsilon: 0.0,
             stable: 0,
             contact_count: 0,
+            grasp_id: 0,
         };
         QueryReply {
             version: PROTOCOL_VERSION,
@@ -436,7 +442,8 @@ mod tests {
         assert_eq!(offset_of!(ReplyGrasp, epsilon), 200);
         assert_eq!(offset_of!(ReplyGrasp, stable), 204);
         assert_eq!(offset_of!(ReplyGrasp, contact_count), 208);
-        assert_eq!(size_of::<ReplyGrasp>(), 212);
+        assert_eq!(offset_of!(ReplyGrasp, grasp_id), 212);
+        assert_eq!(size_of::<ReplyGrasp>(), 216);
         assert_eq!(align_of::<ReplyGrasp>(), 4);
 
         assert_eq!(offset_of!(QueryReply, version), 0);
@@ -448,7 +455,7 @@ mod tests {
         assert_eq!(offset_of!(QueryReply, matched), 32);
         assert_eq!(offset_of!(QueryReply, joint_count), 36);
         assert_eq!(offset_of!(QueryReply, grasps), 40);
-        assert_eq!(size_of::<QueryReply>(), 40 + 32 * 212);
+        assert_eq!(size_of::<QueryReply>(), 40 + 32 * 216);
         assert_eq!(align_of::<QueryReply>(), 8);
     }
 

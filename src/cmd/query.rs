@@ -2,9 +2,11 @@
 //! query server (`--via-service`), as text or as the JSON of design.md.
 //!
 //! Both paths rank with the same index (`graspdb_query::index`): stable first, ε descending,
-//! Ds ascending. Through the service the values are the f32 of the shared-memory reply, and the
-//! reply carries no contact points (only their count), so `contacts` is empty there; `bodies`
-//! are recomputed from the joint values by the hand model's forward kinematics on both paths.
+//! Ds ascending, and print `schema::json::GraspsJson`. Contacts and `bodies` are the stored
+//! record's (the superellipsoid poses the builder computed), moved into the world frame when
+//! `--object-pose` is given. Through the service, the pose, joints, Ds, ε and stable flag are the
+//! f32 of the shared-memory reply, and the contacts and bodies are joined from the store by the
+//! reply's `grasp_id` (protocol version 2), for the same store generation only.
 
 use anyhow::{bail, Context};
 use graspdb_query::index::{GraspIndex, Query};
@@ -12,9 +14,10 @@ use graspdb_query::source::input_from_store;
 use graspdb_query::{ClientOptions, QueryClient};
 use graspdb_schema::hand::HandModel;
 use graspdb_schema::ipc::{self, QueryRequest, Status, FLAG_APPROACH_CONE, FLAG_STABLE_ONLY};
+use graspdb_schema::json::{GraspJson, GraspsJson};
+use graspdb_schema::{Grasp, Pose};
 use graspdb_store::Store;
-use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion, Vector3};
-use serde_json::{json, Value};
+use nalgebra::{Isometry3, Point3, Quaternion, Translation3, UnitQuaternion, Vector3};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Duration;
@@ -85,19 +88,6 @@ pub struct Args {
     timeout_ms: u64,
 }
 
-/// One grasp as both paths report it.
-struct Row {
-    preshape: String,
-    /// World ← hand (or object ← hand without --object-pose).
-    pose: Isometry3<f64>,
-    joints: Vec<f64>,
-    dissimilarity: f64,
-    epsilon: f64,
-    stable: bool,
-    contacts: Vec<Value>,
-    contact_count: u32,
-}
-
 fn object_pose(args: &Args) -> anyhow::Result<Isometry3<f64>> {
     let Some(p) = &args.object_pose else {
         return Ok(Isometry3::identity());
@@ -134,70 +124,6 @@ fn approach(args: &Args) -> anyhow::Result<Option<(Vector3<f64>, f64)>> {
     }
 }
 
-fn iso_json(p: &Isometry3<f64>) -> Value {
-    let t = p.translation.vector;
-    let q = p.rotation.coords;
-    json!({"translation": [t.x, t.y, t.z], "rotation": [q.x, q.y, q.z, q.w]})
-}
-
-/// Every superellipsoid of the hand posed by `joints`, in the frame of `base` (frame ← hand
-/// root). Joint values are taken as stored (couplings already applied).
-fn bodies(hand: &HandModel, joints: &[f64], base: &Isometry3<f64>) -> Vec<Value> {
-    let to_iso = |p: &graspdb_schema::Pose| {
-        let [x, y, z, w] = p.rotation;
-        Isometry3::from_parts(
-            Translation3::new(p.translation[0], p.translation[1], p.translation[2]),
-            UnitQuaternion::from_quaternion(Quaternion::new(w, x, y, z)),
-        )
-    };
-    // root ← link for every link reachable from the root (the tree is walked breadth first).
-    let mut link_pose: Vec<Option<Isometry3<f64>>> = vec![None; hand.links.len()];
-    let index_of = |name: &str| hand.links.iter().position(|l| l.name == name);
-    if let Some(r) = index_of(&hand.root) {
-        link_pose[r] = Some(Isometry3::identity());
-    }
-    for _ in 0..hand.joints.len() {
-        let mut changed = false;
-        for (ji, j) in hand.joints.iter().enumerate() {
-            let (Some(pi), Some(ci)) = (index_of(&j.parent), index_of(&j.child)) else {
-                continue;
-            };
-            if link_pose[ci].is_some() {
-                continue;
-            }
-            let Some(parent) = link_pose[pi] else {
-                continue;
-            };
-            let axis = Vector3::new(j.axis[0], j.axis[1], j.axis[2]);
-            let Some(axis) = nalgebra::Unit::try_new(axis, 1e-12) else {
-                continue;
-            };
-            let q = joints.get(ji).copied().unwrap_or(0.0);
-            let rot = UnitQuaternion::from_axis_angle(&axis, q);
-            link_pose[ci] = Some(
-                parent * to_iso(&j.origin) * Isometry3::from_parts(Translation3::identity(), rot),
-            );
-            changed = true;
-        }
-        if !changed {
-            break;
-        }
-    }
-    let mut out = Vec::new();
-    for (li, link) in hand.links.iter().enumerate() {
-        let Some(lp) = link_pose[li] else { continue };
-        for b in &link.bodies {
-            out.push(json!({
-                "link": link.name,
-                "pose": iso_json(&(base * lp * to_iso(&b.pose))),
-                "semi_axes": b.semi_axes,
-                "exponents": b.exponents,
-            }));
-        }
-    }
-    out
-}
-
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let store = match Store::open(&args.store) {
         Ok(s) => s,
@@ -232,44 +158,88 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         );
         return Ok(ExitCode::from(1));
     };
-    let rows = if args.via_service {
-        if args.sort == SortBy::Dissimilarity {
-            bail!(
-                "--sort dissimilarity is not available through the service (it ranks by quality)"
-            );
-        }
-        match via_service(&args, &hand, &pose, cone)? {
-            Ok(rows) => rows,
-            Err(code) => return Ok(code),
-        }
-    } else {
-        from_store(&store, &args, &hand, &pose, cone)?
-    };
-    print_rows(
-        &args,
-        &object.name,
-        object.object_scale,
-        &hand,
-        &pose,
-        &rows,
-    )?;
-    Ok(ExitCode::SUCCESS)
-}
-
-fn from_store(
-    store: &Store,
-    args: &Args,
-    hand: &HandModel,
-    pose: &Isometry3<f64>,
-    cone: Option<(Vector3<f64>, f64)>,
-) -> anyhow::Result<Vec<Row>> {
-    let input = input_from_store(store).context("reading the grasps")?;
-    let set = input
+    let input = input_from_store(&store).context("reading the grasps")?;
+    let stored: Vec<Grasp> = input
         .sets
         .iter()
         .find(|s| s.object == args.object && s.hand == hand.name)
         .map(|s| s.grasps.clone())
         .unwrap_or_default();
+    let grasps = if args.via_service {
+        if args.sort == SortBy::Dissimilarity {
+            bail!(
+                "--sort dissimilarity is not available through the service (it ranks by quality)"
+            );
+        }
+        match via_service(&args, &hand, &pose, cone, store.generation(), &stored)? {
+            Ok(rows) => rows,
+            Err(code) => return Ok(code),
+        }
+    } else {
+        from_store(input, &args, &hand, &pose, cone, &stored)?
+    };
+    print_grasps(
+        &args,
+        GraspsJson {
+            object: object.name,
+            object_scale: object.object_scale,
+            hand: hand.name.clone(),
+            grasps,
+        },
+    )?;
+    Ok(ExitCode::SUCCESS)
+}
+
+fn to_iso(p: &Pose) -> Isometry3<f64> {
+    let [x, y, z, w] = p.rotation;
+    Isometry3::from_parts(
+        Translation3::new(p.translation[0], p.translation[1], p.translation[2]),
+        UnitQuaternion::from_quaternion(Quaternion::new(w, x, y, z)),
+    )
+}
+
+fn from_iso(p: &Isometry3<f64>) -> Pose {
+    let t = p.translation.vector;
+    let q = p.rotation.coords; // [x, y, z, w] storage order
+    Pose {
+        translation: [t.x, t.y, t.z],
+        rotation: [q.x, q.y, q.z, q.w],
+    }
+}
+
+/// The JSON of a stored grasp, moved from the object frame into the world by `world ← object`
+/// when `--object-pose` was given: the grasp pose, every contact (point and normal) and every
+/// stored superellipsoid body.
+fn stored_json(
+    rank: usize,
+    grasp: &Grasp,
+    hand: &HandModel,
+    world: Option<&Isometry3<f64>>,
+) -> GraspJson {
+    let mut j = GraspJson::from_grasp(rank, grasp, hand);
+    if let Some(w) = world {
+        j.pose = from_iso(&(w * to_iso(&j.pose)));
+        for c in &mut j.contacts {
+            let p = w * Point3::from(c.point);
+            let n = w.rotation * Vector3::from(c.normal);
+            c.point = [p.x, p.y, p.z];
+            c.normal = [n.x, n.y, n.z];
+        }
+        for b in &mut j.bodies {
+            b.pose = from_iso(&(w * to_iso(&b.pose)));
+        }
+    }
+    j
+}
+
+fn from_store(
+    input: graspdb_query::index::IndexInput,
+    args: &Args,
+    hand: &HandModel,
+    pose: &Isometry3<f64>,
+    cone: Option<(Vector3<f64>, f64)>,
+    stored: &[Grasp],
+) -> anyhow::Result<Vec<GraspJson>> {
     let index = GraspIndex::build(input).context("indexing the store")?;
     let q = Query {
         object: &args.object,
@@ -289,50 +259,36 @@ fn from_store(
     if args.sort == SortBy::Dissimilarity {
         entries.sort_by(|a, b| a.dissimilarity.total_cmp(&b.dissimilarity));
     }
-    let rot = pose.rotation;
-    Ok(entries
+    let world = args.object_pose.as_ref().map(|_| pose);
+    entries
         .into_iter()
         .take(args.k)
-        .map(|e| {
-            let g = set.get(e.source as usize);
-            let contacts = g
-                .map(|g| {
-                    g.contacts
-                        .iter()
-                        .map(|c| {
-                            let p = pose * nalgebra::Point3::from(c.point);
-                            let n = rot * Vector3::from(c.normal);
-                            let link = hand.links.get(c.link as usize).map(|l| l.name.clone());
-                            json!({"point": [p.x, p.y, p.z], "normal": [n.x, n.y, n.z], "link": link})
-                        })
-                        .collect()
-                })
-                .unwrap_or_default();
-            Row {
-                preshape: sel
-                    .hand()
-                    .preshapes
-                    .get(e.preshape as usize)
-                    .cloned()
-                    .unwrap_or_default(),
-                pose: sel.world_pose(e),
-                joints: sel.joints(e).to_vec(),
-                dissimilarity: e.dissimilarity,
-                epsilon: e.epsilon,
-                stable: e.stable,
-                contacts,
-                contact_count: e.contact_count,
-            }
+        .enumerate()
+        .map(|(rank, e)| {
+            let g = stored.get(e.source as usize).with_context(|| {
+                format!(
+                    "the index names grasp {} of ({}, {}), which the store does not hold",
+                    e.source, args.object, hand.name
+                )
+            })?;
+            Ok(stored_json(rank, g, hand, world))
         })
-        .collect())
+        .collect()
 }
 
+/// Asks the service, then joins each reply grasp with its stored record by `grasp_id` (the
+/// reply carries no contacts or bodies). The reply's own values (pose in the world, joints, Ds,
+/// ε, stable, preshape) are kept, in f32; contacts and bodies come from the store, moved to the
+/// world like the direct path does. The join is refused when the service answered from another
+/// generation than the store's current one, or when an id names no grasp of the same preshape.
 fn via_service(
     args: &Args,
     hand: &HandModel,
     pose: &Isometry3<f64>,
     cone: Option<(Vector3<f64>, f64)>,
-) -> anyhow::Result<Result<Vec<Row>, ExitCode>> {
+    store_generation: u64,
+    stored: &[Grasp],
+) -> anyhow::Result<Result<Vec<GraspJson>, ExitCode>> {
     if args.k == 0 || args.k > ipc::MAX_K {
         bail!("-k must be in 1..={} through the service", ipc::MAX_K);
     }
@@ -387,81 +343,74 @@ fn via_service(
             return Ok(Err(ExitCode::from(1)));
         }
     }
+    if reply.generation != store_generation {
+        eprintln!(
+            "graspdb query: the service answered from generation {} but {} is at generation \
+             {store_generation}, so its contacts and bodies cannot be joined; retry once both \
+             serve the same generation",
+            reply.generation,
+            args.store.display()
+        );
+        return Ok(Err(ExitCode::from(1)));
+    }
+    let world = args.object_pose.as_ref().map(|_| pose);
     let n = reply.joint_count;
-    Ok(Ok(reply
-        .grasps()
-        .iter()
-        .map(|g| {
-            let [x, y, z, w] = g.rotation.map(|c| c as f64);
-            Row {
-                preshape: g.preshape_name().unwrap_or("").to_string(),
-                pose: Isometry3::from_parts(
-                    Translation3::new(
-                        g.translation[0] as f64,
-                        g.translation[1] as f64,
-                        g.translation[2] as f64,
-                    ),
-                    UnitQuaternion::from_quaternion(Quaternion::new(w, x, y, z)),
-                ),
-                joints: g.joints(n).iter().map(|&v| v as f64).collect(),
-                dissimilarity: g.dissimilarity as f64,
-                epsilon: g.epsilon as f64,
-                stable: g.stable != 0,
-                contacts: Vec::new(),
-                contact_count: g.contact_count,
-            }
-        })
-        .collect()))
+    let f = |a: &[f32]| a.iter().map(|&v| v as f64).collect::<Vec<f64>>();
+    let mut out = Vec::with_capacity(reply.grasps().len());
+    for (rank, g) in reply.grasps().iter().enumerate() {
+        let preshape = g.preshape_name().unwrap_or("");
+        let Some(record) = stored
+            .get(g.grasp_id as usize)
+            .filter(|r| r.preshape == preshape)
+        else {
+            bail!(
+                "the service's grasp {rank} names grasp id {} ({preshape}) of ({}, {}), which \
+                 the store's generation {store_generation} does not hold",
+                g.grasp_id,
+                args.object,
+                hand.name
+            );
+        };
+        let mut j = stored_json(rank, record, hand, world);
+        let tr = f(&g.translation);
+        let rot = f(&g.rotation);
+        if let (Ok(translation), Ok(rotation)) = (tr.try_into(), rot.try_into()) {
+            j.pose = Pose {
+                translation,
+                rotation,
+            };
+        }
+        j.joints = hand
+            .joints
+            .iter()
+            .map(|jt| jt.name.clone())
+            .zip(f(g.joints(n)))
+            .collect();
+        j.dissimilarity = g.dissimilarity as f64;
+        j.epsilon = g.epsilon as f64;
+        j.stable = g.stable != 0;
+        out.push(j);
+    }
+    Ok(Ok(out))
 }
 
-fn print_rows(
-    args: &Args,
-    object: &str,
-    scale: f64,
-    hand: &HandModel,
-    _object_pose: &Isometry3<f64>,
-    rows: &[Row],
-) -> anyhow::Result<()> {
+fn print_grasps(args: &Args, out: GraspsJson) -> anyhow::Result<()> {
     if args.json {
-        let grasps: Vec<Value> = rows
-            .iter()
-            .enumerate()
-            .map(|(rank, r)| {
-                let joints: serde_json::Map<String, Value> = hand
-                    .joints
-                    .iter()
-                    .zip(&r.joints)
-                    .map(|(j, v)| (j.name.clone(), json!(v)))
-                    .collect();
-                json!({
-                    "rank": rank,
-                    "preshape": r.preshape,
-                    "pose": iso_json(&r.pose),
-                    "joints": joints,
-                    "dissimilarity": r.dissimilarity,
-                    "epsilon": r.epsilon,
-                    "stable": r.stable,
-                    "contact_count": r.contact_count,
-                    "contacts": r.contacts,
-                    "bodies": bodies(hand, &r.joints, &r.pose),
-                })
-            })
-            .collect();
-        let out =
-            json!({"object": object, "object_scale": scale, "hand": hand.name, "grasps": grasps});
         println!("{}", serde_json::to_string_pretty(&out)?);
     } else {
         println!(
-            "{object} (scale {scale}) with {}: {} grasps",
-            hand.name,
-            rows.len()
+            "{} (scale {}) with {}: {} grasps",
+            out.object,
+            out.object_scale,
+            out.hand,
+            out.grasps.len()
         );
         println!("rank  preshape        stable  epsilon     Ds          x        y        z");
-        for (rank, r) in rows.iter().enumerate() {
-            let t = r.pose.translation.vector;
+        for g in &out.grasps {
+            let [x, y, z] = g.pose.translation;
             println!(
-                "{rank:<5} {:<15} {:<7} {:<11.6} {:<11.5} {:>8.4} {:>8.4} {:>8.4}",
-                r.preshape, r.stable, r.epsilon, r.dissimilarity, t.x, t.y, t.z
+                "{:<5} {:<15} {:<7} {:<11.6} {:<11.5} {x:>8.4} {y:>8.4} {z:>8.4}",
+                g.rank, g.preshape, g.stable, g.epsilon, g.dissimilarity
             );
         }
     }

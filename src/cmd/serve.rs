@@ -7,7 +7,7 @@ use graspdb_query::{QueryServer, ServerOptions, WaitMode};
 use graspdb_store::{Store, StoreError};
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::sync::atomic::AtomicBool;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::Duration;
 
@@ -71,12 +71,29 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         stop.clone(),
     )
     .context("starting the reload thread")?;
+    // SIGINT / SIGTERM set `stop`; the loop then returns within one wait tick and the server's
+    // ports and node are dropped below, which removes the service's shared memory once no
+    // client holds it any more.
+    let (termination, _signals) =
+        graspdb_query::shutdown::watch_termination(stop.clone(), Duration::from_millis(20))
+            .context("installing the SIGINT/SIGTERM handler")?;
     eprintln!(
         "graspdb serve: {grasps} grasps of generation {} on `{}` (wait: {})",
         generation.map_or("-".to_string(), |g| g.to_string()),
         args.service,
         args.wait
     );
-    server.run(&stop).context("serving")?;
+    let served = server.run(&stop);
+    stop.store(true, Ordering::Relaxed);
+    let stats = server.stats();
+    drop(server);
+    served.context("serving")?;
+    eprintln!(
+        "graspdb serve: stopped by {} after {} requests ({} reloads); `{}` closed",
+        termination.signal().unwrap_or("request"),
+        stats.answered,
+        stats.reloads,
+        args.service
+    );
     Ok(ExitCode::SUCCESS)
 }
