@@ -8,6 +8,7 @@
 use crate::client::{ClientOptions, QueryClient};
 use crate::index::{GraspIndex, GraspSet, IndexInput, ObjectInfo};
 use crate::server::{QueryServer, ServerOptions, WaitMode};
+use crate::source::{build_index, IndexSource, SourceError};
 use crate::uds::{UdsClient, UdsRequest, UdsServer};
 use graspdb_schema::hand::{ContactZone, HandModel, Joint, Link, Preshape};
 use graspdb_schema::ipc::{self, QueryRequest, Status, FLAG_APPROACH_CONE, FLAG_STABLE_ONLY};
@@ -121,6 +122,54 @@ pub struct Window {
     pub duration: Duration,
 }
 
+/// Spin budgets of the iceoryx2 peers (used by `hybrid`; `spin` and `block` ignore them).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Tuning {
+    /// How long a hybrid client spins for its reply before it blocks.
+    pub client_spin: Duration,
+    /// How long a hybrid server keeps spinning after its last request before it blocks.
+    pub server_spin: Duration,
+}
+
+impl Default for Tuning {
+    fn default() -> Self {
+        Tuning {
+            client_spin: ClientOptions::default().hybrid_spin,
+            server_spin: ServerOptions::default().hybrid_spin,
+        }
+    }
+}
+
+/// Hot reloads during a run: every `every`, a new index is loaded and built from `source` on
+/// its own thread (as `graspdb serve`'s reload thread does) and swapped into the server.
+pub struct Reload {
+    pub source: Box<dyn IndexSource>,
+    pub every: Duration,
+}
+
+/// Round trips that started during a reload (from the start of the new index's load and build
+/// to 1 ms after it was handed to the server, which swaps at its next loop turn), and the
+/// others, kept apart so the swap's cost is visible.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ReloadStats {
+    /// Reloads completed (index built and sent) during the measured window.
+    pub reloads: usize,
+    /// Index swaps the server made in the whole run.
+    pub swaps: u64,
+    /// Mean load + build time of one reload (ms).
+    pub build_ms: f64,
+    pub during: LatencyStats,
+    pub outside: LatencyStats,
+}
+
+/// The result of one iceoryx2 run.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct IceoryxStats {
+    pub all: LatencyStats,
+    /// With [`Reload`] only.
+    pub reload: Option<ReloadStats>,
+}
+
 /// Runs the iceoryx2 side: a server thread in `server_wait`, `window.clients` client threads in
 /// `client_wait`, each cycling through `requests`.
 pub fn run_iceoryx(
@@ -131,6 +180,28 @@ pub fn run_iceoryx(
     client_wait: WaitMode,
     window: Window,
 ) -> Result<LatencyStats, BenchError> {
+    run_iceoryx_with(
+        index,
+        service,
+        requests,
+        (server_wait, client_wait),
+        Tuning::default(),
+        None,
+        window,
+    )
+    .map(|s| s.all)
+}
+
+/// [`run_iceoryx`] with explicit spin budgets and optional hot reloads.
+pub fn run_iceoryx_with(
+    index: Arc<GraspIndex>,
+    service: &str,
+    requests: &[QueryRequest],
+    (server_wait, client_wait): (WaitMode, WaitMode),
+    tuning: Tuning,
+    reload: Option<Reload>,
+    window: Window,
+) -> Result<IceoryxStats, BenchError> {
     if requests.is_empty() {
         return Err(BenchError::NothingToQuery);
     }
@@ -138,6 +209,7 @@ pub fn run_iceoryx(
     let options = ServerOptions {
         service: service.to_string(),
         wait: server_wait,
+        hybrid_spin: tuning.server_spin,
         ..ServerOptions::default()
     };
     let (ready_tx, ready_rx) = std::sync::mpsc::channel();
@@ -145,25 +217,60 @@ pub fn run_iceoryx(
         let stop = stop.clone();
         std::thread::Builder::new()
             .name("bench-server".into())
-            .spawn(move || -> Result<(), BenchError> {
+            .spawn(move || -> Result<u64, BenchError> {
                 let mut s = QueryServer::new(options, Some(index))?;
-                let _ = ready_tx.send(());
+                let updates = s.reload_channel();
+                let _ = ready_tx.send(updates);
                 s.run(&stop)?;
-                Ok(())
+                Ok(s.stats().reloads)
             })
             .map_err(|e| BenchError::Thread(e.to_string()))?
     };
-    if ready_rx.recv().is_err() {
+    let Ok(updates) = ready_rx.recv() else {
         return match server.join() {
             Ok(Err(e)) => Err(e),
             _ => Err(BenchError::Thread("server did not start".into())),
         };
-    }
-    let result = client_threads(window, |_| {
+    };
+    let base = Instant::now();
+    // Reload windows [start, end) in ns since `base`, and the build times.
+    let reloader = match reload {
+        None => None,
+        Some(Reload { source, every }) => {
+            let stop = stop.clone();
+            let h = std::thread::Builder::new()
+                .name("bench-reload".into())
+                .spawn(move || -> Result<Vec<(u64, u64)>, BenchError> {
+                    crate::source::lower_thread_priority();
+                    let mut windows = Vec::new();
+                    loop {
+                        let wake = Instant::now() + every;
+                        while Instant::now() < wake {
+                            if stop.load(Ordering::Relaxed) {
+                                return Ok(windows);
+                            }
+                            std::thread::sleep(Duration::from_millis(5));
+                        }
+                        let t0 = base.elapsed().as_nanos() as u64;
+                        let ix = build_index(source.as_ref())
+                            .map_err(|e| BenchError::Thread(format!("reload: {e}")))?;
+                        if updates.send(Arc::new(ix)).is_err() {
+                            return Ok(windows);
+                        }
+                        let t1 = base.elapsed().as_nanos() as u64;
+                        windows.push((t0, t1));
+                    }
+                })
+                .map_err(|e| BenchError::Thread(e.to_string()))?;
+            Some(h)
+        }
+    };
+    let result = client_threads(window, base, |_| {
         let mut c = QueryClient::connect_with(
             service,
             ClientOptions {
                 wait: client_wait,
+                hybrid_spin: tuning.client_spin,
                 ..ClientOptions::default()
             },
         )?;
@@ -185,12 +292,70 @@ pub fn run_iceoryx(
         })
     });
     stop.store(true, Ordering::Relaxed);
-    let joined = server
+    let windows = match reloader {
+        Some(h) => Some(
+            h.join()
+                .map_err(|_| BenchError::Thread("reload thread panicked".into()))??,
+        ),
+        None => None,
+    };
+    let swaps = server
         .join()
         .map_err(|_| BenchError::Thread("server panicked".into()))?;
-    let stats = result?;
-    joined?;
-    Ok(stats)
+    let samples = result?;
+    let swaps = swaps?;
+    let clients = window.clients;
+    let reload = windows.map(|w| split_by_reload(&samples, &w, clients, window, swaps));
+    let all = stats(
+        samples.into_iter().map(|(_, d)| d).collect(),
+        clients,
+        window.duration,
+    );
+    Ok(IceoryxStats { all, reload })
+}
+
+/// Splits timed samples `(start ns, duration ns)` into those that started within a reload
+/// window (widened by 1 ms after the hand-over, for the server's swap) and the rest.
+fn split_by_reload(
+    samples: &[(u64, u64)],
+    windows: &[(u64, u64)],
+    clients: usize,
+    window: Window,
+    swaps: u64,
+) -> ReloadStats {
+    const SWAP_MARGIN_NS: u64 = 1_000_000;
+    let measured_from = window.warmup.as_nanos() as u64;
+    let in_window = |t: u64| {
+        windows
+            .iter()
+            .any(|&(a, b)| t >= a && t < b + SWAP_MARGIN_NS)
+    };
+    let (mut during, mut outside) = (Vec::new(), Vec::new());
+    for &(t, d) in samples {
+        if in_window(t) {
+            during.push(d);
+        } else {
+            outside.push(d);
+        }
+    }
+    let counted: Vec<_> = windows
+        .iter()
+        .filter(|&&(a, _)| a >= measured_from)
+        .collect();
+    let total_ns: u64 = windows.iter().map(|&(a, b)| b - a + SWAP_MARGIN_NS).sum();
+    let during_time = Duration::from_nanos(total_ns.max(1));
+    let outside_time = window.duration.saturating_sub(during_time);
+    ReloadStats {
+        reloads: counted.len(),
+        swaps,
+        build_ms: if windows.is_empty() {
+            f64::NAN
+        } else {
+            windows.iter().map(|&(a, b)| (b - a) as f64).sum::<f64>() / windows.len() as f64 / 1e6
+        },
+        during: stats(during, clients, during_time),
+        outside: stats(outside, clients, outside_time),
+    }
 }
 
 /// Runs the UDS side: a socket server, `clients` client threads, same requests.
@@ -205,7 +370,7 @@ pub fn run_uds(
     }
     let server = UdsServer::start(socket, index)?;
     let reqs: Vec<UdsRequest> = requests.iter().map(UdsRequest::from_request).collect();
-    let result = client_threads(window, |_| {
+    let result = client_threads(window, Instant::now(), |_| {
         let mut c = UdsClient::connect(server.path())?;
         let reqs = reqs.clone();
         let mut i = 0usize;
@@ -225,12 +390,21 @@ pub fn run_uds(
         })
     });
     drop(server);
-    result
+    let samples = result?;
+    Ok(stats(
+        samples.into_iter().map(|(_, d)| d).collect(),
+        window.clients,
+        window.duration,
+    ))
 }
 
 /// Starts `clients` threads, each making its round-trip closure and calling it in a loop;
-/// returns the statistics over the measured window.
-fn client_threads<F, Q>(window: Window, make: F) -> Result<LatencyStats, BenchError>
+/// returns every measured round trip as (start, duration) in ns, the start counted from `base`.
+fn client_threads<F, Q>(
+    window: Window,
+    base: Instant,
+    make: F,
+) -> Result<Vec<(u64, u64)>, BenchError>
 where
     F: Fn(usize) -> Result<Q, BenchError> + Sync,
     Q: FnMut(u64) -> Result<(), BenchError>,
@@ -241,11 +415,11 @@ where
         duration,
     } = window;
     let barrier = Barrier::new(clients);
-    let results: Vec<Result<Vec<u64>, BenchError>> = std::thread::scope(|scope| {
+    let results: Vec<Result<Vec<(u64, u64)>, BenchError>> = std::thread::scope(|scope| {
         let handles: Vec<_> = (0..clients)
             .map(|ci| {
                 let (make, barrier) = (&make, &barrier);
-                scope.spawn(move || -> Result<Vec<u64>, BenchError> {
+                scope.spawn(move || -> Result<Vec<(u64, u64)>, BenchError> {
                     let made = make(ci);
                     barrier.wait();
                     let mut round_trip = made?;
@@ -261,7 +435,10 @@ where
                         id += 1;
                         round_trip(id)?;
                         if since >= warmup {
-                            samples.push(t0.elapsed().as_nanos() as u64);
+                            samples.push((
+                                (t0 - base).as_nanos() as u64,
+                                t0.elapsed().as_nanos() as u64,
+                            ));
                         }
                     }
                     Ok(samples)
@@ -280,7 +457,39 @@ where
     for r in results {
         all.extend(r?);
     }
-    Ok(stats(all, clients, duration))
+    Ok(all)
+}
+
+/// An [`IndexSource`] over a generated input (see [`synthetic_input`]), for reload benchmarks
+/// without a store: every load is a new generation with the same grasps.
+pub struct SyntheticSource {
+    pub objects: usize,
+    pub grasps_per_set: usize,
+    pub seed: u64,
+    generation: std::sync::atomic::AtomicU64,
+}
+
+impl SyntheticSource {
+    pub fn new(objects: usize, grasps_per_set: usize, seed: u64) -> SyntheticSource {
+        SyntheticSource {
+            objects,
+            grasps_per_set,
+            seed,
+            generation: std::sync::atomic::AtomicU64::new(1),
+        }
+    }
+}
+
+impl IndexSource for SyntheticSource {
+    fn current_generation(&self) -> Result<Option<u64>, SourceError> {
+        Ok(Some(self.generation.load(Ordering::Relaxed)))
+    }
+
+    fn load(&self) -> Result<IndexInput, SourceError> {
+        let mut input = synthetic_input(self.objects, self.grasps_per_set, self.seed);
+        input.generation = self.generation.fetch_add(1, Ordering::Relaxed) + 1;
+        Ok(input)
+    }
 }
 
 /// A deterministic pseudo-random generator (SplitMix64) for the synthetic workload.
@@ -433,6 +642,27 @@ mod tests {
         assert_eq!(percentile_us(&v, 99.9), 999.0);
         assert_eq!(percentile_us(&v, 100.0), 1000.0);
         assert!(percentile_us(&[], 50.0).is_nan());
+    }
+
+    #[test]
+    fn samples_are_split_by_reload_window_with_the_swap_margin() {
+        let ms = 1_000_000u64;
+        // Windows at [10, 12) ms and [30, 31) ms, each widened by 1 ms for the swap.
+        let windows = [(10 * ms, 12 * ms), (30 * ms, 31 * ms)];
+        let samples: Vec<(u64, u64)> = (0..40).map(|i| (i * ms, 1000 + i)).collect();
+        let w = Window {
+            clients: 1,
+            warmup: Duration::ZERO,
+            duration: Duration::from_millis(40),
+        };
+        let r = split_by_reload(&samples, &windows, 1, w, 2);
+        // Started at 10, 11, 12 ms (12 < 12 + 1) and 30, 31 ms.
+        assert_eq!(r.during.samples, 5);
+        assert_eq!(r.outside.samples, 35);
+        assert_eq!(r.reloads, 2);
+        assert_eq!(r.swaps, 2);
+        assert!((r.build_ms - 1.5).abs() < 1e-12);
+        assert_eq!(r.during.max_us, (1000.0 + 31.0) / 1000.0);
     }
 
     #[test]

@@ -23,6 +23,11 @@ pub struct ClientOptions {
     pub wait: WaitMode,
     /// In hybrid mode, how long to spin for the reply before blocking.
     pub hybrid_spin: Duration,
+    /// In hybrid mode, a request sent longer than this after the client's previous reply
+    /// wakes the server at once instead of after the spin: a hybrid server may have gone to
+    /// sleep meanwhile (it spins [`crate::ServerOptions::hybrid_spin`] after its last request).
+    /// Keep it below the server's spin; back-to-back requests then cost no syscall.
+    pub server_awake: Duration,
     /// Give up on one reply after this long.
     pub timeout: Duration,
 }
@@ -31,7 +36,8 @@ impl Default for ClientOptions {
     fn default() -> Self {
         ClientOptions {
             wait: WaitMode::Spin,
-            hybrid_spin: Duration::from_micros(50),
+            hybrid_spin: Duration::from_micros(20),
+            server_awake: Duration::from_micros(250),
             timeout: Duration::from_secs(1),
         }
     }
@@ -68,6 +74,8 @@ pub struct QueryClient {
     name: String,
     options: ClientOptions,
     ports: Option<Ports>,
+    /// When the last reply arrived (hybrid mode's "is the server still awake" guess).
+    last_reply: std::cell::Cell<Option<Instant>>,
     node: Node<Ipc>,
 }
 
@@ -97,6 +105,7 @@ impl QueryClient {
             name: service.to_string(),
             options,
             ports: None,
+            last_reply: std::cell::Cell::new(None),
             node,
         };
         c.open()?;
@@ -121,7 +130,8 @@ impl QueryClient {
                 reason: format!("{e:?}"),
             })?;
         let wake_server = service::notifier(&self.node, &self.name, Wake::Server)?;
-        let wake_me = service::listener(&self.node, &self.name, Wake::Clients)?;
+        // This client's own reply event: the server wakes exactly the client it answered.
+        let wake_me = service::listener(&self.node, &self.name, Wake::Client(client.id().value()))?;
         self.ports = Some(Ports {
             client,
             wake_server,
@@ -194,10 +204,16 @@ impl QueryClient {
         if pending.number_of_server_connections() == 0 {
             return Ok(None);
         }
-        // A block client wakes the server at once; a hybrid client only when its spin phase
-        // ends without a reply (a spinning or hybrid server that is awake needs no syscall).
+        // A block client wakes the server at once; a hybrid client when the server may have
+        // gone to sleep since its last reply, else only when its spin phase ends without a
+        // reply (a spinning or hybrid server that is awake needs no syscall).
         let mut woke_server = false;
-        if self.options.wait == WaitMode::Block {
+        let server_may_sleep = self.options.wait == WaitMode::Hybrid
+            && self
+                .last_reply
+                .get()
+                .is_none_or(|t| t.elapsed() > self.options.server_awake);
+        if self.options.wait == WaitMode::Block || server_may_sleep {
             let _ = ports.wake_server.notify();
             woke_server = true;
         }
@@ -205,7 +221,10 @@ impl QueryClient {
         let mut spins: u32 = 0;
         loop {
             match pending.receive() {
-                Ok(Some(response)) => return Ok(Some(response)),
+                Ok(Some(response)) => {
+                    self.last_reply.set(Some(Instant::now()));
+                    return Ok(Some(response));
+                }
                 Ok(None) => {}
                 Err(e) => return Err(self.ipc("receive reply", e)),
             }

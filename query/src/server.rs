@@ -19,6 +19,7 @@ use iceoryx2::node::Node;
 use iceoryx2::port::listener::Listener;
 use iceoryx2::port::notifier::Notifier;
 use iceoryx2::port::server::Server;
+use std::collections::HashMap;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc;
 use std::sync::Arc;
@@ -113,11 +114,16 @@ pub struct QueryServer {
     // Field order is drop order: ports before the node.
     server: Server<Ipc, QueryRequest, (), QueryReply, ()>,
     wake_listener: Listener<Ipc>,
-    reply_notifier: Notifier<Ipc>,
+    /// Notifiers on the per-client reply events, opened on a client's first
+    /// `FLAG_NOTIFY_REPLY` request, keyed by its client id.
+    reply_notifiers: HashMap<u128, Notifier<Ipc>>,
     _service: service::QueryService,
     node: Node<Ipc>,
     index: Option<Arc<GraspIndex>>,
     updates: Option<mpsc::Receiver<Arc<GraspIndex>>>,
+    /// Replaced indexes go here to be freed on another thread (freeing a large index takes
+    /// longer than a request; the loop must not do it).
+    retired: Option<mpsc::Sender<Arc<GraspIndex>>>,
     stats: ServerStats,
 }
 
@@ -142,24 +148,35 @@ impl QueryServer {
                 reason: format!("{e:?}"),
             })?;
         let wake_listener = service::listener(&node, &options.service, Wake::Server)?;
-        let reply_notifier = service::notifier(&node, &options.service, Wake::Clients)?;
         Ok(QueryServer {
             options,
             server,
             wake_listener,
-            reply_notifier,
+            reply_notifiers: HashMap::new(),
             _service: svc,
             node,
             index,
             updates: None,
+            retired: None,
             stats: ServerStats::default(),
         })
     }
 
-    /// A sender for new indexes; the loop swaps to each index it receives.
+    /// A sender for new indexes; the loop swaps to each index it receives. The replaced index
+    /// is freed on a `graspdb-retire` thread (when that thread cannot be started, the loop
+    /// frees it itself).
     pub fn reload_channel(&mut self) -> mpsc::Sender<Arc<GraspIndex>> {
         let (tx, rx) = mpsc::channel();
         self.updates = Some(rx);
+        if self.retired.is_none() {
+            let (rtx, rrx) = mpsc::channel::<Arc<GraspIndex>>();
+            let spawned = std::thread::Builder::new()
+                .name("graspdb-retire".into())
+                .spawn(move || while rrx.recv().is_ok() {});
+            if spawned.is_ok() {
+                self.retired = Some(rtx);
+            }
+        }
         tx
     }
 
@@ -184,10 +201,14 @@ impl QueryServer {
             newest = Some(ix);
         }
         if let Some(ix) = newest {
-            tracing::info!(generation = ix.generation(), "serving a new index");
-            // The old index is dropped here, after the swap; the loop holds no borrow of it.
-            self.index = Some(ix);
+            let generation = ix.generation();
+            let old = self.index.replace(ix);
             self.stats.reloads += 1;
+            if let (Some(old), Some(retired)) = (old, &self.retired) {
+                // Freed on the retire thread; if that thread is gone it is freed here.
+                let _ = retired.send(old);
+            }
+            tracing::info!(generation, "serving a new index");
         }
     }
 
@@ -207,6 +228,7 @@ impl QueryServer {
             // Copy the request out of the client's memory first: its bytes cannot then
             // change between validation and use.
             let req: QueryRequest = *active.payload();
+            let origin = active.origin().value();
             n += 1;
             self.stats.answered += 1;
             let mut resp = match active.loan_uninit() {
@@ -232,13 +254,37 @@ impl QueryServer {
                 self.stats.send_failures += 1;
             }
             if req.flags & FLAG_NOTIFY_REPLY != 0 {
-                let _ = self.reply_notifier.notify();
+                self.notify_client(origin);
             }
         }
         Ok(n)
     }
 
+    /// Wakes the one client waiting for the reply just sent. A client whose event cannot be
+    /// opened is not woken; it still finds its reply on its next 10 ms poll.
+    fn notify_client(&mut self, client: u128) {
+        if !self.reply_notifiers.contains_key(&client) {
+            match service::notifier(&self.node, &self.options.service, Wake::Client(client)) {
+                Ok(n) => {
+                    self.reply_notifiers.insert(client, n);
+                }
+                Err(e) => {
+                    tracing::debug!("reply event of client {client:032x}: {e}");
+                    return;
+                }
+            }
+        }
+        if let Some(n) = self.reply_notifiers.get(&client) {
+            let _ = n.notify();
+        }
+    }
+
     fn housekeeping(&mut self) {
+        // Clients come and go; forget the notifiers of departed ones now and then (live
+        // clients' notifiers are reopened on their next blocking request).
+        if self.reply_notifiers.len() > service::MAX_CLIENTS {
+            self.reply_notifiers.clear();
+        }
         let state = self.node.try_cleanup_dead_nodes();
         if state.cleanups > 0 {
             tracing::info!(cleanups = state.cleanups, "reclaimed dead nodes");

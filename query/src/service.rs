@@ -3,7 +3,8 @@
 //! An endpoint `NAME` is three services: the request-response service `NAME` carrying
 //! [`QueryRequest`] → [`QueryReply`], and two event services used only by blocking waiters:
 //! `NAME/wake-server` (clients in block/hybrid mode notify it after sending a request) and
-//! `NAME/wake-clients` (the server notifies it after a reply to a request flagged
+//! `NAME/reply/<client id>`, one per client (the server notifies the asking client's own
+//! service after a reply to a request flagged
 //! `FLAG_NOTIFY_REPLY`). Spinning peers never touch the events, so spinning costs no syscall.
 //!
 //! The iceoryx2 defaults (8 clients, 2 servers, 4 active requests per client) are too small;
@@ -98,14 +99,15 @@ pub fn open_query_service(node: &Node<Ipc>, name: &str) -> Result<QueryService, 
 pub enum Wake {
     /// Clients → server: "a request is waiting".
     Server,
-    /// Server → clients: "a reply is waiting".
-    Clients,
+    /// Server → one client: "your reply is waiting". The value is the client port's
+    /// `UniqueClientId::value()`, which the server reads from the request's origin.
+    Client(u128),
 }
 
 fn event_name(name: &str, wake: Wake) -> String {
     match wake {
         Wake::Server => format!("{name}/wake-server"),
-        Wake::Clients => format!("{name}/wake-clients"),
+        Wake::Client(id) => format!("{name}/reply/{id:032x}"),
     }
 }
 
@@ -151,8 +153,7 @@ pub fn listener(node: &Node<Ipc>, name: &str, wake: Wake) -> Result<Listener<Ipc
         })
 }
 
-/// Whether any of the endpoint's three services (`NAME`, `NAME/wake-server`,
-/// `NAME/wake-clients`) still exists in this machine's iceoryx2 namespace. After every server
+/// Whether either of the endpoint's shared services (`NAME`, `NAME/wake-server`) still exists in this machine's iceoryx2 namespace. After every server
 /// and client of an endpoint has closed cleanly this is `false`: nothing is left behind.
 pub fn endpoint_exists(name: &str) -> Result<bool, ServiceError> {
     use iceoryx2::service::Service as _;
@@ -164,6 +165,5 @@ pub fn endpoint_exists(name: &str) -> Result<bool, ServiceError> {
         })
     };
     Ok(check(name, MessagingPattern::RequestResponse)?
-        || check(&event_name(name, Wake::Server), MessagingPattern::Event)?
-        || check(&event_name(name, Wake::Clients), MessagingPattern::Event)?)
+        || check(&event_name(name, Wake::Server), MessagingPattern::Event)?)
 }

@@ -31,7 +31,27 @@ pub fn build_index(source: &dyn IndexSource) -> Result<GraspIndex, SourceError> 
     GraspIndex::build(input).map_err(|e| SourceError(e.to_string()))
 }
 
-/// Spawns the reload thread: every `interval` it compares the source's generation with the
+/// Lowers the calling thread's scheduling priority to nice 19, so that loading and building a
+/// new index (seconds of CPU for a large store) yields the cores to the server loop and its
+/// clients on a busy machine: requests during a reload then wait less. Linux keeps a nice value
+/// per thread, so only the calling thread is affected. Best effort: returns whether it worked.
+pub fn lower_thread_priority() -> bool {
+    #[cfg(target_os = "linux")]
+    {
+        // SAFETY: plain syscalls with no pointers; gettid cannot fail, and setpriority only
+        // reads its integer arguments.
+        unsafe {
+            let tid = libc::syscall(libc::SYS_gettid) as libc::id_t;
+            libc::setpriority(libc::PRIO_PROCESS, tid, 19) == 0
+        }
+    }
+    #[cfg(not(target_os = "linux"))]
+    {
+        false
+    }
+}
+
+/// Spawns the reload thread (at the lowest priority, see [`lower_thread_priority`]): every `interval` it compares the source's generation with the
 /// last one sent (`initial`), and on a change builds the new index and sends it. A failed load
 /// is logged and retried on the next change or tick; the server keeps serving the old index.
 /// The thread ends when `stop` is set or the server side of the channel is gone.
@@ -45,6 +65,7 @@ pub fn spawn_reloader<S: IndexSource>(
     std::thread::Builder::new()
         .name("graspdb-reload".into())
         .spawn(move || {
+            lower_thread_priority();
             let mut served = initial;
             let mut failed: Option<u64> = None;
             while !stop.load(Ordering::Relaxed) {

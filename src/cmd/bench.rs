@@ -2,8 +2,8 @@
 //! the same requests and payload, in the same run.
 
 use anyhow::Context;
-use graspdb_query::bench::{self, LatencyStats, Window};
-use graspdb_query::source::{build_index, StoreSource};
+use graspdb_query::bench::{self, LatencyStats, Reload, ReloadStats, Tuning, Window};
+use graspdb_query::source::{build_index, IndexSource, StoreSource};
 use graspdb_query::{GraspIndex, WaitMode};
 use serde_json::json;
 use std::path::PathBuf;
@@ -31,10 +31,56 @@ pub struct QueryArgs {
     /// Measured seconds per run (after 0.5 s of warm-up).
     #[arg(long, default_value_t = 3.0)]
     seconds: f64,
-    /// Print JSON: `{"iceoryx2": {...}, "uds": {...}}` (an array of those for several client
-    /// counts).
+    /// iceoryx2 wait modes to run: `MODE` for both sides, or `SERVER/CLIENT` (for example
+    /// `hybrid/block`); the best p99 is reported as "iceoryx2".
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "spin,hybrid,block,hybrid/block"
+    )]
+    modes: Vec<ModePair>,
+    /// Hybrid clients spin this long for a reply before blocking (µs).
+    #[arg(long)]
+    client_spin_us: Option<u64>,
+    /// Hybrid servers spin this long after the last request before blocking (µs).
+    #[arg(long)]
+    server_spin_us: Option<u64>,
+    /// Reload the index (load + build, then swap, as `serve` does on a new generation) every
+    /// this many seconds during each iceoryx2 run, and report the round trips that started
+    /// during a reload apart from the others (`"reload"` in the JSON).
+    #[arg(long)]
+    reload_every: Option<f64>,
+    /// Print JSON: `{"iceoryx2": {...}, "uds": {...}, ...}` (an array of those for several
+    /// client counts).
     #[arg(long)]
     json: bool,
+}
+
+/// A server and a client wait mode, written `MODE` (both) or `SERVER/CLIENT`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ModePair(WaitMode, WaitMode);
+
+impl std::str::FromStr for ModePair {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s.split_once('/') {
+            Some((a, b)) => Ok(ModePair(a.parse()?, b.parse()?)),
+            None => {
+                let m: WaitMode = s.parse()?;
+                Ok(ModePair(m, m))
+            }
+        }
+    }
+}
+
+impl std::fmt::Display for ModePair {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if self.0 == self.1 {
+            write!(f, "{}", self.0)
+        } else {
+            write!(f, "{}/{}", self.0, self.1)
+        }
+    }
 }
 
 fn stats_json(s: &LatencyStats, mode: &str) -> serde_json::Value {
@@ -42,15 +88,30 @@ fn stats_json(s: &LatencyStats, mode: &str) -> serde_json::Value {
            "max_us": s.max_us, "qps": s.qps, "samples": s.samples, "mode": mode})
 }
 
+fn reload_json(r: &ReloadStats, every: f64) -> serde_json::Value {
+    json!({
+        "every_s": every,
+        "reloads": r.reloads,
+        "swaps": r.swaps,
+        "build_ms": r.build_ms,
+        "during": stats_json(&r.during, "during reload"),
+        "outside": stats_json(&r.outside, "outside reload"),
+        // The criterion: no request during a swap waits beyond the p99 of the others.
+        "during_max_over_outside_p99": r.during.max_us / r.outside.p99_us,
+    })
+}
+
 pub fn run(cmd: BenchCommand) -> anyhow::Result<ExitCode> {
     let BenchCommand::Query(args) = cmd;
-    let index = match (&args.store, args.synthetic) {
-        (_, Some(n)) => GraspIndex::build(bench::synthetic_input(n.max(1), 200, 7))
+    let synthetic = args.synthetic.map(|n| n.max(1));
+    let index = match (&args.store, synthetic) {
+        (_, Some(n)) => GraspIndex::build(bench::synthetic_input(n, 200, 7))
             .context("building the synthetic index")?,
         (Some(dir), None) => build_index(&StoreSource::new(dir))
             .with_context(|| format!("loading the store {}", dir.display()))?,
         (None, None) => anyhow::bail!("give --store DIR or --synthetic N"),
     };
+    anyhow::ensure!(!args.modes.is_empty(), "--modes: give at least one mode");
     let index = Arc::new(index);
     let requests = bench::bench_requests(&index);
     anyhow::ensure!(!requests.is_empty(), "the store holds no grasps to query");
@@ -59,63 +120,108 @@ pub fn run(cmd: BenchCommand) -> anyhow::Result<ExitCode> {
         warmup: Duration::from_millis(500),
         duration: Duration::from_secs_f64(args.seconds.max(0.1)),
     };
+    let defaults = Tuning::default();
+    let tuning = Tuning {
+        client_spin: args
+            .client_spin_us
+            .map_or(defaults.client_spin, Duration::from_micros),
+        server_spin: args
+            .server_spin_us
+            .map_or(defaults.server_spin, Duration::from_micros),
+    };
+    let reload = |every: f64| -> Reload {
+        let source: Box<dyn IndexSource> = match (&args.store, synthetic) {
+            (Some(dir), None) => Box::new(StoreSource::new(dir)),
+            (_, n) => Box::new(bench::SyntheticSource::new(n.unwrap_or(1), 200, 7)),
+        };
+        Reload {
+            source,
+            every: Duration::from_secs_f64(every.max(0.01)),
+        }
+    };
     let pid = std::process::id();
     let mut results = Vec::new();
     for (i, &clients) in args.clients.iter().enumerate() {
         let clients = clients.max(1);
-        // Best mode of each transport: iceoryx2 both sides spinning, and spin-then-block
-        // (hybrid) which is the better choice when clients outnumber cores; the socket blocks
-        // in the kernel.
         let service = |tag: &str| format!("graspdb/bench/{pid}/{i}/{tag}");
-        let spin = bench::run_iceoryx(
-            index.clone(),
-            &service("spin"),
-            &requests,
-            WaitMode::Spin,
-            WaitMode::Spin,
-            window(clients),
-        )?;
-        let hybrid = bench::run_iceoryx(
-            index.clone(),
-            &service("hybrid"),
-            &requests,
-            WaitMode::Hybrid,
-            WaitMode::Hybrid,
-            window(clients),
-        )?;
+        let mut runs = Vec::new();
+        for &mode in &args.modes {
+            let r = bench::run_iceoryx_with(
+                index.clone(),
+                &service(&mode.to_string().replace('/', "-")),
+                &requests,
+                (mode.0, mode.1),
+                tuning,
+                args.reload_every.map(reload),
+                window(clients),
+            )?;
+            runs.push((mode, r));
+        }
+        // The socket blocks in the kernel (its best and only mode).
         let socket = std::env::temp_dir().join(format!("graspdb-bench-{pid}-{i}.sock"));
         let uds = bench::run_uds(index.clone(), &socket, &requests, window(clients))?;
-        let (best, mode) = if spin.p99_us <= hybrid.p99_us {
-            (spin, "spin")
-        } else {
-            (hybrid, "hybrid")
+        let Some((best_mode, best)) = runs
+            .iter()
+            .min_by(|a, b| a.1.all.p99_us.total_cmp(&b.1.all.p99_us))
+            .map(|(m, r)| (*m, r.all))
+        else {
+            anyhow::bail!("no iceoryx2 run");
         };
         if args.json {
-            results.push(json!({
-                "iceoryx2": stats_json(&best, mode),
-                "iceoryx2_spin": stats_json(&spin, "spin"),
-                "iceoryx2_hybrid": stats_json(&hybrid, "hybrid"),
-                "uds": stats_json(&uds, "blocking"),
-                "ratio_p50": uds.p50_us / best.p50_us,
-                "ratio_p99": uds.p99_us / best.p99_us,
-            }));
+            let mut o = serde_json::Map::new();
+            o.insert("clients".into(), json!(clients));
+            o.insert("iceoryx2".into(), stats_json(&best, &best_mode.to_string()));
+            o.insert("uds".into(), stats_json(&uds, "blocking"));
+            o.insert("ratio_p50".into(), json!(uds.p50_us / best.p50_us));
+            o.insert("ratio_p99".into(), json!(uds.p99_us / best.p99_us));
+            for (mode, r) in &runs {
+                let mut v = stats_json(&r.all, &mode.to_string());
+                if let Some(m) = v.as_object_mut() {
+                    m.insert("ratio_p50".into(), json!(uds.p50_us / r.all.p50_us));
+                    m.insert("ratio_p99".into(), json!(uds.p99_us / r.all.p99_us));
+                    if let (Some(rs), Some(every)) = (&r.reload, args.reload_every) {
+                        m.insert("reload".into(), reload_json(rs, every));
+                    }
+                }
+                o.insert(format!("iceoryx2_{mode}"), v);
+            }
+            o.insert(
+                "tuning".into(),
+                json!({"client_spin_us": tuning.client_spin.as_secs_f64() * 1e6,
+                       "server_spin_us": tuning.server_spin.as_secs_f64() * 1e6}),
+            );
+            o.insert(
+                "workload".into(),
+                json!({"request_kinds": requests.len(), "grasps": index.len(), "k": 10,
+                       "filters": "stable only, min ε 0, 100° approach cone, posed object"}),
+            );
+            results.push(serde_json::Value::Object(o));
         } else {
             println!(
-                "{clients} client(s), {} request kinds, k = 10 with filters:",
-                requests.len()
+                "{clients} client(s), {} request kinds over {} grasps, k = 10 with filters:",
+                requests.len(),
+                index.len()
             );
-            for (name, s) in [
-                ("iceoryx2 spin", &spin),
-                ("iceoryx2 hybrid", &hybrid),
-                ("uds (bincode)", &uds),
-            ] {
+            let line = |name: &str, s: &LatencyStats| {
                 println!(
                     "  {name:<16} p50 {:>8.2} µs  p99 {:>8.2} µs  p99.9 {:>8.2} µs  max {:>9.1} µs  {:>9.0} q/s",
                     s.p50_us, s.p99_us, s.p999_us, s.max_us, s.qps
                 );
+            };
+            for (mode, r) in &runs {
+                line(&format!("iceoryx2 {mode}"), &r.all);
+                if let Some(rs) = &r.reload {
+                    line("  during reload", &rs.during);
+                    line("  outside reload", &rs.outside);
+                    println!(
+                        "  {} reloads ({} swaps), {:.1} ms each to load and build",
+                        rs.reloads, rs.swaps, rs.build_ms
+                    );
+                }
             }
+            line("uds (bincode)", &uds);
             println!(
-                "  uds / iceoryx2 ({mode}): p50 × {:.1}, p99 × {:.1}",
+                "  uds / iceoryx2 ({best_mode}): p50 × {:.1}, p99 × {:.1}",
                 uds.p50_us / best.p50_us,
                 uds.p99_us / best.p99_us
             );
