@@ -412,3 +412,52 @@ fn via_service_json_equals_the_direct_json_with_contacts_and_bodies() {
     }
     close(&direct, &via, "$");
 }
+
+#[test]
+fn via_service_refuses_to_join_records_of_another_generation() {
+    let served = tempfile::tempdir().unwrap();
+    write_store(served.path()); // generation 1
+    let other = tempfile::tempdir().unwrap();
+    write_store(other.path());
+    write_store(other.path()); // generation 2: its grasp ids need not mean the same grasps
+    let service = format!("graspdb/test/{}/query_json_gen", std::process::id());
+    let _server = Proc(
+        Command::new(BIN)
+            .args(["serve", "--store"])
+            .arg(served.path())
+            .args(["--service", &service])
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap(),
+    );
+    let start = Instant::now();
+    let out = loop {
+        let out = Command::new(BIN)
+            .args(["query", "--store"])
+            .arg(other.path())
+            .args([
+                "--object",
+                "cube",
+                "--json",
+                "--via-service",
+                "--service",
+                &service,
+            ])
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr).into_owned();
+        // Until the server is up the client reports no server / not ready; retry.
+        if err.contains("generation") || start.elapsed() > Duration::from_secs(20) {
+            break out;
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    };
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("generation 1") && err.contains("generation 2"),
+        "{err}"
+    );
+    assert!(out.stdout.is_empty(), "printed grasps it could not join");
+}
