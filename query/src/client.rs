@@ -76,6 +76,8 @@ pub struct QueryClient {
     ports: Option<Ports>,
     /// When the last reply arrived (hybrid mode's "is the server still awake" guess).
     last_reply: std::cell::Cell<Option<Instant>>,
+    /// Times the ports were reopened after the first connect.
+    reconnects: u64,
     node: Node<Ipc>,
 }
 
@@ -106,9 +108,11 @@ impl QueryClient {
             options,
             ports: None,
             last_reply: std::cell::Cell::new(None),
+            reconnects: 0,
             node,
         };
         c.open()?;
+        c.reconnects = 0;
         Ok(c)
     }
 
@@ -116,8 +120,15 @@ impl QueryClient {
         &self.name
     }
 
+    /// How many times the client reopened its ports (no server, a timeout or a port failure)
+    /// since it connected.
+    pub fn reconnects(&self) -> u64 {
+        self.reconnects
+    }
+
     fn open(&mut self) -> Result<(), ClientError> {
         self.ports = None;
+        self.reconnects += 1;
         let _ = self.node.try_cleanup_dead_nodes();
         let svc = service::open_query_service(&self.node, &self.name)?;
         let client = svc
@@ -256,8 +267,20 @@ impl QueryClient {
             } else {
                 std::hint::spin_loop();
             }
+            // `is_connected` turns false as soon as the server drops the request, which it
+            // does right after sending the reply: so a reply may have arrived between the
+            // `receive` above and this check. Only a disconnect seen *before* a last empty
+            // `receive` means no reply is coming (session 1 checked after, and took a reply in
+            // flight for a dead server: a reconnect and a resend, or a `NoServer` error).
             if spins.is_multiple_of(1024) && !pending.is_connected() {
-                return Ok(None);
+                return match pending.receive() {
+                    Ok(Some(response)) => {
+                        self.last_reply.set(Some(Instant::now()));
+                        Ok(Some(response))
+                    }
+                    Ok(None) => Ok(None),
+                    Err(e) => Err(self.ipc("receive reply", e)),
+                };
             }
         }
     }
