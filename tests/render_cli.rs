@@ -65,7 +65,7 @@ fn rendered_sphere_lands_where_the_camera_model_puts_it() {
             "--size",
             "300x200",
         ])
-        .args(["--supersample", "1", "--mesh"])
+        .args(["--supersample", "1", "--mesh-only", "--mesh"])
         .arg(&mesh)
         .arg("--out")
         .arg(&png)
@@ -101,7 +101,7 @@ fn exported_glb_and_ply_of_a_mesh_read_back() {
     let mesh = sphere_off(dir.path(), 0.05, [0.0; 3]);
     let glb = dir.path().join("ball.glb");
     ok(&graspdb()
-        .args(["export", "--longest-side", "0.3", "--mesh"])
+        .args(["export", "--mesh-only", "--longest-side", "0.3", "--mesh"])
         .arg(&mesh)
         .arg("--out")
         .arg(&glb)
@@ -123,7 +123,7 @@ fn exported_glb_and_ply_of_a_mesh_read_back() {
 
     let ply = dir.path().join("ball.ply");
     ok(&graspdb()
-        .args(["export", "--mesh"])
+        .args(["export", "--mesh-only", "--mesh"])
         .arg(&mesh)
         .arg("--out")
         .arg(&ply)
@@ -338,4 +338,107 @@ fn bad_options_fail_with_a_clear_message() {
         .unwrap();
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("mesh.off"));
+}
+
+/// A closed, outward cylinder of radius 3 cm and height 16 cm about z as OFF: the object
+/// `stability_plan` shows to have stable SAH grasps with `paper_closed`.
+fn can_off(dir: &Path) -> PathBuf {
+    let (r, h, around, rows) = (0.03, 0.16, 72usize, 48usize);
+    let mut text = format!(
+        "OFF\n{} {} 0\n",
+        around * (rows + 1) + 2,
+        2 * around * rows + 2 * around
+    );
+    for k in 0..=rows {
+        for i in 0..around {
+            let t = std::f64::consts::TAU * i as f64 / around as f64;
+            text += &format!(
+                "{} {} {}\n",
+                r * t.cos(),
+                r * t.sin(),
+                h * k as f64 / rows as f64
+            );
+        }
+    }
+    text += &format!("0 0 0\n0 0 {h}\n");
+    let (bottom, top) = (around * (rows + 1), around * (rows + 1) + 1);
+    let idx = |k: usize, i: usize| k * around + i % around;
+    for k in 0..rows {
+        for i in 0..around {
+            text += &format!("3 {} {} {}\n", idx(k, i), idx(k, i + 1), idx(k + 1, i + 1));
+            text += &format!("3 {} {} {}\n", idx(k, i), idx(k + 1, i + 1), idx(k + 1, i));
+        }
+    }
+    for i in 0..around {
+        text += &format!("3 {bottom} {} {}\n", idx(0, i + 1), idx(0, i));
+        text += &format!("3 {top} {} {}\n", idx(rows, i), idx(rows, i + 1));
+    }
+    let path = dir.join("can.off");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+#[test]
+fn render_mesh_runs_the_pipeline_and_draws_the_hand() {
+    let dir = tempfile::tempdir().unwrap();
+    let mesh = can_off(dir.path());
+    let png = dir.path().join("can.png");
+    let out = graspdb()
+        .args(["render", "--samples", "150", "--size", "240x200"])
+        .arg("--mesh")
+        .arg(&mesh)
+        .arg("--out")
+        .arg(&png)
+        .output()
+        .unwrap();
+    ok(&out);
+    let err = String::from_utf8_lossy(&out.stderr);
+    // The default preshape, and what was computed.
+    assert!(err.contains("paper_closed:"), "{err}");
+    assert!(
+        err.contains("placements") && err.contains("stable"),
+        "{err}"
+    );
+    let (w, h, px) = read_png(&png);
+    assert_eq!((w, h), (240, 200));
+    let background = px.iter().filter(|p| **p == [255, 255, 255]).count();
+    assert!(
+        background < px.len() * 95 / 100,
+        "picture is (nearly) blank"
+    );
+    let orange = |p: &[u8; 3]| {
+        let [r, g, b] = p.map(i32::from);
+        r > 60 && r > g + 25 && g > b + 10 && r < 2 * g + 60
+    };
+    let hand = px.iter().filter(|p| orange(p)).count();
+    assert!(hand > 300, "the hand is drawn: {hand} orange pixels");
+    // The object's light blue-grey (0.62, 0.70, 0.80): blue above green above red.
+    let object = px
+        .iter()
+        .filter(|p| p[2] > p[1] && p[1] > p[0] && p[2] > 60 && p[2] - p[0] > 15)
+        .count();
+    assert!(
+        object > 100,
+        "the object is drawn: {object} blue-grey pixels"
+    );
+    // Without --top only the default preshape is planned.
+    assert!(!err.contains("cylindrical:"), "{err}");
+
+    // --placements: matching only, no final configuration; a grid with --top.
+    let out = graspdb()
+        .args(["render", "--samples", "150", "--placements", "--top", "2"])
+        .arg("--mesh")
+        .arg(&mesh)
+        .arg("--out")
+        .arg(&png)
+        .output()
+        .unwrap();
+    ok(&out);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("showing them by Ds"), "{err}");
+    assert!(!err.contains("finished"), "no final configuration: {err}");
+    let (w, h, px) = read_png(&png);
+    // Two tiles of the default 320 × 340 side by side.
+    assert_eq!((w, h), (640, 340));
+    assert!(px.iter().filter(|p| orange(p)).count() > 300, "hands drawn");
 }

@@ -3,9 +3,13 @@
 //! shares ([`Selection`]) and of the scene assembly both commands use.
 
 use anyhow::{anyhow, bail, Context};
+use graspdb_builder::hand::kinematics::HandKinematics;
+use graspdb_builder::matching::match_object;
 use graspdb_builder::mesh::SurfaceMesh;
+use graspdb_builder::pipeline::{describe_hand_patch, describe_object, plan_with_descriptors};
 use graspdb_builder::scene::{glb, palette, ply, ContactMarker, ContactStyle, HandBody, Scene};
 use graspdb_schema::hand::HandModel;
+use graspdb_schema::params::BuildParameters;
 use graspdb_schema::pose::Pose;
 use graspdb_schema::{Grasp, HandPlacement};
 use nalgebra::{Isometry3, Point3, Quaternion, Translation3, UnitQuaternion, Vector3};
@@ -28,10 +32,14 @@ pub struct Selection {
     /// With --mesh: scale the mesh so its longest bounding-box side is M metres.
     #[arg(long, requires = "mesh")]
     pub longest_side: Option<f64>,
-    /// Hand name in the store (default: the first hand with grasps for the object).
+    /// With --store: a hand name in the store (default: the first hand with grasps for the
+    /// object). With --mesh: a hand file, or NAME for data/hands/NAME.toml (default: the SAH,
+    /// data/hands/sah.toml, else the copy built into the binary).
     #[arg(long)]
     pub hand: Option<String>,
-    /// Only grasps or placements of this preshape.
+    /// Only grasps or placements of this preshape. With --mesh the pipeline runs for this
+    /// preshape only; the default there is `paper_closed` (the hand's first preshape if it has
+    /// none), or every preshape of the hand when --top is given.
     #[arg(long)]
     pub preshape: Option<String>,
     /// Show the grasp of this rank (0 = best; stable first, then ε descending, then Ds
@@ -41,6 +49,22 @@ pub struct Selection {
     /// Show the best N grasps (render: a grid of N tiles).
     #[arg(long)]
     pub top: Option<usize>,
+    /// Show the matching placements, by Ds ascending, instead of the final grasps: the hand in
+    /// its preshape at the matched pose, no final configuration, no contacts, no ε (the paper's
+    /// Fig. 6). With --mesh only matching runs, not the final configuration.
+    #[arg(long)]
+    pub placements: bool,
+    /// With --mesh: how many object vertices to sample and describe (default 1000, the
+    /// paper's m). Fewer is quicker and finds fewer placements.
+    #[arg(long, requires = "mesh")]
+    pub samples: Option<u32>,
+    /// With --mesh: show the mesh alone, without running the pipeline.
+    #[arg(
+        long,
+        requires = "mesh",
+        conflicts_with_all = ["hand", "preshape", "rank", "top", "placements", "samples"]
+    )]
+    pub mesh_only: bool,
 }
 
 /// One grasp or placement to draw on the object.
@@ -56,6 +80,8 @@ pub struct Shown {
     pub dissimilarity: f64,
     /// ε for grasps; `None` for placements (no final configuration yet).
     pub epsilon: Option<f64>,
+    /// Force closure, for grasps; `None` for placements.
+    pub stable: Option<bool>,
 }
 
 impl Shown {
@@ -65,7 +91,13 @@ impl Shown {
         if let Some(e) = self.epsilon {
             second.push_str(&format!("  ε {e:.4}"));
         }
-        vec![format!("#{} {}", self.rank, self.preshape), second]
+        let mut first = format!("#{} {}", self.rank, self.preshape);
+        match self.stable {
+            Some(true) => first.push_str(" stable"),
+            Some(false) => first.push_str(" unstable"),
+            None => first.push_str(" placement"),
+        }
+        vec![first, second]
     }
 }
 
@@ -76,6 +108,8 @@ pub struct Selected {
     pub object: SurfaceMesh,
     pub hand: Option<String>,
     pub shown: Vec<Shown>,
+    /// `--top` was given: part names carry `rank_R/` even when fewer than two are shown.
+    pub ranked: bool,
 }
 
 impl Selected {
@@ -84,7 +118,7 @@ impl Selected {
     pub fn combined_scene(&self) -> Scene {
         let mut scene = self.object_scene();
         let style = self.style();
-        let many = self.shown.len() > 1;
+        let many = self.ranked || self.shown.len() > 1;
         for s in &self.shown {
             let prefix = if many {
                 format!("rank_{}/", s.rank)
@@ -147,11 +181,13 @@ fn add_shown(scene: &mut Scene, prefix: &str, s: &Shown, style: ContactStyle) {
 
 /// Resolves the selection options into an object mesh and the grasps to show.
 pub fn select(sel: &Selection) -> anyhow::Result<Selected> {
-    match (&sel.store, &sel.object, &sel.mesh) {
-        (Some(store), Some(object), None) => select_from_store(sel, store, object),
-        (None, _, Some(mesh)) => select_from_mesh(sel, mesh),
+    let mut selected = match (&sel.store, &sel.object, &sel.mesh) {
+        (Some(store), Some(object), None) => select_from_store(sel, store, object)?,
+        (None, _, Some(mesh)) => select_from_mesh(sel, mesh)?,
         _ => bail!("give either --store DIR --object NAME, or --mesh FILE"),
-    }
+    };
+    selected.ranked = sel.top.is_some();
+    Ok(selected)
 }
 
 fn wanted(sel: &Selection) -> (usize, usize) {
@@ -162,6 +198,68 @@ fn wanted(sel: &Selection) -> (usize, usize) {
     }
 }
 
+/// The SAH hand file compiled into the binary, so `--mesh` works from any directory.
+const EMBEDDED_SAH: &str = include_str!("../../data/hands/sah.toml");
+
+/// The preshape `--mesh` plans with when neither `--preshape` nor `--top` is given.
+pub const DEFAULT_PRESHAPE: &str = "paper_closed";
+
+/// The hand for `--mesh`: `--hand FILE` (a TOML hand file), `--hand NAME` (the file
+/// `data/hands/NAME.toml` under the working directory, else the embedded SAH when NAME is
+/// `sah`), or by default `data/hands/sah.toml` when it exists (what `build` uses), else the
+/// SAH hand compiled into the binary. Returns the model and where it came from.
+pub fn load_hand(hand: Option<&str>) -> anyhow::Result<(HandModel, String)> {
+    let from_file = |path: &Path| -> anyhow::Result<(HandModel, String)> {
+        let text = std::fs::read_to_string(path)
+            .with_context(|| format!("cannot read the hand file {}", path.display()))?;
+        let origin = path.display().to_string();
+        Ok((HandModel::from_toml_str(&text, &origin)?, origin))
+    };
+    let embedded = || -> anyhow::Result<(HandModel, String)> {
+        Ok((
+            HandModel::from_toml_str(EMBEDDED_SAH, "embedded data/hands/sah.toml")?,
+            "embedded data/hands/sah.toml".to_string(),
+        ))
+    };
+    match hand {
+        Some(h) if Path::new(h).is_file() => from_file(Path::new(h)),
+        Some(h) => {
+            let path = Path::new("data/hands").join(format!("{h}.toml"));
+            if path.is_file() {
+                from_file(&path)
+            } else if h == "sah" {
+                embedded()
+            } else {
+                bail!(
+                    "--hand {h:?}: neither a hand file nor a hand in data/hands/ (the built-in \
+                     hand is \"sah\")"
+                )
+            }
+        }
+        None => {
+            let path = Path::new("data/hands/sah.toml");
+            if path.is_file() {
+                from_file(path)
+            } else {
+                embedded()
+            }
+        }
+    }
+}
+
+/// The order of `graspdb query`: stable first, then ε descending, then Ds ascending.
+pub fn query_order(grasps: &mut [Grasp]) {
+    grasps.sort_by(|a, b| {
+        b.stable
+            .cmp(&a.stable)
+            .then(b.epsilon.total_cmp(&a.epsilon))
+            .then(a.dissimilarity.total_cmp(&b.dissimilarity))
+    });
+}
+
+/// Runs the pipeline on a mesh file (`pipeline::plan_with_descriptors` per preshape, the
+/// object descriptors computed once) and shows its grasps, or with `--placements` only the
+/// matching (`matching::match_object`), no final configuration.
 fn select_from_mesh(sel: &Selection, path: &Path) -> anyhow::Result<Selected> {
     let loaded = graspdb_builder::mesh::io::load_mesh(path)?;
     let mut mesh = loaded.mesh;
@@ -175,20 +273,202 @@ fn select_from_mesh(sel: &Selection, path: &Path) -> anyhow::Result<Selected> {
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_else(|| "object".into());
-    if sel.hand.is_some() || sel.rank.is_some() || sel.top.is_some() {
-        // Unfinished: placements for a bare mesh need the descriptor stage and the per-object
-        // pipeline on main; until then a mesh is shown alone.
-        tracing::warn!(
-            "--mesh shows the mesh alone for now: matching a hand against a bare mesh is not \
-             wired yet (use --store/--object for grasps)"
-        );
+    if sel.mesh_only {
+        return Ok(Selected {
+            object_name: name,
+            object: mesh,
+            hand: None,
+            shown: Vec::new(),
+            ranked: false,
+        });
     }
+    let (model, origin) = load_hand(sel.hand.as_deref())?;
+    let kin = HandKinematics::new(&model).with_context(|| format!("hand {origin}"))?;
+    let preshapes: Vec<String> = match (&sel.preshape, sel.top) {
+        (Some(p), _) => {
+            if !model.preshapes.iter().any(|q| &q.name == p) {
+                bail!(
+                    "hand {:?} ({origin}) has no preshape {p:?} (preshapes: {})",
+                    model.name,
+                    preshape_names(&model)
+                );
+            }
+            vec![p.clone()]
+        }
+        (None, Some(_)) => model.preshapes.iter().map(|p| p.name.clone()).collect(),
+        (None, None) => {
+            if model.preshapes.iter().any(|q| q.name == DEFAULT_PRESHAPE) {
+                vec![DEFAULT_PRESHAPE.to_string()]
+            } else {
+                model
+                    .preshapes
+                    .first()
+                    .map(|p| p.name.clone())
+                    .into_iter()
+                    .collect()
+            }
+        }
+    };
+    if preshapes.is_empty() {
+        bail!("hand {:?} ({origin}) has no preshapes", model.name);
+    }
+    let mut params = BuildParameters::default();
+    if let Some(n) = sel.samples {
+        if n == 0 {
+            bail!("--samples 0: at least one object sample is needed");
+        }
+        params.sampling.samples = n;
+    }
+    let descriptors = describe_object(&mesh, &params);
+    eprintln!(
+        "{name}: hand {} ({origin}), {} of {} sampled patches described",
+        model.name,
+        descriptors.len(),
+        params.sampling.samples
+    );
+    let mut placements: Vec<(String, HandPlacement)> = Vec::new();
+    let mut grasps: Vec<Grasp> = Vec::new();
+    for p in &preshapes {
+        let (hand_patch, _) = describe_hand_patch(&kin, p, &params)?;
+        if sel.placements {
+            let matched = match_object(&hand_patch, &descriptors, &params.matching)
+                .with_context(|| format!("{}: matching preshape {p:?}", path.display()))?;
+            eprintln!("  {p}: {} placements", matched.placements.len());
+            placements.extend(matched.placements.into_iter().map(|m| (p.clone(), m)));
+        } else {
+            let plan = plan_with_descriptors(&mesh, &descriptors, &hand_patch, &kin, p, &params)
+                .with_context(|| format!("{}: preshape {p:?}", path.display()))?;
+            let stable = plan.grasps.iter().filter(|g| g.stable).count();
+            eprintln!(
+                "  {p}: {} placements, {} finished ({} penetration-free grasps, {stable} stable)",
+                plan.placements.len(),
+                (params.matching.top_candidates as usize).min(plan.placements.len()),
+                plan.grasps.len()
+            );
+            if stable == 0 {
+                if let Some(r) = plan.reasons.first() {
+                    eprintln!("    {r}");
+                }
+            }
+            placements.extend(plan.placements.into_iter().map(|m| (p.clone(), m)));
+            grasps.extend(plan.grasps);
+        }
+    }
+    let (first, count) = wanted(sel);
+    let shown = if !sel.placements && !grasps.is_empty() {
+        query_order(&mut grasps);
+        let stable = grasps.iter().filter(|g| g.stable).count();
+        eprintln!(
+            "{name}: {} placements, {} grasps ({stable} stable) over {} preshape(s); showing \
+             grasps by stability, ε, Ds",
+            placements.len(),
+            grasps.len(),
+            preshapes.len()
+        );
+        shown_grasps(&model, &grasps, first, count, &name)?
+    } else {
+        if !sel.placements {
+            eprintln!(
+                "{name}: no penetration-free grasp; showing the matching placements by Ds instead"
+            );
+        } else {
+            eprintln!(
+                "{name}: {} placements over {} preshape(s); showing them by Ds",
+                placements.len(),
+                preshapes.len()
+            );
+        }
+        shown_placements(&model, placements, first, count, &name)?
+    };
     Ok(Selected {
         object_name: name,
         object: mesh,
-        hand: None,
-        shown: Vec::new(),
+        hand: Some(model.name),
+        shown,
+        ranked: false,
     })
+}
+
+fn preshape_names(hand: &HandModel) -> String {
+    hand.preshapes
+        .iter()
+        .map(|q| q.name.as_str())
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// Grasps already in query order → what to draw, ranks `first..first + count`.
+fn shown_grasps(
+    hand: &HandModel,
+    grasps: &[Grasp],
+    first: usize,
+    count: usize,
+    object: &str,
+) -> anyhow::Result<Vec<Shown>> {
+    if first >= grasps.len() {
+        bail!(
+            "--rank {first}: object {object:?} has only {} grasps for hand {:?}",
+            grasps.len(),
+            hand.name
+        );
+    }
+    let mut shown = Vec::new();
+    for (rank, g) in grasps.iter().enumerate().skip(first).take(count) {
+        let pose = isometry(&g.pose).with_context(|| format!("grasp of rank {rank}"))?;
+        shown.push(Shown {
+            rank,
+            preshape: g.preshape.clone(),
+            pose,
+            bodies: grasp_bodies(hand, g, &pose)
+                .with_context(|| format!("hand bodies of the grasp of rank {rank}"))?,
+            contacts: g
+                .contacts
+                .iter()
+                .map(|c| ContactMarker {
+                    point: Point3::from(c.point),
+                    normal: Vector3::from(c.normal),
+                })
+                .collect(),
+            dissimilarity: g.dissimilarity,
+            epsilon: Some(g.epsilon),
+            stable: Some(g.stable),
+        });
+    }
+    Ok(shown)
+}
+
+/// Placements (any order) → sorted by Ds, ranks `first..first + count`, the hand in its
+/// preshape's joints, no contacts and no ε (no final configuration).
+fn shown_placements(
+    hand: &HandModel,
+    mut placements: Vec<(String, HandPlacement)>,
+    first: usize,
+    count: usize,
+    object: &str,
+) -> anyhow::Result<Vec<Shown>> {
+    placements.sort_by(|a, b| a.1.dissimilarity.total_cmp(&b.1.dissimilarity));
+    if first > 0 && first >= placements.len() {
+        bail!(
+            "--rank {first}: object {object:?} has only {} placements for hand {:?}",
+            placements.len(),
+            hand.name
+        );
+    }
+    let mut shown = Vec::new();
+    for (rank, (preshape, pl)) in placements.iter().enumerate().skip(first).take(count) {
+        let joints = preshape_joints(hand, preshape);
+        shown.push(Shown {
+            rank,
+            preshape: preshape.clone(),
+            pose: isometry(&pl.pose).with_context(|| format!("placement of rank {rank}"))?,
+            bodies: joints.and_then(|j| hand_bodies(hand, &j)),
+            contacts: Vec::new(),
+            dissimilarity: pl.dissimilarity,
+            epsilon: None,
+            stable: None,
+        });
+    }
+    Ok(shown)
 }
 
 fn select_from_store(sel: &Selection, dir: &Path, object: &str) -> anyhow::Result<Selected> {
@@ -249,6 +529,7 @@ fn select_from_store(sel: &Selection, dir: &Path, object: &str) -> anyhow::Resul
                         object: mesh,
                         hand: None,
                         shown: Vec::new(),
+                        ranked: false,
                     })
                 }
             }
@@ -273,44 +554,11 @@ fn select_from_store(sel: &Selection, dir: &Path, object: &str) -> anyhow::Resul
         .into_iter()
         .filter(|g| sel.preshape.as_ref().is_none_or(|p| &g.preshape == p))
         .collect();
-    // The order of `graspdb query`: stable first, then ε descending, then Ds ascending.
-    grasps.sort_by(|a, b| {
-        b.stable
-            .cmp(&a.stable)
-            .then(b.epsilon.total_cmp(&a.epsilon))
-            .then(a.dissimilarity.total_cmp(&b.dissimilarity))
-    });
-    let mut shown = Vec::new();
-    if !grasps.is_empty() {
-        if first >= grasps.len() {
-            bail!(
-                "--rank {first}: object {object:?} has only {} grasps for hand {:?}",
-                grasps.len(),
-                hand.name
-            );
-        }
-        for (rank, g) in grasps.iter().enumerate().skip(first).take(count) {
-            let pose = isometry(&g.pose).with_context(|| format!("grasp of rank {rank}"))?;
-            shown.push(Shown {
-                rank,
-                preshape: g.preshape.clone(),
-                pose,
-                bodies: grasp_bodies(&hand, g, &pose)
-                    .with_context(|| format!("hand bodies of the grasp of rank {rank}"))?,
-                contacts: g
-                    .contacts
-                    .iter()
-                    .map(|c| ContactMarker {
-                        point: Point3::from(c.point),
-                        normal: Vector3::from(c.normal),
-                    })
-                    .collect(),
-                dissimilarity: g.dissimilarity,
-                epsilon: Some(g.epsilon),
-            });
-        }
+    query_order(&mut grasps);
+    let shown = if !sel.placements && !grasps.is_empty() {
+        shown_grasps(&hand, &grasps, first, count, object)?
     } else {
-        // No final grasps: show the matching placements (paper Fig. 6), by Ds.
+        // --placements, or no final grasps: the matching placements (paper Fig. 6), by Ds.
         let preshapes: Vec<String> = match &sel.preshape {
             Some(p) => vec![p.clone()],
             None => hand.preshapes.iter().map(|p| p.name.clone()).collect(),
@@ -321,32 +569,14 @@ fn select_from_store(sel: &Selection, dir: &Path, object: &str) -> anyhow::Resul
                 placements.push((p.clone(), pl));
             }
         }
-        placements.sort_by(|a, b| a.1.dissimilarity.total_cmp(&b.1.dissimilarity));
-        if first > 0 && first >= placements.len() {
-            bail!(
-                "--rank {first}: object {object:?} has only {} placements for hand {:?}",
-                placements.len(),
-                hand.name
-            );
-        }
-        for (rank, (preshape, pl)) in placements.iter().enumerate().skip(first).take(count) {
-            let joints = preshape_joints(&hand, preshape);
-            shown.push(Shown {
-                rank,
-                preshape: preshape.clone(),
-                pose: isometry(&pl.pose).with_context(|| format!("placement of rank {rank}"))?,
-                bodies: joints.and_then(|j| hand_bodies(&hand, &j)),
-                contacts: Vec::new(),
-                dissimilarity: pl.dissimilarity,
-                epsilon: None,
-            });
-        }
-    }
+        shown_placements(&hand, placements, first, count, object)?
+    };
     Ok(Selected {
         object_name: object.into(),
         object: mesh,
         hand: Some(hand.name),
         shown,
+        ranked: false,
     })
 }
 
@@ -446,10 +676,15 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     }
     let (v, t) = scene.counts();
     eprintln!(
-        "wrote {}: {} parts ({} grasps shown{}), {v} vertices, {t} triangles",
+        "wrote {}: {} parts ({} {} shown{}), {v} vertices, {t} triangles",
         args.out.display(),
         scene.parts.len(),
         selected.shown.len(),
+        if selected.shown.iter().any(|s| s.epsilon.is_none()) {
+            "placements"
+        } else {
+            "grasps"
+        },
         selected
             .hand
             .as_ref()

@@ -124,9 +124,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         image.width,
         image.height,
         selected.object_name,
-        match selected.shown.len() {
-            0 => String::new(),
-            n => format!(", {n} grasps or placements"),
+        match (selected.shown.len(), selected.shown.first()) {
+            (0, _) => String::new(),
+            (n, Some(s)) if s.epsilon.is_none() => format!(", {n} placements shown"),
+            (n, _) => format!(", {n} grasps shown"),
         }
     );
     Ok(ExitCode::SUCCESS)
