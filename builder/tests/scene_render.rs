@@ -256,3 +256,41 @@ fn grid_tiles_are_laid_out_with_captions() {
             .unwrap();
     }
 }
+
+/// Regression: a caption whose first line was too wide for the tile's text size came out in
+/// two sizes (the long line shrunk, the short one not). Every line of a tile now shares the
+/// largest size at which all of them fit.
+#[test]
+fn caption_lines_of_a_tile_share_one_text_size() {
+    // 26 digits: at the 320 × 340 tile's size 3 (18 px per glyph) they do not fit in 320 px,
+    // at size 2 (12 px) they do. Digits fill the whole 7-row glyph box, so the ink height of
+    // a line is 7 × size.
+    let tiles = vec![Tile {
+        scene: sphere_scene(Point3::origin(), 0.1),
+        caption: vec!["12345678901234567890123456".into(), "1".into()],
+    }];
+    let img = render_grid(
+        &tiles,
+        &GridOptions {
+            render: options(320, 340),
+            view: View::Front,
+            perspective: false,
+            columns: None,
+        },
+    )
+    .unwrap();
+    let dark = |p: [u8; 4]| p == [30, 30, 30, 255];
+    let ink_rows: Vec<u32> = (0..340)
+        .filter(|&y| (0..320).any(|x| dark(img.get(x, y).unwrap())))
+        .collect();
+    // Contiguous runs of inked rows: one per caption line.
+    let mut runs: Vec<(u32, u32)> = Vec::new();
+    for y in ink_rows {
+        match runs.last_mut() {
+            Some((_, end)) if *end + 1 == y => *end = y,
+            _ => runs.push((y, y)),
+        }
+    }
+    let heights: Vec<u32> = runs.iter().map(|(a, b)| b - a + 1).collect();
+    assert_eq!(heights, vec![14, 14], "two lines at size 2: {runs:?}");
+}

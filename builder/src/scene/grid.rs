@@ -83,11 +83,13 @@ pub fn render_grid(tiles: &[Tile], options: &GridOptions) -> Result<Image, Scene
         };
         let picture = render(&tile.scene, &camera, &sub)?;
         image.blit(&picture, x0, y0);
+        // One text size per tile: the largest (up to `scale`) at which every line fits, so
+        // the lines of a caption do not come out in different sizes.
+        let mut s = scale;
+        while s > 1 && tile.caption.iter().any(|t| text_width(t, s) > tw) {
+            s -= 1;
+        }
         for (l, text) in tile.caption.iter().enumerate() {
-            let mut s = scale;
-            while s > 1 && text_width(text, s) > tw {
-                s -= 1;
-            }
             let tx = x0 + (i64::from(tw) - i64::from(text_width(text, s))) / 2;
             let ty = y0 + i64::from(pic_h + scale + l as u32 * line);
             draw_text(&mut image, tx.max(x0), ty, text, s, ink);
