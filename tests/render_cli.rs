@@ -442,3 +442,28 @@ fn render_mesh_runs_the_pipeline_and_draws_the_hand() {
     assert_eq!((w, h), (640, 340));
     assert!(px.iter().filter(|p| orange(p)).count() > 300, "hands drawn");
 }
+
+#[test]
+fn placements_from_a_store_show_no_final_grasps() {
+    // The ball store has three grasps and no stored placements: --placements must not fall
+    // back to the grasps (their contacts), and must say what it showed.
+    let dir = tempfile::tempdir().unwrap();
+    let store = ball_store(dir.path());
+    let glb = dir.path().join("pl.glb");
+    let out = graspdb()
+        .args(["export", "--object", "ball", "--placements", "--top", "3"])
+        .arg("--store")
+        .arg(&store)
+        .arg("--out")
+        .arg(&glb)
+        .output()
+        .unwrap();
+    ok(&out);
+    let gltf = gltf::Gltf::from_slice(&std::fs::read(&glb).unwrap()).unwrap();
+    let names: Vec<String> = gltf
+        .nodes()
+        .map(|n| n.name().unwrap().to_string())
+        .collect();
+    assert_eq!(names, vec!["ball", "object_frame"]);
+    assert!(String::from_utf8_lossy(&out.stderr).contains("(0 grasps or placements shown"));
+}

@@ -680,7 +680,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         args.out.display(),
         scene.parts.len(),
         selected.shown.len(),
-        if selected.shown.iter().any(|s| s.epsilon.is_none()) {
+        if selected.shown.is_empty() {
+            "grasps or placements"
+        } else if selected.shown.iter().any(|s| s.epsilon.is_none()) {
             "placements"
         } else {
             "grasps"
