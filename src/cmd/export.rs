@@ -367,7 +367,9 @@ fn select_from_mesh(sel: &Selection, path: &Path) -> anyhow::Result<Selected> {
         );
         shown_grasps(&model, &grasps, first, count, &name)?
     } else {
-        if !sel.placements {
+        if placements.is_empty() {
+            eprintln!("{name}: no placement matched; showing the mesh alone");
+        } else if !sel.placements {
             eprintln!(
                 "{name}: no penetration-free grasp; showing the matching placements by Ds instead"
             );
