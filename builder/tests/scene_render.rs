@@ -294,3 +294,77 @@ fn caption_lines_of_a_tile_share_one_text_size() {
     let heights: Vec<u32> = runs.iter().map(|(a, b)| b - a + 1).collect();
     assert_eq!(heights, vec![14, 14], "two lines at size 2: {runs:?}");
 }
+
+/// Contact markers are x-ray parts: where a nearer part hides them they are blended half and
+/// half over it (so an enveloping hand does not hide its contacts), where nothing hides them
+/// they are drawn as usual, and an ordinary part hidden the same way leaves no trace.
+#[test]
+fn hidden_contact_markers_show_through_at_half_strength() {
+    // Full ambient light: every pixel of a part is exactly its colour, whatever its normal.
+    let opts = RenderOptions {
+        ambient: 1.0,
+        ..options(200, 200)
+    };
+    let camera = Camera::fit(
+        (Point3::new(-0.1, -0.1, -0.1), Point3::new(0.1, 0.1, 0.1)),
+        View::Front,
+        false,
+        1.0,
+    );
+    let wall = [0.2f32, 0.4, 0.6, 1.0];
+    let marker = [1.0f32, 0.8, 0.0, 1.0];
+    let build = |xray: bool| {
+        let mut s = Scene::new();
+        // A ball in front (towards the camera, −y for the front view) and a marker ball
+        // behind it, straddling its rim on the right so part of it is not hidden.
+        s.add(
+            "wall",
+            uv_sphere(0.05, 48, 32),
+            wall,
+            Isometry3::translation(0.0, -0.05, 0.0),
+        );
+        let k = s.add(
+            "marker",
+            uv_sphere(0.02, 24, 16),
+            marker,
+            Isometry3::translation(0.05, 0.05, 0.0),
+        );
+        s.parts[k].xray = xray;
+        s
+    };
+    let px = |c: [f32; 4]| c.map(|v| (v * 255.0).round() as u8);
+    let (w, m) = (px(wall), px(marker));
+    let ghost = [0, 1, 2].map(|k| (u16::from(w[k]) + u16::from(m[k])).div_ceil(2) as u8);
+    let project = |p: Point3<f64>| camera.project(&p, 200, 200).unwrap();
+    // Hidden: the marker's left edge region, inside the wall's disc.
+    let hidden = project(Point3::new(0.04, 0.05, 0.0));
+    // Not hidden: the marker's right side, outside the wall's disc (r 0.05).
+    let open = project(Point3::new(0.065, 0.05, 0.0));
+    let at = |img: &Image, s: [f64; 3]| img.get(s[0] as u32, s[1] as u32).unwrap();
+
+    let img = render(&build(true), &camera, &opts).unwrap();
+    assert_eq!(at(&img, hidden), [ghost[0], ghost[1], ghost[2], 255]);
+    assert_eq!(at(&img, open), [m[0], m[1], m[2], 255]);
+
+    let img = render(&build(false), &camera, &opts).unwrap();
+    assert_eq!(at(&img, hidden), [w[0], w[1], w[2], 255]);
+    assert_eq!(at(&img, open), [m[0], m[1], m[2], 255]);
+}
+
+#[test]
+fn add_contacts_marks_its_markers_xray_and_nothing_else() {
+    let mut s = sphere_scene(Point3::origin(), 0.05);
+    s.add_contacts(
+        "",
+        &[graspdb_builder::scene::ContactMarker {
+            point: Point3::new(0.05, 0.0, 0.0),
+            normal: Vector3::x(),
+        }],
+        graspdb_builder::scene::ContactStyle::for_extent(0.1),
+    );
+    let flags: Vec<(&str, bool)> = s.parts.iter().map(|p| (p.name.as_str(), p.xray)).collect();
+    assert_eq!(
+        flags,
+        vec![("ball", false), ("contact_0", true), ("normal_0", true)]
+    );
+}

@@ -75,6 +75,10 @@ pub struct Part {
     pub mesh: SurfaceMesh,
     /// Colour of the whole part.
     pub color: Rgba,
+    /// Drawn through nearer parts (rasteriser only): where hidden, blended half-and-half
+    /// over what hides it, so the contacts of an enveloping grasp stay visible through the
+    /// fingers. `Scene::add` sets `false`; `Scene::add_contacts` sets it for the markers.
+    pub xray: bool,
     /// Scene ← part.
     pub pose: Isometry3<f64>,
 }
@@ -247,6 +251,7 @@ impl Scene {
             name: name.into(),
             mesh,
             color,
+            xray: false,
             pose,
         });
         self.parts.len() - 1
@@ -259,12 +264,15 @@ impl Scene {
     pub fn add_contacts(&mut self, prefix: &str, contacts: &[ContactMarker], style: ContactStyle) {
         let sphere = primitives::uv_sphere(style.sphere_radius, 16, 10);
         for (i, c) in contacts.iter().enumerate() {
-            self.add(
+            let k = self.add(
                 format!("{prefix}contact_{i}"),
                 sphere.clone(),
                 palette::CONTACT,
                 Isometry3::translation(c.point.x, c.point.y, c.point.z),
             );
+            if let Some(p) = self.parts.get_mut(k) {
+                p.xray = true;
+            }
             if let Some(arrow) = primitives::arrow(
                 &c.point,
                 &c.normal,
@@ -272,12 +280,15 @@ impl Scene {
                 style.arrow_radius,
                 12,
             ) {
-                self.add(
+                let k = self.add(
                     format!("{prefix}normal_{i}"),
                     arrow,
                     palette::NORMAL,
                     Isometry3::identity(),
                 );
+                if let Some(p) = self.parts.get_mut(k) {
+                    p.xray = true;
+                }
             }
         }
     }

@@ -341,13 +341,21 @@ pub fn render(
     let mut target = Target {
         color: Image::filled(w, h, options.background),
         depth: vec![f64::INFINITY; w as usize * h as usize],
+        ghost: vec![0; w as usize * h as usize],
     };
     let light = options
         .light
         .try_normalize(1e-12)
         .unwrap_or_else(Vector3::z);
     let ambient = options.ambient.clamp(0.0, 1.0);
-    for part in &scene.parts {
+    // Opaque parts first, then the x-ray parts, so these know what hides them.
+    let order = scene
+        .parts
+        .iter()
+        .enumerate()
+        .filter(|(_, p)| !p.xray)
+        .chain(scene.parts.iter().enumerate().filter(|(_, p)| p.xray));
+    for (index, part) in order {
         let to_camera = camera.camera_from_scene * part.pose;
         let cam_points: Vec<Point3<f64>> =
             part.mesh.positions.iter().map(|p| to_camera * p).collect();
@@ -366,6 +374,7 @@ pub fn render(
             ambient,
             light,
             perspective: matches!(camera.projection, Projection::Perspective { .. }),
+            xray: part.xray.then_some(index as u32 + 1),
         };
         for t in &part.mesh.triangles {
             let idx = t.map(|i| i as usize);
@@ -401,11 +410,16 @@ struct Shading {
     ambient: f32,
     light: Vector3<f64>,
     perspective: bool,
+    /// `Some(part index + 1)` for an x-ray part: hidden pixels are blended, once per part.
+    xray: Option<u32>,
 }
 
 struct Target {
     color: Image,
     depth: Vec<f64>,
+    /// Per pixel, the x-ray part (index + 1) that last blended its ghost there, so a part's
+    /// front and back faces do not blend twice; 0 = none.
+    ghost: Vec<u32>,
 }
 
 impl Target {
@@ -462,10 +476,19 @@ impl Target {
                 let Some(zb) = self.depth.get_mut(i) else {
                     continue;
                 };
-                if depth.partial_cmp(zb) != Some(std::cmp::Ordering::Less) {
-                    continue;
+                let hidden = depth.partial_cmp(zb) != Some(std::cmp::Ordering::Less);
+                if hidden {
+                    let Some(id) = shade.xray else { continue };
+                    match self.ghost.get_mut(i) {
+                        Some(g) if *g != id => *g = id,
+                        _ => continue,
+                    }
+                } else {
+                    *zb = depth;
+                    if let (Some(id), Some(g)) = (shade.xray, self.ghost.get_mut(i)) {
+                        *g = id; // its own hidden faces must not blend over it
+                    }
                 }
-                *zb = depth;
                 let point = p[0].coords * wts[0] + p[1].coords * wts[1] + p[2].coords * wts[2];
                 let to_eye = if shade.perspective {
                     -point
@@ -489,7 +512,13 @@ impl Target {
                     255,
                 ];
                 if let Some(c) = self.color.pixels.get_mut(i) {
-                    *c = rgb;
+                    *c = if hidden {
+                        // The x-ray ghost: half the marker over what hides it.
+                        let mix = |a: u8, b: u8| (u16::from(a) + u16::from(b)).div_ceil(2) as u8;
+                        [mix(c[0], rgb[0]), mix(c[1], rgb[1]), mix(c[2], rgb[2]), 255]
+                    } else {
+                        rgb
+                    };
                 }
             }
         }
