@@ -21,11 +21,32 @@ fn unchanged_rebuild_computes_nothing_and_changes_nothing() {
     let s2 = run_build(&options(&store, &objects, &hand), &st).unwrap();
     assert_eq!(
         (s2.units_built, s2.units_skipped, s2.objects_skipped),
-        (0, 0, 3)
+        (0, 6, 3)
     );
     assert_eq!(st.counts(), [3, 3, 2, 6], "nothing recomputed");
     assert_eq!(s2.generation, s1.generation + 1);
     assert_eq!(Store::open_all(&store).unwrap().content().unwrap(), before);
+}
+
+/// Regression: the rebuild summary said "0 skipped" after a no-change rebuild, because a wholly
+/// unchanged object did not report its skipped units (only partly rebuilt objects did).
+#[test]
+fn rebuild_summary_said_0_skipped_for_unchanged_objects() {
+    let t = tempfile::tempdir().unwrap();
+    let (objects, hand) = fixture(t.path(), 2);
+    let store = t.path().join("store");
+    let st = CountingStages::default();
+    let s1 = run_build(&options(&store, &objects, &hand), &st).unwrap();
+    assert_eq!((s1.units_built, s1.units_skipped), (4, 0));
+    let s2 = run_build(&options(&store, &objects, &hand), &st).unwrap();
+    // 2 objects × 2 preshapes, all current.
+    assert_eq!(
+        (s2.units_built, s2.units_skipped, s2.objects_skipped),
+        (0, 4, 2)
+    );
+    // The metadata the store records (and `list` prints) says the same.
+    let meta = Store::open(&store).unwrap().metadata().unwrap();
+    assert_eq!((meta.units_built, meta.units_skipped), (0, 4));
 }
 
 #[test]
@@ -47,6 +68,7 @@ fn new_preshape_reuses_object_descriptors_and_changed_mesh_rebuilds_only_itself(
     std::fs::write(objects.join("obj1.off"), tetra_off(0.2, 0.01)).unwrap();
     let s = run_build(&o, &st).unwrap();
     assert_eq!((s.units_built, s.objects_skipped), (2, 2));
+    assert_eq!(s.units_skipped, 4, "2 unchanged objects × 2 preshapes");
     assert_eq!(st.counts(), [4, 4, 2, 8]);
     let store = Store::open(&store).unwrap();
     let rec = store.object("obj1").unwrap().unwrap();

@@ -103,6 +103,12 @@ fn sigkill_at_random_moments_never_breaks_the_store() {
             .spawn()
             .unwrap();
         std::thread::sleep(Duration::from_millis(next(&mut rng) % 120));
+        // Every 8th round runs to the end, so that later kills land on top of complete
+        // generations even when a loaded machine makes every child slower than the window
+        // (the test failed with "generations seen: {}" under load 10 before this).
+        if round % 8 == 7 {
+            child.wait().unwrap();
+        }
         // Child::kill sends SIGKILL on Unix.
         match child.try_wait().unwrap() {
             Some(_) => finished += 1,

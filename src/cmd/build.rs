@@ -5,7 +5,20 @@ use graspdb_schema::BuildParameters;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+/// Exit statuses of `graspdb build`, shown by `--help`.
+const EXIT_STATUS_HELP: &str = "Exit status:
+  0  every input was built (or was unchanged) and the new generation is current
+  3  some inputs failed (each is printed as `failed: FILE: REASON` on stderr and recorded in
+     `list --json`'s \"failed\"); the good ones were built and committed
+  1  an error stopped the whole build (bad hand file, store busy or unreadable); nothing was
+     published and the previous generation stays current
+  2  bad command-line flags (nothing was done)";
+
+/// Exit status when some inputs failed but the rest was committed (2 is clap's usage error).
+pub const EXIT_SOME_FAILED: u8 = 3;
+
 #[derive(clap::Args)]
+#[command(after_help = EXIT_STATUS_HELP)]
 pub struct Args {
     /// Store directory (created if missing).
     #[arg(long)]
@@ -13,7 +26,9 @@ pub struct Args {
     /// Mesh files (obj, off, ply, stl), folders of them, and objects.toml manifests.
     #[arg(long, num_args = 1.., required = true)]
     objects: Vec<PathBuf>,
-    /// Hand model files (TOML). Default: data/hands/sah.toml, or the hands already stored.
+    /// Hand model files (TOML). Default: the hands already in the store, else the SAH hand
+    /// built into this binary (a copy of the repository's data/hands/sah.toml), so the
+    /// default does not depend on the working directory.
     #[arg(long)]
     hand: Vec<PathBuf>,
     /// Preshapes to build (default: all of each hand).
@@ -36,12 +51,23 @@ pub struct Args {
     keep: usize,
 }
 
+/// The SAH hand file, embedded so the default hand works from any directory.
+pub const SAH_HAND_TOML: &str =
+    include_str!(concat!(env!("CARGO_MANIFEST_DIR"), "/data/hands/sah.toml"));
+
+/// Origin shown in messages about the embedded hand.
+pub const SAH_HAND_ORIGIN: &str = "<built-in data/hands/sah.toml>";
+
 pub fn run(a: Args) -> anyhow::Result<ExitCode> {
-    if let Some(j) = a.jobs {
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(j.max(1))
-            .build_global()?;
-    }
+    // A local pool (not `build_global`, which fails when called a second time in a process).
+    let pool = match a.jobs {
+        Some(j) => Some(
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(j.max(1))
+                .build()?,
+        ),
+        None => None,
+    };
     let mut params = BuildParameters::default();
     if let Some(m) = a.samples {
         params.sampling.samples = m;
@@ -52,19 +78,11 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
             "--longest-side {l}: must be positive"
         );
     }
-    let mut hands = a.hand;
-    let default_hand = PathBuf::from("data/hands/sah.toml");
-    let store_has_hands = graspdb_store::Store::current_generation_id(&a.store)
-        .ok()
-        .flatten()
-        .is_some();
-    if hands.is_empty() && !store_has_hands && default_hand.is_file() {
-        hands.push(default_hand);
-    }
     let opts = BuildOptions {
         store: a.store,
         objects: a.objects,
-        hands,
+        hands: a.hand,
+        default_hand: Some((SAH_HAND_ORIGIN.to_string(), SAH_HAND_TOML.to_string())),
         preshapes: a.preshape,
         params,
         longest_side: a.longest_side,
@@ -72,7 +90,10 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         keep: a.keep,
         progress: true,
     };
-    let s = run_build(&opts, &GeometryStages)?;
+    let s = match &pool {
+        Some(pool) => pool.install(|| run_build(&opts, &GeometryStages))?,
+        None => run_build(&opts, &GeometryStages)?,
+    };
     println!(
         "generation {}: {} objects ({} unchanged), {} units built, {} skipped, {} grasps ({} stable), {} failed, {:.2} s",
         s.generation,
@@ -91,6 +112,6 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     Ok(if s.failed.is_empty() {
         ExitCode::SUCCESS
     } else {
-        ExitCode::from(2)
+        ExitCode::from(EXIT_SOME_FAILED)
     })
 }

@@ -11,7 +11,10 @@ pub struct Args {
     #[arg(long)]
     store: PathBuf,
     /// Print JSON: {"generation","hands":[{"name","preshapes"}],"objects":[{"name",
-    /// "object_scale","grasps","stable"}],"failed":[{"file","reason"}],"parameters"}.
+    /// "object_scale","grasps","stable"}],"failed":[{"file","reason"}],"parameters"}, plus
+    /// "build": the last build's {"wall_seconds","units_built","units_skipped","shard",
+    /// "stages":[{"stage","seconds","items"}]} (stage seconds are thread time, summed over
+    /// parallel work).
     #[arg(long)]
     json: bool,
 }
@@ -46,6 +49,15 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
             })).collect::<Vec<_>>(),
             "failed": meta.failed.iter().map(|f| json!({"file": f.file, "reason": f.reason})).collect::<Vec<_>>(),
             "parameters": serde_json::to_value(&meta.parameters)?,
+            "build": json!({
+                "wall_seconds": meta.wall_seconds,
+                "units_built": meta.units_built,
+                "units_skipped": meta.units_skipped,
+                "shard": meta.shard,
+                "started_unix": meta.started_unix,
+                "finished_unix": meta.finished_unix,
+                "stages": serde_json::to_value(&meta.stages)?,
+            }),
         });
         println!("{}", serde_json::to_string_pretty(&v)?);
         return Ok(ExitCode::SUCCESS);
@@ -74,5 +86,11 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         "last build: {:.2} s, {} units built, {} skipped",
         meta.wall_seconds, meta.units_built, meta.units_skipped
     );
+    for st in &meta.stages {
+        println!(
+            "  stage {}: {:.3} s thread time, {} items",
+            st.stage, st.seconds, st.items
+        );
+    }
     Ok(ExitCode::SUCCESS)
 }

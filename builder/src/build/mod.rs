@@ -58,6 +58,9 @@ pub struct BuildOptions {
     pub objects: Vec<PathBuf>,
     /// Hand files.
     pub hands: Vec<PathBuf>,
+    /// A hand given as text, `(origin for messages, TOML)`, used only when `hands` is empty
+    /// and the store holds no hands yet (the CLI passes the SAH hand embedded in the binary).
+    pub default_hand: Option<(String, String)>,
     /// Preshapes to build; empty = every preshape of every hand.
     pub preshapes: Vec<String>,
     pub params: BuildParameters,
@@ -187,7 +190,10 @@ fn now_unix() -> u64 {
 
 /// Outcome of one object.
 enum ObjectOutcome {
-    Skipped,
+    /// Nothing to do; `units` is how many (hand, preshape) units were current.
+    Skipped {
+        units: u64,
+    },
     Built {
         units_built: u64,
         units_skipped: u64,
@@ -248,7 +254,7 @@ fn build_object(
     let object_current = stored.as_ref().is_some_and(|o| o.input_hash == ohash);
     if todo.is_empty() && object_current {
         ctx.timings.add("hash", t);
-        return Ok(ObjectOutcome::Skipped);
+        return Ok(ObjectOutcome::Skipped { units: skipped });
     }
     // Descriptors: reuse when the object is unchanged, else load and describe.
     let reused = if object_current {
@@ -402,6 +408,15 @@ fn load_hands(
         }
     }
     if models.is_empty() {
+        if let Some((origin, text)) = &opts.default_hand {
+            let path = PathBuf::from(origin);
+            let model = stages
+                .load_hand(&path, text)
+                .map_err(|reason| BuildError::Hand { path, reason })?;
+            models.push(model);
+        }
+    }
+    if models.is_empty() {
         return Err(BuildError::NoHand);
     }
     let mut jobs = Vec::new();
@@ -546,7 +561,7 @@ pub fn run_build(opts: &BuildOptions, stages: &dyn Stages) -> Result<BuildSummar
         .map(|(file, name, scale, friction)| {
             let r = build_object(&ctx, file, name, *scale, *friction);
             let what = match &r {
-                Ok(ObjectOutcome::Skipped) => "unchanged".to_string(),
+                Ok(ObjectOutcome::Skipped { .. }) => "unchanged".to_string(),
                 Ok(ObjectOutcome::Built { units_built, .. }) => format!("{units_built} built"),
                 Ok(ObjectOutcome::Failed(f)) => format!("FAILED: {}", f.reason),
                 Err(e) => format!("store error: {e}"),
@@ -559,7 +574,13 @@ pub fn run_build(opts: &BuildOptions, stages: &dyn Stages) -> Result<BuildSummar
     let (mut units_built, mut units_skipped, mut skipped_objects) = (0, 0, 0);
     for (o, (_, name, _, _)) in outcomes.into_iter().zip(&work) {
         match o? {
-            ObjectOutcome::Skipped => skipped_objects += 1,
+            ObjectOutcome::Skipped { units } => {
+                // An unchanged object's units are skipped units too (the summary used to say
+                // "0 skipped" on a no-change rebuild because only partly rebuilt objects
+                // counted theirs).
+                skipped_objects += 1;
+                units_skipped += units;
+            }
             ObjectOutcome::Built {
                 units_built: b,
                 units_skipped: s,

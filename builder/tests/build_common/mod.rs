@@ -261,6 +261,7 @@ pub fn options(store: &Path, objects: &Path, hand: &Path) -> graspdb_builder::bu
         store: store.to_path_buf(),
         objects: vec![objects.to_path_buf()],
         hands: vec![hand.to_path_buf()],
+        default_hand: None,
         preshapes: vec![],
         params: BuildParameters::default(),
         longest_side: None,
