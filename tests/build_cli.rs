@@ -124,3 +124,19 @@ fn flipped_byte_in_built_store_is_detected_reported_and_rebuilt() {
     );
     assert_eq!(query_json(&store, "demo_bottle"), before);
 }
+
+/// `--checkpoint-every 1` commits a generation after each changed object but the last, and the
+/// result equals a build without checkpoints.
+#[test]
+fn checkpoint_every_flag_commits_per_object_and_equals_a_plain_build() {
+    let t = tempfile::tempdir().unwrap();
+    let objects = t.path().join("objects");
+    let names = write_demo_objects(&objects, None);
+    let (plain, ck) = (t.path().join("plain"), t.path().join("ck"));
+    assert!(build(&plain, &objects, &[]).status.success());
+    let out = build(&ck, &objects, &["--checkpoint-every", "1", "--keep", "10"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let list = list_json(&ck);
+    assert_eq!(list["generation"], names.len(), "one generation per object");
+    assert_eq!(snapshot(&ck), snapshot(&plain));
+}

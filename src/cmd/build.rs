@@ -46,6 +46,12 @@ pub struct Args {
     /// Build only shard I of N (0-based), objects split by a stable hash of their name.
     #[arg(long)]
     shard: Option<Shard>,
+    /// Commit a generation after every K objects (in input order), so that a long build that
+    /// is killed resumes from the last checkpoint instead of from the start. Default: commit
+    /// only at the end. Each checkpoint re-seeds a new generation from the last one (about
+    /// the cost of a no-change rebuild).
+    #[arg(long, value_name = "K")]
+    checkpoint_every: Option<usize>,
     /// Store generations to keep.
     #[arg(long, default_value_t = graspdb_store::DEFAULT_KEEP)]
     keep: usize,
@@ -89,6 +95,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         shard: a.shard,
         keep: a.keep,
         progress: true,
+        checkpoint_every: a.checkpoint_every,
     };
     let s = match &pool {
         Some(pool) => pool.install(|| run_build(&opts, &GeometryStages))?,

@@ -22,8 +22,11 @@
 //!
 //! Crash safety comes from the store: nothing is visible until [`StoreWriter::commit`] switches
 //! `CURRENT`, so a build killed at any moment leaves the previous complete generation current
-//! and the next build redoes only what that generation lacks. Unfinished: no intermediate
-//! checkpoints, so a killed build loses the work of that run.
+//! and the next build redoes only what that generation lacks. With
+//! [`BuildOptions::checkpoint_every`] = K, every K objects (in input order) that changed
+//! something are committed as a generation of their own, so a killed build loses at most the
+//! chunk it was in; each checkpoint is a complete, consistent store (per object, either the
+//! old or the new records), with the failures and timings so far in its metadata.
 
 pub mod geometry;
 pub mod inputs;
@@ -72,6 +75,9 @@ pub struct BuildOptions {
     pub keep: usize,
     /// Show progress (bar or lines); `false` for library use and tests.
     pub progress: bool,
+    /// Commit a generation after every this many objects (in input order), so that a build
+    /// killed late resumes from the last checkpoint; `None` or 0: commit only at the end.
+    pub checkpoint_every: Option<usize>,
 }
 
 /// What a build did.
@@ -111,6 +117,19 @@ impl Timings {
             e.0 += since.elapsed().as_secs_f64();
             e.1 += 1;
         }
+    }
+    fn snapshot(&self) -> Vec<StageTiming> {
+        self.0
+            .lock()
+            .map(|m| m.clone())
+            .unwrap_or_default()
+            .into_iter()
+            .map(|(stage, (seconds, items))| StageTiming {
+                stage: stage.to_string(),
+                seconds,
+                items,
+            })
+            .collect()
     }
     fn into_vec(self) -> Vec<StageTiming> {
         self.0
@@ -546,74 +565,110 @@ pub fn run_build(opts: &BuildOptions, stages: &dyn Stages) -> Result<BuildSummar
     };
     let done = AtomicU64::new(0);
     let (grasps, stable) = (AtomicU64::new(0), AtomicU64::new(0));
-    let ctx = Ctx {
-        stages,
-        writer: &writer,
-        hands: &hands,
-        patches: &patches,
-        params: &opts.params,
-        timings: &timings,
-        grasps: &grasps,
-        stable: &stable,
+    // Objects are built in chunks of `checkpoint_every` (in input order, each chunk in
+    // parallel); every chunk but the last is committed as a generation of its own, so a build
+    // killed later resumes from there.
+    let chunk = match opts.checkpoint_every {
+        Some(k) if k > 0 => k,
+        _ => work.len().max(1),
     };
-    let outcomes: Vec<Result<ObjectOutcome, StoreError>> = work
-        .par_iter()
-        .map(|(file, name, scale, friction)| {
-            let r = build_object(&ctx, file, name, *scale, *friction);
-            let what = match &r {
-                Ok(ObjectOutcome::Skipped { .. }) => "unchanged".to_string(),
-                Ok(ObjectOutcome::Built { units_built, .. }) => format!("{units_built} built"),
-                Ok(ObjectOutcome::Failed(f)) => format!("FAILED: {}", f.reason),
-                Err(e) => format!("store error: {e}"),
-            };
-            progress.object_done(done.fetch_add(1, Ordering::Relaxed) + 1, name, &what);
-            r
-        })
-        .collect();
-    progress.finish();
+    let chunks: Vec<_> = work.chunks(chunk).collect();
     let (mut units_built, mut units_skipped, mut skipped_objects) = (0, 0, 0);
-    for (o, (_, name, _, _)) in outcomes.into_iter().zip(&work) {
-        match o? {
-            ObjectOutcome::Skipped { units } => {
-                // An unchanged object's units are skipped units too (the summary used to say
-                // "0 skipped" on a no-change rebuild because only partly rebuilt objects
-                // counted theirs).
-                skipped_objects += 1;
-                units_skipped += units;
-            }
-            ObjectOutcome::Built {
-                units_built: b,
-                units_skipped: s,
-            } => {
-                units_built += b;
-                units_skipped += s;
-            }
-            ObjectOutcome::Failed(f) => {
-                // Nothing stale is served for an input that no longer builds.
-                writer.remove_object(name)?;
-                failed.push(f);
+    let hands_built: Vec<(String, Vec<String>)> = hands
+        .iter()
+        .map(|h| (h.model.name.clone(), h.preshapes.clone()))
+        .collect();
+    let metadata = |failed: &[FailedInput], stages: Vec<StageTiming>, built, skipped| {
+        let mut failed = failed.to_vec();
+        failed.sort();
+        BuildMetadata {
+            schema_version: SCHEMA_VERSION,
+            builder_version: env!("CARGO_PKG_VERSION").to_string(),
+            parameters: opts.params.clone(),
+            hands: hands_built.clone(),
+            shard: opts.shard.map(|s| (s.index, s.count)),
+            started_unix,
+            finished_unix: now_unix(),
+            wall_seconds: wall.elapsed().as_secs_f64(),
+            stages,
+            units_built: built,
+            units_skipped: skipped,
+            failed,
+        }
+    };
+    for (ci, part) in chunks.iter().enumerate() {
+        let ctx = Ctx {
+            stages,
+            writer: &writer,
+            hands: &hands,
+            patches: &patches,
+            params: &opts.params,
+            timings: &timings,
+            grasps: &grasps,
+            stable: &stable,
+        };
+        let outcomes: Vec<Result<ObjectOutcome, StoreError>> = part
+            .par_iter()
+            .map(|(file, name, scale, friction)| {
+                let r = build_object(&ctx, file, name, *scale, *friction);
+                let what = match &r {
+                    Ok(ObjectOutcome::Skipped { .. }) => "unchanged".to_string(),
+                    Ok(ObjectOutcome::Built { units_built, .. }) => {
+                        format!("{units_built} built")
+                    }
+                    Ok(ObjectOutcome::Failed(f)) => format!("FAILED: {}", f.reason),
+                    Err(e) => format!("store error: {e}"),
+                };
+                progress.object_done(done.fetch_add(1, Ordering::Relaxed) + 1, name, &what);
+                r
+            })
+            .collect();
+        let mut changed = false;
+        for (o, (_, name, _, _)) in outcomes.into_iter().zip(part.iter()) {
+            match o? {
+                ObjectOutcome::Skipped { units } => {
+                    // An unchanged object's units are skipped units too (the summary used to
+                    // say "0 skipped" on a no-change rebuild because only partly rebuilt
+                    // objects counted theirs).
+                    skipped_objects += 1;
+                    units_skipped += units;
+                }
+                ObjectOutcome::Built {
+                    units_built: b,
+                    units_skipped: s,
+                } => {
+                    units_built += b;
+                    units_skipped += s;
+                    changed |= b > 0;
+                }
+                ObjectOutcome::Failed(f) => {
+                    // Nothing stale is served for an input that no longer builds.
+                    writer.remove_object(name)?;
+                    failed.push(f);
+                    changed = true;
+                }
             }
         }
+        // A checkpoint (not after the last chunk, and only when this chunk changed anything).
+        if ci + 1 < chunks.len() && changed {
+            let meta = metadata(&failed, timings.snapshot(), units_built, units_skipped);
+            let g = writer.commit(&meta)?;
+            tracing::info!(
+                "checkpoint: generation {g} after {} objects",
+                done.load(Ordering::Relaxed)
+            );
+            writer = StoreWriter::begin(&opts.store)?;
+            writer.set_keep(opts.keep);
+        }
     }
+    progress.finish();
     failed.sort();
-    let metadata = BuildMetadata {
-        schema_version: SCHEMA_VERSION,
-        builder_version: env!("CARGO_PKG_VERSION").to_string(),
-        parameters: opts.params.clone(),
-        hands: hands
-            .iter()
-            .map(|h| (h.model.name.clone(), h.preshapes.clone()))
-            .collect(),
-        shard: opts.shard.map(|s| (s.index, s.count)),
-        started_unix,
-        finished_unix: now_unix(),
-        wall_seconds: wall.elapsed().as_secs_f64(),
-        stages: timings.into_vec(),
+    let generation = writer.commit(&metadata(
+        &failed,
+        timings.into_vec(),
         units_built,
         units_skipped,
-        failed: failed.clone(),
-    };
-    let generation = writer.commit(&metadata)?;
+    ))?;
     Ok(BuildSummary {
         generation,
         objects: work.len(),

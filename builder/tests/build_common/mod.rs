@@ -268,5 +268,6 @@ pub fn options(store: &Path, objects: &Path, hand: &Path) -> graspdb_builder::bu
         shard: None,
         keep: 2,
         progress: false,
+        checkpoint_every: None,
     }
 }
