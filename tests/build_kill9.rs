@@ -6,7 +6,8 @@
 //! `query --json` for every object, and the same store content (every key and payload byte).
 //!
 //! Every round toggles a trailing `#` comment in every input file, so each killed build has a
-//! whole rebuild of both objects to be killed in (descriptors, planning, writes, commit).
+//! whole rebuild of both objects to be killed in (descriptors, planning, writes, commit); once
+//! a build has finished, every other round runs with `--checkpoint-every 1`.
 
 #[path = "common/realbuild.rs"]
 mod realbuild;
@@ -89,7 +90,14 @@ fn sigkill_of_real_build_at_random_moments_leaves_complete_generations() {
             break;
         }
         write_demo_objects(&objects, Some(round % 2 + 1));
-        let mut child = build_command(&store, &objects, &[])
+        // Once one build has finished (so every object is stored), every other round commits
+        // a checkpoint after each object, so kills also land in and between checkpoints.
+        let extra: &[&str] = if finished > 0 && round % 2 == 1 {
+            &["--checkpoint-every", "1"]
+        } else {
+            &[]
+        };
+        let mut child = build_command(&store, &objects, extra)
             .stdout(std::process::Stdio::null())
             .stderr(std::process::Stdio::null())
             .spawn()
