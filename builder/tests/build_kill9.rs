@@ -4,8 +4,8 @@
 //!
 //! The killed process is this test binary re-executed as a child (`kill9_child` below) running
 //! the real driver and store with the small counting stages, so the kill lands inside real
-//! sled writes, flushes and pointer switches. (`tests/build_kill9.rs` at the workspace root is
-//! to do the same against the `graspdb build` binary once the geometry stages are merged.)
+//! sled writes, flushes and pointer switches. `tests/build_kill9.rs` at the workspace root does
+//! the same against the real `graspdb build` binary and geometry.
 
 mod build_common;
 use build_common::*;
