@@ -4,8 +4,8 @@
 //!
 //! The killed process is this test binary re-executed as a child (`kill9_child` below) running
 //! the real driver and store with the small counting stages, so the kill lands inside real
-//! sled writes, flushes and pointer switches. (`tests/build_kill9.rs` at the workspace root is
-//! to do the same against the `graspdb build` binary once the geometry stages are merged.)
+//! sled writes, flushes and pointer switches. `tests/build_kill9.rs` at the workspace root does
+//! the same against the real `graspdb build` binary and geometry.
 
 mod build_common;
 use build_common::*;
@@ -103,6 +103,12 @@ fn sigkill_at_random_moments_never_breaks_the_store() {
             .spawn()
             .unwrap();
         std::thread::sleep(Duration::from_millis(next(&mut rng) % 120));
+        // Every 8th round runs to the end, so that later kills land on top of complete
+        // generations even when a loaded machine makes every child slower than the window
+        // (the test failed with "generations seen: {}" under load 10 before this).
+        if round % 8 == 7 {
+            child.wait().unwrap();
+        }
         // Child::kill sends SIGKILL on Unix.
         match child.try_wait().unwrap() {
             Some(_) => finished += 1,
