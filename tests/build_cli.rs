@@ -73,8 +73,8 @@ fn no_change_rebuild_summary_says_units_skipped_not_0() {
 }
 
 /// One byte of a stored grasp record flipped on disk: `query` and `list` report the damaged
-/// tree and key and serve nothing from it (the store API still serves the other object), and
-/// the next build drops the damaged record and rebuilds it to the original.
+/// tree and key and serve nothing from it, while the other objects are still served (a regression
+/// test: one damaged record used to make `query` refuse every object), and the next build drops the damaged record and rebuilds it to the original.
 #[test]
 fn flipped_byte_in_built_store_is_detected_reported_and_rebuilt() {
     let t = tempfile::tempdir().unwrap();
@@ -106,11 +106,11 @@ fn flipped_byte_in_built_store_is_detected_reported_and_rebuilt() {
     let l = graspdb(&["list", "--store", s, "--json"]);
     assert!(!l.status.success());
     assert!(stderr(&l).contains("demo_bottle"), "{}", stderr(&l));
-    // `query` loads the whole store's grasp index, so it refuses the other object too, naming
-    // the damaged record (query's choice; the store API itself still serves other keys).
+    // The other objects are still served, with a warning naming the damaged record.
     let q = graspdb(&["query", "--store", s, "--object", "demo_box", "--json"]);
-    assert!(!q.status.success());
+    assert!(q.status.success(), "{}", stderr(&q));
     assert!(stderr(&q).contains("demo_bottle"), "{}", stderr(&q));
+    serde_json::from_slice::<serde_json::Value>(&q.stdout).unwrap();
     let reader = graspdb_store::Store::open(&store).unwrap();
     assert!(reader.grasps("demo_bottle", "sah").is_err());
     reader.grasps("demo_box", "sah").unwrap();

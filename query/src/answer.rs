@@ -48,6 +48,7 @@ pub fn answer(index: Option<&GraspIndex>, req: &QueryRequest, out: &mut QueryRep
                 LookupError::UnknownObject => Status::UnknownObject,
                 LookupError::UnknownHand => Status::UnknownHand,
                 LookupError::UnknownPreshape => Status::UnknownPreshape,
+                LookupError::Damaged => Status::Damaged,
             } as u32;
             return;
         }

@@ -627,6 +627,7 @@ pub fn synthetic_input(objects: usize, grasps_per_set: usize, seed: u64) -> Inde
         hands: vec![hand],
         objects: objs,
         sets,
+        damaged: vec![],
     }
 }
 

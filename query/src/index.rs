@@ -42,6 +42,18 @@ pub struct IndexInput {
     pub hands: Vec<HandModel>,
     pub objects: Vec<ObjectInfo>,
     pub sets: Vec<GraspSet>,
+    /// (object, hand) pairs whose stored grasps failed to decode: they are refused by
+    /// [`GraspIndex::select`] with [`LookupError::Damaged`], never served in part.
+    pub damaged: Vec<DamagedPair>,
+}
+
+/// An (object, hand) pair with a damaged grasp record, and why (the store's error, naming the
+/// tree and key).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct DamagedPair {
+    pub object: String,
+    pub hand: String,
+    pub reason: String,
 }
 
 /// Why an index could not be built. Each variant names the record at fault.
@@ -75,6 +87,8 @@ pub enum LookupError {
     UnknownHand,
     #[error("unknown preshape for this hand")]
     UnknownPreshape,
+    #[error("the stored grasps of this object and hand are damaged (checksum); rebuild the store")]
+    Damaged,
 }
 
 /// One grasp, laid out for filtering.
@@ -120,6 +134,8 @@ pub struct GraspIndex {
     objects: Vec<ObjectEntry>,
     entries: Vec<Entry>,
     joints: Vec<f64>,
+    /// Sorted by (object, hand).
+    damaged: Vec<DamagedPair>,
 }
 
 /// A query, in the index's own terms (f64, nalgebra).
@@ -313,7 +329,20 @@ impl GraspIndex {
             mut hands,
             mut objects,
             sets,
+            mut damaged,
         } = input;
+        damaged.sort_by(|a, b| (&a.object, &a.hand).cmp(&(&b.object, &b.hand)));
+        // A pair with one damaged preshape record is dropped whole: a partial ranking would
+        // look complete to the robot, and `source` positions would shift.
+        let is_damaged = |object: &str, hand: &str| {
+            damaged
+                .binary_search_by(|d| (d.object.as_str(), d.hand.as_str()).cmp(&(object, hand)))
+                .is_ok()
+        };
+        let sets: Vec<GraspSet> = sets
+            .into_iter()
+            .filter(|s| !is_damaged(&s.object, &s.hand))
+            .collect();
         hands.sort_by(|a, b| a.name.cmp(&b.name));
         objects.sort_by(|a, b| a.name.cmp(&b.name));
         for w in hands.windows(2) {
@@ -432,7 +461,13 @@ impl GraspIndex {
             objects: object_entries,
             entries,
             joints,
+            damaged,
         })
+    }
+
+    /// The (object, hand) pairs refused because their stored grasps are damaged.
+    pub fn damaged(&self) -> &[DamagedPair] {
+        &self.damaged
     }
 
     /// Store generation this index was built from.
@@ -482,6 +517,16 @@ impl GraspIndex {
             None => 0,
         };
         let hand = self.hands.get(hi).ok_or(LookupError::UnknownHand)?;
+        if !self.damaged.is_empty()
+            && self
+                .damaged
+                .binary_search_by(|d| {
+                    (d.object.as_str(), d.hand.as_str()).cmp(&(q.object, hand.name.as_str()))
+                })
+                .is_ok()
+        {
+            return Err(LookupError::Damaged);
+        }
         let range = object
             .groups
             .iter()
@@ -604,6 +649,7 @@ pub(crate) mod tests {
                 hand: "sah".into(),
                 grasps,
             }],
+            damaged: vec![],
         }
     }
 
@@ -737,5 +783,42 @@ pub(crate) mod tests {
             let want: Vec<u32> = want.into_iter().map(|(i, _)| i as u32).collect();
             prop_assert_eq!(got, want);
         }
+    }
+
+    #[test]
+    fn a_damaged_pair_is_refused_whole_and_other_pairs_are_served() {
+        let mut inp = input(vec![grasp("wide", 0.2, 0.5, 0.0)]);
+        inp.objects.push(ObjectInfo {
+            name: "cup".into(),
+            object_scale: 1.0,
+        });
+        inp.sets.push(GraspSet {
+            object: "cup".into(),
+            hand: "sah".into(),
+            grasps: vec![grasp("narrow", 0.1, 0.4, 0.0)],
+        });
+        inp.damaged.push(DamagedPair {
+            object: "cup".into(),
+            hand: "sah".into(),
+            reason: "grasps (\"cup\", \"sah\", \"wide\"): checksum mismatch".into(),
+        });
+        let idx = GraspIndex::build(inp).unwrap();
+        assert_eq!(
+            idx.len(),
+            1,
+            "the damaged pair's intact preshape is not indexed"
+        );
+        assert_eq!(idx.damaged().len(), 1);
+        let q = |object| Query {
+            object,
+            hand: None,
+            preshape: None,
+            stable_only: false,
+            min_epsilon: f64::NEG_INFINITY,
+            object_pose: Isometry3::identity(),
+            approach: None,
+        };
+        assert_eq!(idx.select(&q("cup")).err(), Some(LookupError::Damaged));
+        assert_eq!(idx.select(&q("mug")).unwrap().iter().count(), 1);
     }
 }

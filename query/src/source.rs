@@ -113,7 +113,9 @@ impl StoreSource {
 }
 
 /// Reads an opened store into an index input: every hand, every object, and the grasps of each
-/// (object, hand) over all preshapes.
+/// (object, hand) over all preshapes. A grasp record that fails its checksum does not fail the
+/// load: its (object, hand) pair goes into `damaged` (logged as a warning), so the index refuses
+/// exactly that pair and serves the rest until the next build repairs it.
 pub fn input_from_store(
     store: &graspdb_store::Store,
 ) -> Result<IndexInput, graspdb_store::StoreError> {
@@ -128,11 +130,23 @@ pub fn input_from_store(
         .collect();
     let mut sets: std::collections::BTreeMap<(String, String), Vec<graspdb_schema::Grasp>> =
         std::collections::BTreeMap::new();
-    for set in store.all_grasp_sets()? {
+    let (good, bad) = store.grasp_sets_checked();
+    for set in good {
         sets.entry((set.object, set.hand))
             .or_default()
             .extend(set.grasps);
     }
+    let damaged = bad
+        .into_iter()
+        .map(|d| {
+            tracing::warn!("not serving a damaged grasp record: {}", d.reason);
+            crate::index::DamagedPair {
+                object: d.object.unwrap_or_else(|| "<unreadable key>".into()),
+                hand: d.hand.unwrap_or_else(|| "<unreadable key>".into()),
+                reason: d.reason,
+            }
+        })
+        .collect();
     Ok(IndexInput {
         generation: store.generation(),
         hands,
@@ -145,6 +159,7 @@ pub fn input_from_store(
                 grasps,
             })
             .collect(),
+        damaged,
     })
 }
 

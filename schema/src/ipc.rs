@@ -86,6 +86,9 @@ pub enum Status {
     NotReady = 4,
     /// The preshape is not one of the hand's preshapes.
     UnknownPreshape = 5,
+    /// The stored grasps of that (object, hand) failed their checksum: refused, not served in
+    /// part, until a build repairs them.
+    Damaged = 6,
 }
 
 impl Status {
@@ -98,6 +101,7 @@ impl Status {
             3 => Status::BadRequest,
             4 => Status::NotReady,
             5 => Status::UnknownPreshape,
+            6 => Status::Damaged,
             _ => return None,
         })
     }
@@ -111,6 +115,7 @@ impl Status {
             Status::BadRequest => "bad request",
             Status::NotReady => "not ready",
             Status::UnknownPreshape => "unknown preshape",
+            Status::Damaged => "damaged grasp records (rebuild the store)",
         }
     }
 }
@@ -539,10 +544,10 @@ mod tests {
             assert_eq!(RequestError::from_code(code).unwrap().code(), code);
         }
         assert_eq!(RequestError::from_code(0), None);
-        for code in 0..=5 {
+        for code in 0..=6 {
             assert_eq!(Status::from_code(code).unwrap() as u32, code);
         }
-        assert_eq!(Status::from_code(6), None);
+        assert_eq!(Status::from_code(7), None);
     }
 
     #[test]

@@ -159,6 +159,25 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         return Ok(ExitCode::from(1));
     };
     let input = input_from_store(&store).context("reading the grasps")?;
+    if let Some(d) = input
+        .damaged
+        .iter()
+        .find(|d| d.object == args.object && d.hand == hand.name)
+    {
+        bail!(
+            "the stored grasps of ({}, {}) are damaged and not served: {}; the next \
+             `graspdb build` rebuilds them",
+            d.object,
+            d.hand,
+            d.reason
+        );
+    }
+    for d in &input.damaged {
+        eprintln!(
+            "graspdb query: warning: grasps of ({}, {}) are damaged and not served: {}",
+            d.object, d.hand, d.reason
+        );
+    }
     let stored: Vec<Grasp> = input
         .sets
         .iter()

@@ -26,6 +26,17 @@ pub type RawTree = BTreeMap<Vec<u8>, Vec<u8>>;
 /// Verified payloads by tree name, then key (see [`Store::content`]).
 pub type Content = BTreeMap<String, BTreeMap<Vec<u8>, Vec<u8>>>;
 
+/// A grasp record that failed to decode (see [`Store::grasp_sets_checked`]). The names are
+/// `None` only when the key itself does not decode.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct DamagedGraspSet {
+    pub object: Option<String>,
+    pub hand: Option<String>,
+    pub preshape: Option<String>,
+    /// The decoding error, naming the tree, the key and the generation's path.
+    pub reason: String,
+}
+
 /// A read-only, in-memory view of a store's current generation.
 #[derive(Debug, Clone)]
 pub struct Store {
@@ -236,6 +247,42 @@ impl Store {
     /// Every grasp set in the store, in (object, hand, preshape) order.
     pub fn all_grasp_sets(&self) -> Result<Vec<GraspSet>, StoreError> {
         self.decode_all(trees::GRASPS)
+    }
+
+    /// Every grasp set that decodes, and every one that does not, apart: a damaged record
+    /// (checksum mismatch, bad framing) costs only its own (object, hand, preshape), so a
+    /// server can keep serving the rest and refuse exactly the damaged pair. The names of a
+    /// damaged record come from its key, which is stored outside the damaged bytes.
+    pub fn grasp_sets_checked(&self) -> (Vec<GraspSet>, Vec<DamagedGraspSet>) {
+        let (mut good, mut damaged) = (Vec::new(), Vec::new());
+        let Some(t) = self.tree(trees::GRASPS) else {
+            return (good, damaged);
+        };
+        for (k, v) in t {
+            match record::decode::<GraspSet>(trees::GRASPS, k, v, &self.generation_path) {
+                Ok(set) => good.push(set),
+                Err(error) => {
+                    let names: Vec<String> = match keys::decode(k) {
+                        Ok(parts) => parts
+                            .into_iter()
+                            .filter_map(|p| match p {
+                                keys::OwnedKeyPart::Str(s) => Some(s),
+                                keys::OwnedKeyPart::U32(_) => None,
+                            })
+                            .collect(),
+                        Err(_) => Vec::new(),
+                    };
+                    let mut names = names.into_iter();
+                    damaged.push(DamagedGraspSet {
+                        object: names.next(),
+                        hand: names.next(),
+                        preshape: names.next(),
+                        reason: error.to_string(),
+                    });
+                }
+            }
+        }
+        (good, damaged)
     }
 
     /// The ranked placements of one (object, hand, preshape), by dissimilarity.
