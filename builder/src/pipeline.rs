@@ -137,6 +137,12 @@ pub fn final_configuration(
     })
 }
 
+/// Outcome of a penetration-free final configuration that touches nothing within the contact
+/// distance.
+pub const NO_CONTACTS: &str = "penetration-free but no contacts (the hand touches nothing)";
+/// Outcome of a penetration-free final configuration whose contacts are not force-closure.
+pub const NOT_FORCE_CLOSURE: &str = "penetration-free but ε = 0: contacts not force-closure";
+
 /// The final configurations of many candidates.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Finalized {
@@ -172,33 +178,39 @@ pub fn finalize_placements<H: ArticulatedHand + Sync>(
     }
     let unstable = grasps.iter().filter(|g| !g.stable).count();
     let stable = grasps.len() - unstable;
+    let no_contacts = grasps
+        .iter()
+        .filter(|g| !g.stable && g.contacts.is_empty())
+        .count();
     grasps.sort_by(|a, b| {
         b.stable
             .cmp(&a.stable)
             .then(a.dissimilarity.total_cmp(&b.dissimilarity))
     });
+    if no_contacts > 0 {
+        *tally.entry(NO_CONTACTS.to_string()).or_default() += no_contacts;
+    }
+    if unstable > no_contacts {
+        *tally.entry(NOT_FORCE_CLOSURE.to_string()).or_default() += unstable - no_contacts;
+    }
     let mut reasons = Vec::new();
     if candidates.is_empty() {
         reasons.push("no stable grasp: matching produced no placement to finish".to_string());
     } else if stable == 0 {
+        // The most frequent outcome is the headline (ties: the first in text order).
         let main = tally
             .iter()
+            .rev()
             .max_by_key(|(_, n)| **n)
-            .map(|(r, n)| (r.clone(), *n));
-        let why = match main {
-            Some((r, n)) if n >= unstable => r,
-            _ => "no penetration-free configuration has force closure (ε = 0)".to_string(),
-        };
-        reasons.push(format!("no stable grasp: {why}"));
+            .map(|(r, _)| r.clone())
+            .unwrap_or_else(|| NOT_FORCE_CLOSURE.to_string());
+        reasons.push(format!("no stable grasp: {main}"));
     }
-    for (r, n) in &tally {
+    // Most frequent first.
+    let mut lines: Vec<(&String, &usize)> = tally.iter().collect();
+    lines.sort_by(|a, b| b.1.cmp(a.1).then(a.0.cmp(b.0)));
+    for (r, n) in lines {
         reasons.push(format!("{n} of {} placements: {r}", candidates.len()));
-    }
-    if unstable > 0 {
-        reasons.push(format!(
-            "{unstable} of {} placements: penetration-free but not force-closure (ε = 0)",
-            candidates.len()
-        ));
     }
     Finalized {
         grasps,
