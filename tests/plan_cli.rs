@@ -123,6 +123,16 @@ fn plan_cylinder_gives_stable_grasps_that_pass_the_independent_checks() {
             }
         }
         penetration::assert_penetration_free(g, &points, 0.0005);
+        // The check is not vacuous: the same hand pushed 10 mm towards the cylinder's axis
+        // (every body's centre moved radially) must penetrate.
+        let mut pushed = penetration::bodies_of(g);
+        for b in &mut pushed {
+            let [x, y, _] = b.translation;
+            let rxy = (x * x + y * y).sqrt().max(1e-9);
+            b.translation[0] -= 0.01 * x / rxy;
+            b.translation[1] -= 0.01 * y / rxy;
+        }
+        assert!(penetration::deepest(&pushed, &points).0 > 0.0005);
         let eps = g["epsilon"].as_f64().unwrap();
         assert!(eps > 0.0);
         let recomputed = quality_epsilon(dir.path(), g, centre, rho);
