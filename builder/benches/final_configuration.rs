@@ -1,11 +1,32 @@
-//! Final configuration benchmarks: the Ferrari–Canny ε hull alone at typical contact counts
-//! (`epsilon/N`), and (once a hand file is available in `data/hands/sah.toml`) the whole
-//! per-candidate final configuration — palm and finger adjustment, contacts, ε.
+//! Final configuration benchmarks.
 //!
-//! `cargo bench -p graspdb-builder --bench final_configuration`
+//! - `epsilon/N`: the Ferrari–Canny ε hull alone for N contacts on the unit sphere.
+//! - `per_candidate/OBJECT`: the whole final configuration of one placement (palm adjustment,
+//!   finger adjustment, whole-hand penetration check, contacts, ε) with the SAH
+//!   `paper_closed` preshape and the default parameters, over the object's top 12 placements
+//!   from matching (150 descriptor samples), run one after the other on one thread; criterion's
+//!   throughput reports the time per candidate. Objects: a generated cylinder (r 30 mm,
+//!   h 160 mm), the demo mug (`data/objects/demo_mug.ply`) and, when `../shared` exists, the
+//!   paper's mug (`mug_laas_move3d.off` scaled to 30 cm).
+//! - `per_candidate_1_contact_per_link/OBJECT`: the same with `contacts_per_link = 1` (half the
+//!   contacts, so a much smaller wrench hull).
+//! - `palm_only/OBJECT`: the palm adjustment alone over the same candidates, to split the cost.
+//!
+//! `cargo bench -p graspdb-builder --bench final_configuration -- --warm-up-time 1
+//! --measurement-time 5 per_candidate`
 
-use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use graspdb_builder::adjustment::{adjust_palm, palm_neighbourhood, HandStructure, PalmStart};
+use graspdb_builder::collision::ObjectModel;
+use graspdb_builder::hand::kinematics::HandKinematics;
+use graspdb_builder::mesh::SurfaceMesh;
+use graspdb_builder::pipeline::{
+    describe_hand_patch, describe_object, final_configuration, isometry_of, Candidate,
+};
 use graspdb_builder::stability::{grasp_quality, FrictionModel};
+use graspdb_schema::grasp::HandPlacement;
+use graspdb_schema::params::BuildParameters;
+use graspdb_schema::HandModel;
 use nalgebra::{Point3, Vector3};
 use std::hint::black_box;
 
@@ -40,5 +61,147 @@ fn epsilon(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, epsilon);
+/// One object ready for the final configuration: its collision model and matched placements
+/// with their pivots and retreat directions.
+struct Prepared {
+    name: &'static str,
+    object: ObjectModel,
+    placements: Vec<(HandPlacement, Point3<f64>, Vector3<f64>)>,
+}
+
+const PRESHAPE: &str = "paper_closed";
+
+fn params() -> BuildParameters {
+    let mut p = BuildParameters::default();
+    p.sampling.samples = 150;
+    p.matching.top_candidates = 12;
+    p
+}
+
+fn prepare(
+    name: &'static str,
+    mesh: &SurfaceMesh,
+    kin: &HandKinematics,
+    params: &BuildParameters,
+) -> Prepared {
+    let (hand, _) = describe_hand_patch(kin, PRESHAPE, params).unwrap();
+    let descriptors = describe_object(mesh, params);
+    let matched =
+        graspdb_builder::matching::match_object(&hand, &descriptors, &params.matching).unwrap();
+    let placements = matched
+        .placements
+        .iter()
+        .take(params.matching.top_candidates as usize)
+        .filter_map(|p| {
+            let d = descriptors.get(p.sample as usize)?;
+            Some((
+                p.clone(),
+                Point3::from(d.position),
+                Vector3::from(d.frame[2]),
+            ))
+        })
+        .collect();
+    Prepared {
+        name,
+        object: ObjectModel::new(mesh, params.adjustment.surface_spacing).unwrap(),
+        placements,
+    }
+}
+
+fn objects(kin: &HandKinematics, params: &BuildParameters) -> Vec<Prepared> {
+    let mut out = vec![prepare(
+        "cylinder",
+        &graspdb_builder::mesh::primitives::cylinder(0.03, 0.16, 72, 48),
+        kin,
+        params,
+    )];
+    let demo = concat!(env!("CARGO_MANIFEST_DIR"), "/../data/objects/demo_mug.ply");
+    let mug = graspdb_builder::mesh::io::load_mesh(std::path::Path::new(demo))
+        .unwrap()
+        .mesh;
+    out.push(prepare("demo_mug", &mug, kin, params));
+    if let Some(path) = graspdb_builder::testdata::shared_file("meshes/mug_laas_move3d.off") {
+        let mut m = graspdb_builder::mesh::io::load_mesh(&path).unwrap().mesh;
+        graspdb_builder::mesh::scale::scale_to_longest_side(&mut m, 0.3);
+        out.push(prepare("paper_mug", &m, kin, params));
+    }
+    out
+}
+
+fn per_candidate(c: &mut Criterion) {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../data/hands/sah.toml");
+    let model = HandModel::from_toml_str(&std::fs::read_to_string(path).unwrap(), path).unwrap();
+    let kin = HandKinematics::new(&model).unwrap();
+    let structure = HandStructure::new(kin.model()).unwrap();
+    let joints = kin.preshape(PRESHAPE).unwrap();
+    let params = params();
+    let prepared = objects(&kin, &params);
+    let mut one_per_link = params.clone();
+    one_per_link.stability.contacts_per_link = 1;
+    for (group, params) in [
+        ("per_candidate", &params),
+        ("per_candidate_1_contact_per_link", &one_per_link),
+    ] {
+        let mut g = c.benchmark_group(group);
+        g.sample_size(10);
+        for p in &prepared {
+            let candidates: Vec<Candidate<'_>> = p
+                .placements
+                .iter()
+                .enumerate()
+                .map(|(rank, (pl, pivot, retreat))| Candidate {
+                    placement: pl,
+                    rank: rank as u32,
+                    pivot: *pivot,
+                    retreat: *retreat,
+                })
+                .collect();
+            g.throughput(Throughput::Elements(candidates.len() as u64));
+            g.bench_function(BenchmarkId::from_parameter(p.name), |b| {
+                b.iter(|| {
+                    for cand in &candidates {
+                        let r = final_configuration(
+                            &kin,
+                            &structure,
+                            &p.object,
+                            (PRESHAPE, &joints),
+                            cand,
+                            params,
+                        );
+                        black_box(r.ok());
+                    }
+                })
+            });
+        }
+        g.finish();
+    }
+    let mut g = c.benchmark_group("palm_only");
+    g.sample_size(10);
+    for p in &prepared {
+        g.throughput(Throughput::Elements(p.placements.len() as u64));
+        g.bench_function(BenchmarkId::from_parameter(p.name), |b| {
+            b.iter(|| {
+                for (pl, pivot, retreat) in &p.placements {
+                    let hood = palm_neighbourhood(&params.adjustment, retreat);
+                    let start = PalmStart {
+                        pose: isometry_of(&pl.pose).unwrap(),
+                        pivot: *pivot,
+                        joints: &joints,
+                    };
+                    black_box(adjust_palm(
+                        &kin,
+                        &structure,
+                        &p.object,
+                        &start,
+                        &hood,
+                        &params.adjustment,
+                    ));
+                }
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, epsilon, per_candidate);
 criterion_main!(benches);

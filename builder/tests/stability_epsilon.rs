@@ -183,17 +183,18 @@ proptest! {
     }
 
     /// A larger μ gives a hull that contains the smaller one (the cone axis is the mean of the
-    /// edges), and adding a contact only adds points: ε never decreases either way.
+    /// edges), and adding a contact only adds points: ε never decreases either way (up to 1e-9:
+    /// qhull joggles the points by ~1e-11 relative, `QJ`, instead of merging facets).
     #[test]
     fn epsilon_is_monotone(c in sphere_contacts(), mu in 0.05f64..0.8, dmu in 0.0f64..0.5, n in unit_vector()) {
         let m = model(mu, 8, 1.0);
         let e0 = eps(&c, &m);
         let e_mu = eps(&c, &model(mu + dmu, 8, 1.0));
-        prop_assert!(e_mu >= e0 - 1e-12, "mu: {e0} -> {e_mu}");
+        prop_assert!(e_mu >= e0 - 1e-9, "mu: {e0} -> {e_mu}");
         let mut more = c.clone();
         more.push((Point3::from(n), n));
         let e_more = eps(&more, &m);
-        prop_assert!(e_more >= e0 - 1e-12, "contact: {e0} -> {e_more}");
+        prop_assert!(e_more >= e0 - 1e-9, "contact: {e0} -> {e_more}");
     }
 }
 

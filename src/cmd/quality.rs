@@ -1,4 +1,5 @@
-//! `graspdb quality`: the Ferrari–Canny ε (L1) of contacts given in a JSON file.
+//! `graspdb quality`: the Ferrari–Canny ε (L1 by default, L∞ with `--metric linf`) of contacts
+//! given in a JSON file.
 //!
 //! Defaults, chosen because the file holds only contacts and no object: the torque centre is
 //! the centroid of the contact points, and the torque scale is the largest distance of a
@@ -7,7 +8,7 @@
 //! reproduce those).
 
 use anyhow::{bail, Context};
-use graspdb_builder::stability::{grasp_quality, FrictionModel};
+use graspdb_builder::stability::{grasp_quality, grasp_quality_linf, FrictionModel};
 use nalgebra::{Point3, Vector3};
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
@@ -32,10 +33,22 @@ pub struct Args {
     /// Torque centre `x,y,z` (m). Default: the centroid of the contact points.
     #[arg(long, allow_hyphen_values = true)]
     centre: Option<String>,
-    /// Print one JSON object `{"epsilon", "stable", "contacts", "mu", "edges",
+    /// Print one JSON object `{"epsilon", "stable", "metric", "contacts", "mu", "edges",
     /// "torque_scale", "centre"}`.
     #[arg(long)]
     json: bool,
+    /// Which Ferrari–Canny ε: `l1` (hull of the union of the primitive wrenches, normal forces
+    /// summing to 1, the pipeline's) or `linf` (hull of their Minkowski sum over contacts, every
+    /// normal force 1; grows quickly with the number of contacts).
+    #[arg(long, value_enum, default_value = "l1")]
+    metric: Metric,
+}
+
+/// The ε variant.
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Metric {
+    L1,
+    Linf,
 }
 
 #[derive(Deserialize)]
@@ -49,6 +62,7 @@ struct ContactIn {
 struct QualityOut {
     epsilon: f64,
     stable: bool,
+    metric: &'static str,
     contacts: usize,
     mu: f64,
     edges: u32,
@@ -112,11 +126,18 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         torque_scale,
         centre,
     };
-    let q =
-        grasp_quality(&contacts, &model).with_context(|| format!("{}", args.contacts.display()))?;
+    let q = match args.metric {
+        Metric::L1 => grasp_quality(&contacts, &model),
+        Metric::Linf => grasp_quality_linf(&contacts, &model),
+    }
+    .with_context(|| format!("{}", args.contacts.display()))?;
     let out = QualityOut {
         epsilon: q.epsilon,
         stable: q.stable,
+        metric: match args.metric {
+            Metric::L1 => "l1",
+            Metric::Linf => "linf",
+        },
         contacts: contacts.len(),
         mu: args.mu,
         edges: args.edges,
@@ -127,7 +148,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         println!("{}", serde_json::to_string(&out)?);
     } else {
         println!(
-            "epsilon {:.6}  {}  ({} contacts, mu {}, {} edges, torque scale {} m, centre [{}, {}, {}])",
+            "epsilon ({}) {:.6}  {}  ({} contacts, mu {}, {} edges, torque scale {} m, centre [{}, {}, {}])",
+            out.metric,
             out.epsilon,
             if out.stable { "stable" } else { "not stable" },
             out.contacts,

@@ -3,7 +3,10 @@
 //! in steps of `finger_step` until they are free; a free one is closed in steps until the
 //! next step would penetrate, and the contact angle is then refined by bisection, so the
 //! links end touching with depth ≤ `penetration_tolerance`; or the joint reaches its limit
-//! free. Every value set goes through the hand's couplings and is clamped into the limits.
+//! free. A joint still penetrating at its opening limit is retried with the finger's distal
+//! joints opened to their limits as well (its moving links include theirs), closing it again
+//! from its limit. Every value set goes through the hand's couplings and is clamped into the
+//! limits.
 
 use super::{links_penetration, ArticulatedHand, HandStructure};
 use crate::collision::ObjectModel;
@@ -84,6 +87,66 @@ fn bisect_contact(
     free
 }
 
+/// Opens penetrating joint `j` from `start` in steps until free, then refines towards the
+/// contact; `Penetrating` (left at `lower`) when it is still penetrating at its limit.
+#[allow(clippy::too_many_arguments)]
+fn open_until_free(
+    hand: &impl ArticulatedHand,
+    q: &mut [f64],
+    j: usize,
+    start: f64,
+    lower: f64,
+    step: f64,
+    tol: f64,
+    pen: &mut impl FnMut(&[f64]) -> f64,
+) -> FingerState {
+    let mut deep = start;
+    loop {
+        let next = (deep - step).max(lower);
+        set_joint(hand, q, j, next);
+        if pen(q) <= tol {
+            // Free at `next`, penetrating at `deep`: refine towards the contact.
+            let free = bisect_contact(hand, q, j, next, deep, tol, pen);
+            set_joint(hand, q, j, free);
+            return FingerState::Contact;
+        }
+        if next <= lower {
+            return FingerState::Penetrating;
+        }
+        deep = next;
+    }
+}
+
+/// Closes free joint `j` from `start` in steps until the next step would penetrate, then
+/// refines the contact angle; `FreeAtLimit` when it reaches `upper` free.
+#[allow(clippy::too_many_arguments)]
+fn close_until_contact(
+    hand: &impl ArticulatedHand,
+    q: &mut [f64],
+    j: usize,
+    start: f64,
+    upper: f64,
+    step: f64,
+    tol: f64,
+    pen: &mut impl FnMut(&[f64]) -> f64,
+) -> FingerState {
+    let mut free = start;
+    set_joint(hand, q, j, free);
+    loop {
+        if free >= upper {
+            return FingerState::FreeAtLimit;
+        }
+        let next = (free + step).min(upper);
+        set_joint(hand, q, j, next);
+        if pen(q) > tol {
+            let free = bisect_contact(hand, q, j, free, next, tol, pen);
+            set_joint(hand, q, j, free);
+            return FingerState::Contact;
+        }
+        free = next;
+    }
+}
+
 /// Adjusts every finger at object ← root `pose`, starting from `joints`.
 pub fn adjust_fingers(
     hand: &impl ArticulatedHand,
@@ -101,7 +164,7 @@ pub fn adjust_fingers(
     let mut states = Vec::with_capacity(structure.fingers.len());
     for (_, finger_joints) in &structure.fingers {
         let mut finger_states = Vec::with_capacity(finger_joints.len());
-        for &j in finger_joints {
+        for (i, &j) in finger_joints.iter().enumerate() {
             let (Some(links), Some(&[lower, upper])) =
                 (structure.moves.get(j), structure.limits.get(j))
             else {
@@ -113,41 +176,27 @@ pub fn adjust_fingers(
             };
             let start = q.get(j).copied().unwrap_or(lower);
             let state = if pen(&q) > tol {
-                // Open until free.
-                let mut deep = start;
-                let mut state = FingerState::Penetrating;
-                loop {
-                    let next = (deep - step).max(lower);
-                    set_joint(hand, &mut q, j, next);
-                    if pen(&q) <= tol {
-                        // Free at `next`, penetrating at `deep`: refine towards the contact.
-                        let free = bisect_contact(hand, &mut q, j, next, deep, tol, &mut pen);
-                        set_joint(hand, &mut q, j, free);
-                        state = FingerState::Contact;
-                        break;
+                match open_until_free(hand, &mut q, j, start, lower, step, tol, &mut pen) {
+                    FingerState::Penetrating => {
+                        // `links` are this joint's whole subtree, so a distal link still in
+                        // its preshape angle can keep it penetrating however far it opens.
+                        // Open the distal joints of this finger too, then close this one
+                        // again from its limit.
+                        for &k in finger_joints.iter().skip(i + 1) {
+                            if let Some(&[lo, _]) = structure.limits.get(k) {
+                                set_joint(hand, &mut q, k, lo);
+                            }
+                        }
+                        if pen(&q) > tol {
+                            FingerState::Penetrating
+                        } else {
+                            close_until_contact(hand, &mut q, j, lower, upper, step, tol, &mut pen)
+                        }
                     }
-                    if next <= lower {
-                        break;
-                    }
-                    deep = next;
+                    state => state,
                 }
-                state
             } else {
-                // Close until the next step would penetrate.
-                let mut free = start;
-                loop {
-                    if free >= upper {
-                        break FingerState::FreeAtLimit;
-                    }
-                    let next = (free + step).min(upper);
-                    set_joint(hand, &mut q, j, next);
-                    if pen(&q) > tol {
-                        let free = bisect_contact(hand, &mut q, j, free, next, tol, &mut pen);
-                        set_joint(hand, &mut q, j, free);
-                        break FingerState::Contact;
-                    }
-                    free = next;
-                }
+                close_until_contact(hand, &mut q, j, start, upper, step, tol, &mut pen)
             };
             finger_states.push(state);
         }

@@ -1,4 +1,5 @@
-//! The Ferrari–Canny ε quality, L1 variant (paper §V-B; Ferrari and Canny 1992).
+//! The Ferrari–Canny ε quality, L1 variant (paper §V-B; Ferrari and Canny 1992), and the L∞
+//! variant ([`epsilon_linf`]).
 //!
 //! ε is the radius of the largest ball centred at the origin of wrench space that fits in the
 //! convex hull of the union of all primitive contact wrenches ([`super::wrench`]): the
@@ -25,8 +26,9 @@ pub struct GraspQuality {
 /// which the wrenches are taken to span fewer than 6 dimensions: the hull is flat, ε = 0.
 const RANK_TOLERANCE: f64 = 1e-12;
 
-/// Facets whose hyperplane passes closer than this to the origin leave it on the boundary.
-const BOUNDARY_TOLERANCE: f64 = 1e-12;
+/// Facets whose hyperplane passes closer than this to the origin leave it on the boundary
+/// (well above qhull's joggle, see [`hull_builder`], so a boundary origin stays ε = 0).
+const BOUNDARY_TOLERANCE: f64 = 1e-9;
 
 /// ε of a set of primitive wrenches: min over hull facets of the distance from the origin to
 /// the facet's hyperplane, 0 when the origin is not strictly inside or the hull is degenerate
@@ -43,10 +45,7 @@ pub fn epsilon_l1(wrenches: &[Wrench]) -> Result<f64, StabilityError> {
         return Ok(0.0);
     }
     let coords: Vec<f64> = wrenches.iter().flatten().copied().collect();
-    let qh = match qhull::Qh::builder()
-        .capture_stderr(true)
-        .build_managed(6, coords)
-    {
+    let qh = match hull_builder()?.build_managed(6, coords) {
         Ok(qh) => qh,
         Err(e) => {
             // Qhull reports flat or near-flat input (QH6154, QH6271 ...) as precision errors:
@@ -83,6 +82,19 @@ pub fn epsilon_l1(wrenches: &[Wrench]) -> Result<f64, StabilityError> {
     Ok(eps)
 }
 
+/// Qhull options: `QJ` joggles the input instead of merging facets. Every contact's cone
+/// edges are coplanar in wrench space, and qhull's default for 5-D and up (`Qx`, exact
+/// pre-merges) spends almost all its time merging those coplanar facets; a joggled hull is
+/// simplicial and built without merges, at the cost of moving the points by a relative amount
+/// of the order of 1e-11 (qhull widens it only if the hull fails), far below any ε that
+/// matters. The joggle's random seed is qhull's fixed default, so results are deterministic.
+fn hull_builder() -> Result<qhull::QhBuilder, StabilityError> {
+    qhull::Qh::builder()
+        .capture_stderr(true)
+        .qhull_args(["QJ"])
+        .map_err(|e| StabilityError::Hull(format!("qhull options: {e:?}")))
+}
+
 fn is_degenerate_input(msg: &str) -> bool {
     ["QH6154", "QH6271", "QH6214", "QH6213", "flat", "precision"]
         .iter()
@@ -105,6 +117,94 @@ fn affine_rank_deficient(wrenches: &[Wrench]) -> bool {
     let max = eig.eigenvalues.max();
     let min = eig.eigenvalues.min();
     max <= 0.0 || min <= RANK_TOLERANCE * max
+}
+
+/// Largest point set the L∞ construction keeps between two Minkowski steps (after reducing
+/// to hull vertices) or forms in one step; beyond it [`epsilon_linf`] is an error rather than
+/// an unbounded computation.
+pub const LINF_MAX_POINTS: usize = 20_000;
+
+/// Reduces `points` to the vertices of their convex hull; returns them unchanged when the
+/// hull is flat (rank < 6) or too small to build.
+fn hull_vertices(points: Vec<Wrench>) -> Result<Vec<Wrench>, StabilityError> {
+    if points.len() < 7 || affine_rank_deficient(&points) {
+        return Ok(points);
+    }
+    let coords: Vec<f64> = points.iter().flatten().copied().collect();
+    let qh = match hull_builder()?.build_managed(6, coords) {
+        Ok(qh) => qh,
+        Err(e) => {
+            let msg = e.to_string();
+            if is_degenerate_input(&msg) {
+                return Ok(points);
+            }
+            return Err(StabilityError::Hull(msg));
+        }
+    };
+    let mut out = Vec::with_capacity(qh.num_vertices());
+    for v in qh.vertices() {
+        if let Some(&[a, b, c, d, e, f]) = v.point() {
+            out.push([a, b, c, d, e, f]);
+        }
+    }
+    if out.len() < 7 {
+        return Ok(points);
+    }
+    Ok(out)
+}
+
+/// Ferrari–Canny ε, L∞ variant: the radius of the largest origin-centred ball inside
+/// CH(W₁ ⊕ W₂ ⊕ … ⊕ Wₙ), the convex hull of the Minkowski sum of the contacts' primitive
+/// wrench sets Wᵢ (Ferrari and Canny 1992, eq. for Q∞): every contact pushes with a unit
+/// normal force at once, rather than the forces summing to 1 (L1). It is built one contact at
+/// a time, S ← vertices(CH(S ⊕ Wᵢ)), so only hull vertices are carried on; the final hull's ε
+/// is computed as for L1. `per_contact[i]` is contact i's primitive wrenches.
+///
+/// The sum's hull can have O(nᵈ) vertices, so this is for a handful to a few dozen contacts:
+/// a step that would form more than [`LINF_MAX_POINTS`] points is an error.
+pub fn epsilon_linf(per_contact: &[Vec<Wrench>]) -> Result<f64, StabilityError> {
+    let mut sets = per_contact.iter().filter(|w| !w.is_empty());
+    let Some(first) = sets.next() else {
+        return Ok(0.0);
+    };
+    let mut acc: Vec<Wrench> = first.clone();
+    for set in sets {
+        let n = acc.len().saturating_mul(set.len());
+        if n > LINF_MAX_POINTS {
+            return Err(StabilityError::Hull(format!(
+                "L∞ Minkowski sum of {} contacts grows to {n} points, more than the \
+                 supported {LINF_MAX_POINTS}",
+                per_contact.len()
+            )));
+        }
+        let mut sum = Vec::with_capacity(n);
+        for a in &acc {
+            for b in set {
+                sum.push(std::array::from_fn(|k| a[k] + b[k]));
+            }
+        }
+        acc = hull_vertices(sum)?;
+    }
+    epsilon_l1(&acc)
+}
+
+/// ε∞ and the stability verdict of contacts `(point, outward normal)` under `model`.
+pub fn grasp_quality_linf(
+    contacts: &[(Point3<f64>, Vector3<f64>)],
+    model: &FrictionModel,
+) -> Result<GraspQuality, StabilityError> {
+    let wrenches = primitive_wrenches(contacts, model)?;
+    let per = if contacts.is_empty() {
+        1
+    } else {
+        wrenches.len() / contacts.len()
+    };
+    let sets: Vec<Vec<Wrench>> = wrenches.chunks(per.max(1)).map(<[_]>::to_vec).collect();
+    let epsilon = epsilon_linf(&sets)?;
+    Ok(GraspQuality {
+        epsilon,
+        stable: epsilon > 0.0,
+    })
 }
 
 /// ε and the stability verdict of contacts `(point, outward normal)` under `model`.

@@ -6,7 +6,9 @@ pub mod contacts;
 pub mod ferrari_canny;
 pub mod wrench;
 
-pub use ferrari_canny::{epsilon_l1, grasp_quality, GraspQuality};
+pub use ferrari_canny::{
+    epsilon_l1, epsilon_linf, grasp_quality, grasp_quality_linf, GraspQuality, LINF_MAX_POINTS,
+};
 pub use wrench::{primitive_wrenches, FrictionModel, Wrench};
 
 /// Why a quality could not be computed. Each variant names the contact or parameter at fault.
