@@ -95,3 +95,47 @@ fn broken_contact_files_give_a_clear_error() {
         assert!(err.contains(needle) && err.contains(name), "{name}: {err}");
     }
 }
+
+/// L∞ through the CLI: duplicating every contact doubles ε∞ exactly (CH(A ⊕ A) = 2·CH(A)),
+/// while the L1 ε is unchanged; the JSON names the metric.
+#[test]
+fn linf_metric_doubles_with_duplicated_contacts() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = 1.0 / 3f64.sqrt();
+    let tetra: Vec<serde_json::Value> = [
+        [1.0, 1.0, 1.0],
+        [1.0, -1.0, -1.0],
+        [-1.0, 1.0, -1.0],
+        [-1.0, -1.0, 1.0],
+    ]
+    .iter()
+    .map(|v: &[f64; 3]| {
+        let n = [v[0] * s, v[1] * s, v[2] * s];
+        serde_json::json!({"point": n, "normal": n})
+    })
+    .collect();
+    let twice: Vec<_> = tetra.iter().chain(tetra.iter()).cloned().collect();
+    let once_f = write(&dir, "once.json", &serde_json::to_string(&tetra).unwrap());
+    let twice_f = write(&dir, "twice.json", &serde_json::to_string(&twice).unwrap());
+    let eps = |f: &std::path::Path, metric: &str| {
+        let out = graspdb()
+            .args(["quality", "--json", "--edges", "3", "--torque-scale", "1"])
+            .args(["--centre", "0,0,0", "--metric", metric, "--contacts"])
+            .arg(f)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        assert_eq!(v["metric"], metric);
+        v["epsilon"].as_f64().unwrap()
+    };
+    let (a, b) = (eps(&once_f, "linf"), eps(&twice_f, "linf"));
+    assert!(a > 0.0);
+    assert!((b - 2.0 * a).abs() < 1e-6 * a, "{a} → {b}");
+    let (c, d) = (eps(&once_f, "l1"), eps(&twice_f, "l1"));
+    assert!(c > 0.0 && (c - d).abs() < 1e-9, "{c} vs {d}");
+}
