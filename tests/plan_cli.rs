@@ -217,3 +217,48 @@ fn plan_rejects_unusable_stage_parameters() {
         assert!(err.contains(flag), "{flag}: {err}");
     }
 }
+
+/// Issue #5's "done when": `plan` on the paper's mug and elephant (scaled to 30 cm) gives
+/// stable grasps, each passing the independent penetration check against the file's own
+/// surface scaled as the JSON says. Skipped, with the reason printed, without `../shared`.
+#[test]
+fn plan_paper_objects_give_verified_stable_grasps() {
+    for file in ["meshes/mug_laas_move3d.off", "meshes/elephant_cgal.off"] {
+        let Some(path) = graspdb_builder::testdata::shared_file(file) else {
+            return;
+        };
+        let out = graspdb()
+            .args(["plan", "--json", "-k", "50", "--samples", "300"])
+            .args(["--candidates", "20", "--longest-side", "0.3"])
+            .args(["--preshape", "paper_closed", "--hand"])
+            .arg(sah())
+            .arg("--mesh")
+            .arg(&path)
+            .output()
+            .unwrap();
+        ok(&out);
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        let scale = v["object_scale"].as_f64().unwrap();
+        let mesh = graspdb_builder::mesh::io::load_mesh(&path).unwrap().mesh;
+        let positions: Vec<[f64; 3]> = mesh
+            .positions
+            .iter()
+            .map(|p| [p.x * scale, p.y * scale, p.z * scale])
+            .collect();
+        let points = penetration::surface_points(&positions, &mesh.triangles, 0.0007);
+        let stable: Vec<_> = v["grasps"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|g| g["stable"] == true)
+            .collect();
+        assert!(
+            !stable.is_empty(),
+            "{file}: no stable grasp: {}",
+            v["reasons"]
+        );
+        for g in stable {
+            penetration::assert_penetration_free(g, &points, 0.0005);
+        }
+    }
+}
