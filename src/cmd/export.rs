@@ -198,9 +198,6 @@ fn wanted(sel: &Selection) -> (usize, usize) {
     }
 }
 
-/// The SAH hand file compiled into the binary, so `--mesh` works from any directory.
-const EMBEDDED_SAH: &str = include_str!("../../data/hands/sah.toml");
-
 /// The preshape `--mesh` plans with when neither `--preshape` nor `--top` is given.
 pub const DEFAULT_PRESHAPE: &str = "paper_closed";
 
@@ -217,8 +214,8 @@ pub fn load_hand(hand: Option<&str>) -> anyhow::Result<(HandModel, String)> {
     };
     let embedded = || -> anyhow::Result<(HandModel, String)> {
         Ok((
-            HandModel::from_toml_str(EMBEDDED_SAH, "embedded data/hands/sah.toml")?,
-            "embedded data/hands/sah.toml".to_string(),
+            HandModel::from_toml_str(super::build::SAH_HAND_TOML, super::build::SAH_HAND_ORIGIN)?,
+            super::build::SAH_HAND_ORIGIN.to_string(),
         ))
     };
     match hand {
