@@ -8,6 +8,6 @@ pub mod shape_index;
 pub mod symmetry;
 
 pub use patch::{
-    describe_patch, describe_samples, describe_samples_with, DescribedPatch, DescriptorError,
-    DescriptorParams,
+    describe_patch, describe_patch_in, describe_samples, describe_samples_with, DescribedPatch,
+    DescriptorError, DescriptorParams, PatchScratch,
 };

@@ -15,7 +15,9 @@ use graspdb_schema::PatchDescriptor;
 use super::quadric::{Curvatures, Quadric};
 use super::shape_index::{curvedness, shape_index};
 use super::symmetry::{symmetry_distance, SymmetryScratch};
-use crate::geodesic::circles::{contour_levels, resample_levels, GeodesicCircles};
+use crate::geodesic::circles::{
+    contour_levels_into, resample_levels_flat, ContourLevel, FlatCircles, GeodesicCircles,
+};
 use crate::geodesic::{FastMarching, MeshTopology};
 use crate::mesh::SurfaceMesh;
 
@@ -74,6 +76,19 @@ pub enum DescriptorError {
     DegenerateFit { vertex: u32 },
 }
 
+/// Reusable per-worker buffers of [`describe_patch_in`]: the contour levels, both resamplings,
+/// the frame coordinates and the Sd scratch. With them (and one [`FastMarching`]) a patch
+/// allocates only its output vectors once the buffers have grown.
+#[derive(Debug, Clone, Default)]
+pub struct PatchScratch {
+    radii: Vec<f64>,
+    levels: Vec<ContourLevel>,
+    first: FlatCircles,
+    circles: FlatCircles,
+    frame_coords: Vec<[f64; 3]>,
+    symmetry: SymmetryScratch,
+}
+
 /// Describes the patch around `vertex` (paper §IV-A to §IV-C).
 ///
 /// With `negate_normals` (the hand, paper §IV-B) the surface is described as seen from the
@@ -88,6 +103,26 @@ pub fn describe_patch(
     params: &DescriptorParams,
     negate_normals: bool,
 ) -> Result<DescribedPatch, DescriptorError> {
+    let mut scratch = PatchScratch::default();
+    let descriptor =
+        describe_patch_in(mesh, topo, fm, &mut scratch, vertex, params, negate_normals)?;
+    let circles = scratch.circles.to_circles(&scratch.levels);
+    Ok(DescribedPatch {
+        descriptor,
+        circles,
+    })
+}
+
+/// [`describe_patch`] without the circles, with reusable buffers (the batch path).
+pub fn describe_patch_in(
+    mesh: &SurfaceMesh,
+    topo: &MeshTopology,
+    fm: &mut FastMarching,
+    scratch: &mut PatchScratch,
+    vertex: u32,
+    params: &DescriptorParams,
+    negate_normals: bool,
+) -> Result<PatchDescriptor, DescriptorError> {
     let count = mesh.vertex_count();
     let (Some(&centre), Some(&vertex_normal)) = (
         mesh.positions.get(vertex as usize),
@@ -114,9 +149,18 @@ pub fn describe_patch(
     let sign = if negate_normals { -1.0 } else { 1.0 };
     let n = vertex_normal * (sign / len);
 
+    let PatchScratch {
+        radii,
+        levels,
+        first,
+        circles,
+        frame_coords,
+        symmetry,
+    } = scratch;
     fm.run(mesh, topo, vertex, radius);
-    let radii: Vec<f64> = (1..=m).map(|i| radius * i as f64 / m as f64).collect();
-    let mut levels = contour_levels(mesh, topo, fm, &radii);
+    radii.clear();
+    radii.extend((1..=m).map(|i| radius * i as f64 / m as f64));
+    contour_levels_into(mesh, topo, fm, radii, levels);
     if negate_normals {
         for poly in levels.iter_mut().filter_map(|l| l.polyline.as_mut()) {
             poly.reverse();
@@ -155,13 +199,14 @@ pub fn describe_patch(
     };
     let bj = n.cross(&bi);
 
-    let first = resample_levels(&levels, &centre, &n, &bi, k)
-        .ok_or(DescriptorError::NoContour { vertex })?;
+    if !resample_levels_flat(levels, &centre, &n, &bi, k, first) {
+        return Err(DescriptorError::NoContour { vertex });
+    }
     let local = |q: &Point3<f64>| {
         let d = q - centre;
         [d.dot(&bi), d.dot(&bj), d.dot(&n)]
     };
-    let quadric = Quadric::fit(first.points.iter().flatten().map(local), radius)
+    let quadric = Quadric::fit(first.points.iter().map(local), radius)
         .ok_or(DescriptorError::DegenerateFit { vertex })?;
     let curv = Curvatures::from_quadric(&quadric, radius);
     let mut lambda_min = (bi * curv.dir_min.x + bj * curv.dir_min.y).normalize();
@@ -171,7 +216,6 @@ pub fn describe_patch(
         let m3: f64 = first
             .points
             .iter()
-            .flatten()
             .map(|q| (q - centre).dot(&lambda_min).powi(3))
             .sum();
         if m3 < 0.0 {
@@ -180,27 +224,19 @@ pub fn describe_patch(
     }
     let lambda_max = n.cross(&lambda_min);
 
-    let circles = resample_levels(&levels, &centre, &n, &lambda_min, k)
-        .ok_or(DescriptorError::NoContour { vertex })?;
+    if !resample_levels_flat(levels, &centre, &n, &lambda_min, k, circles) {
+        return Err(DescriptorError::NoContour { vertex });
+    }
 
-    let frame_coords: Vec<[f64; 3]> = circles
-        .points
-        .iter()
-        .flatten()
-        .map(|q| {
-            let d = q - centre;
-            [d.dot(&lambda_min), d.dot(&lambda_max), d.dot(&n)]
-        })
-        .collect();
-    let sd = symmetry_distance(&frame_coords, &mut SymmetryScratch::default());
-    let normal_variation: Vec<f32> = circles
-        .normals
-        .iter()
-        .flatten()
-        .map(|x| x.dot(&n) as f32)
-        .collect();
+    frame_coords.clear();
+    frame_coords.extend(circles.points.iter().map(|q| {
+        let d = q - centre;
+        [d.dot(&lambda_min), d.dot(&lambda_max), d.dot(&n)]
+    }));
+    let sd = symmetry_distance(frame_coords, symmetry);
+    let normal_variation: Vec<f32> = circles.normals.iter().map(|x| x.dot(&n) as f32).collect();
 
-    let descriptor = PatchDescriptor {
+    Ok(PatchDescriptor {
         vertex,
         position: [centre.x, centre.y, centre.z],
         frame: [
@@ -218,10 +254,6 @@ pub fn describe_patch(
         points: k as u16,
         normal_variation,
         circle_complete: circles.complete.clone(),
-    };
-    Ok(DescribedPatch {
-        descriptor,
-        circles,
     })
 }
 
@@ -247,9 +279,14 @@ pub fn describe_samples_with(
     samples
         .par_iter()
         .map_init(
-            || FastMarching::new(mesh.vertex_count()),
-            |fm, &v| {
-                describe_patch(mesh, topo, fm, v, params, negate_normals).map(|p| p.descriptor)
+            || {
+                (
+                    FastMarching::new(mesh.vertex_count()),
+                    PatchScratch::default(),
+                )
+            },
+            |(fm, scratch), &v| {
+                describe_patch_in(mesh, topo, fm, scratch, v, params, negate_normals)
             },
         )
         .collect()

@@ -106,17 +106,33 @@ impl ContourPolyline {
     pub fn resample(&self, k: usize, start: f64) -> (Vec<Point3<f64>>, Vec<Vector3<f64>>) {
         let mut pts = Vec::with_capacity(k);
         let mut nrm = Vec::with_capacity(k);
+        self.resample_into(k, start, &mut pts, &mut nrm, &mut Vec::new());
+        (pts, nrm)
+    }
+
+    /// [`Self::resample`], appending to `pts` and `nrm` (`cumulative` is a scratch buffer), so
+    /// that a caller can reuse its buffers.
+    pub fn resample_into(
+        &self,
+        k: usize,
+        start: f64,
+        pts: &mut Vec<Point3<f64>>,
+        nrm: &mut Vec<Vector3<f64>>,
+        cumulative: &mut Vec<f64>,
+    ) {
         let count = self.points.len();
         if count == 0 || k == 0 {
-            return (pts, nrm);
+            return;
         }
         let total = self.length();
         if count == 1 || total <= 0.0 {
             let n = safe_normalize(self.normals[0]);
-            return (vec![self.points[0]; k], vec![n; k]);
+            pts.extend(std::iter::repeat_n(self.points[0], k));
+            nrm.extend(std::iter::repeat_n(n, k));
+            return;
         }
         let segments = if self.closed { count } else { count - 1 };
-        let mut cumulative = Vec::with_capacity(segments + 1);
+        cumulative.clear();
         cumulative.push(0.0);
         for i in 0..segments {
             let len = (self.points[(i + 1) % count] - self.points[i]).norm();
@@ -149,7 +165,6 @@ impl ContourPolyline {
                 self.normals[a] + (self.normals[b] - self.normals[a]) * t,
             ));
         }
-        (pts, nrm)
     }
 }
 
@@ -181,9 +196,12 @@ pub struct ContourScratch {
     face_segment_stamp: Vec<u32>,
     face_segment: Vec<u32>,
     stamp: u32,
-    faces: Vec<u32>,
-    segments: Vec<Segment>,
+    /// Segments of every level, in face order, from the one pass over the reached faces.
+    level_segments: Vec<Vec<Segment>>,
     visited: Vec<bool>,
+    lengths: Vec<f64>,
+    /// The component being traced (swapped with the kept one when longer).
+    candidate: ContourPolyline,
 }
 
 impl ContourScratch {
@@ -210,123 +228,166 @@ pub fn contour_levels(
     fm: &mut FastMarching,
     radii: &[f64],
 ) -> Vec<ContourLevel> {
-    let (field, scratch) = fm.field_and_scratch();
-    collect_faces(mesh, topo, &field, scratch);
-    radii
-        .iter()
-        .map(|&r| trace_level(mesh, topo, &field, scratch, r))
-        .collect()
+    let mut out = Vec::new();
+    contour_levels_into(mesh, topo, fm, radii, &mut out);
+    out
 }
 
-/// Faces incident to a reached vertex, each once.
-fn collect_faces(
+/// [`contour_levels`] into `out`, reusing the polylines already there (no allocation once the
+/// buffers have grown). One pass over the faces of the reached vertices finds the segments of
+/// every level; each level's segments are then chained.
+pub fn contour_levels_into(
+    mesh: &SurfaceMesh,
+    topo: &MeshTopology,
+    fm: &mut FastMarching,
+    radii: &[f64],
+    out: &mut Vec<ContourLevel>,
+) {
+    let (field, scratch) = fm.field_and_scratch();
+    collect_segments(mesh, topo, &field, scratch, radii);
+    out.truncate(radii.len());
+    out.resize_with(radii.len(), ContourLevel::default);
+    for (m, (&r, level)) in radii.iter().zip(out.iter_mut()).enumerate() {
+        link_level(mesh, topo, scratch, m, r, level);
+    }
+}
+
+/// Every face incident to a reached vertex, once, cut by every level it straddles: one
+/// segment per (face, level), oriented with d < r on its left, in `level_segments[m]`.
+fn collect_segments(
     mesh: &SurfaceMesh,
     topo: &MeshTopology,
     field: &GeodesicField<'_>,
     scratch: &mut ContourScratch,
+    radii: &[f64],
 ) {
     let stamp = scratch.next_stamp(mesh.triangles.len());
-    scratch.faces.clear();
+    scratch.level_segments.truncate(radii.len());
+    scratch
+        .level_segments
+        .resize_with(radii.len(), Default::default);
+    scratch.level_segments.iter_mut().for_each(|l| l.clear());
     for &v in field.touched() {
         for (f, _) in topo.vertex_faces(v) {
             let seen = &mut scratch.face_seen[f as usize];
-            if *seen != stamp {
-                *seen = stamp;
-                scratch.faces.push(f);
+            if *seen == stamp {
+                continue;
+            }
+            *seen = stamp;
+            let t = mesh.triangles[f as usize];
+            let d = t.map(|v| field.contour_value(v));
+            let lo = d[0].min(d[1]).min(d[2]);
+            let hi = d[0].max(d[1]).max(d[2]);
+            for (m, &level) in radii.iter().enumerate() {
+                // Straddled: some d < level and some d ≥ level.
+                if !(lo < level && level <= hi) {
+                    continue;
+                }
+                if let Some(seg) = face_segment(mesh, f, &t, &d, level) {
+                    scratch.level_segments[m].push(seg);
+                }
             }
         }
     }
 }
 
-fn trace_level(
+/// The piece of the iso-contour at `level` in face `f` (vertices `t`, values `d`), which
+/// straddles it; `None` when an end lies beyond the marched region (the contour breaks here).
+fn face_segment(
+    mesh: &SurfaceMesh,
+    f: u32,
+    t: &[u32; 3],
+    d: &[f64; 3],
+    level: f64,
+) -> Option<Segment> {
+    let inside = d.map(|x| x < level);
+    let start = (0..3).find(|&i| inside[i] && !inside[(i + 1) % 3])?;
+    let end = (0..3).find(|&i| !inside[i] && inside[(i + 1) % 3])?;
+    let cross = |inner: usize, outer: usize| -> Option<(Point3<f64>, Vector3<f64>)> {
+        let (di, dout) = (d[inner], d[outer]);
+        if !dout.is_finite() || dout <= di {
+            return None;
+        }
+        let s = ((level - di) / (dout - di)).clamp(0.0, 1.0);
+        let (vi, vo) = (t[inner] as usize, t[outer] as usize);
+        let p = mesh.positions[vi] + (mesh.positions[vo] - mesh.positions[vi]) * s;
+        let n = mesh.normals[vi] + (mesh.normals[vo] - mesh.normals[vi]) * s;
+        Some((p, n))
+    };
+    let (p0, n0) = cross(start, (start + 1) % 3)?;
+    let (p1, n1) = cross((end + 1) % 3, end)?;
+    Some(Segment {
+        face: f,
+        start_edge: start as u8,
+        end_edge: end as u8,
+        p0,
+        n0,
+        p1,
+        n1,
+    })
+}
+
+/// Chains the segments of level `m` through shared edges into components and keeps the
+/// longest in `out` (see the module doc).
+fn link_level(
     mesh: &SurfaceMesh,
     topo: &MeshTopology,
-    field: &GeodesicField<'_>,
     scratch: &mut ContourScratch,
+    m: usize,
     level: f64,
-) -> ContourLevel {
+    out: &mut ContourLevel,
+) {
     let stamp = scratch.next_stamp(mesh.triangles.len());
-    scratch.segments.clear();
-    for i in 0..scratch.faces.len() {
-        let f = scratch.faces[i];
-        let t = mesh.triangles[f as usize];
-        let d = t.map(|v| field.contour_value(v));
-        let inside = d.map(|x| x < level);
-        let n_in = inside.iter().filter(|&&b| b).count();
-        if n_in == 0 || n_in == 3 {
-            continue;
-        }
-        let Some(start) = (0..3).find(|&i| inside[i] && !inside[(i + 1) % 3]) else {
-            continue;
-        };
-        let Some(end) = (0..3).find(|&i| !inside[i] && inside[(i + 1) % 3]) else {
-            continue;
-        };
-        let cross = |inner: usize, outer: usize| -> Option<(Point3<f64>, Vector3<f64>)> {
-            let (di, dout) = (d[inner], d[outer]);
-            if !dout.is_finite() || dout <= di {
-                return None;
-            }
-            let s = ((level - di) / (dout - di)).clamp(0.0, 1.0);
-            let (vi, vo) = (t[inner] as usize, t[outer] as usize);
-            let p = mesh.positions[vi] + (mesh.positions[vo] - mesh.positions[vi]) * s;
-            let n = mesh.normals[vi] + (mesh.normals[vo] - mesh.normals[vi]) * s;
-            Some((p, n))
-        };
-        let (Some((p0, n0)), Some((p1, n1))) =
-            (cross(start, (start + 1) % 3), cross((end + 1) % 3, end))
-        else {
-            continue; // an end beyond the marched region: the contour breaks here
-        };
-        scratch.face_segment_stamp[f as usize] = stamp;
-        scratch.face_segment[f as usize] = scratch.segments.len() as u32;
-        scratch.segments.push(Segment {
-            face: f,
-            start_edge: start as u8,
-            end_edge: end as u8,
-            p0,
-            n0,
-            p1,
-            n1,
-        });
+    let ContourScratch {
+        face_segment_stamp,
+        face_segment,
+        level_segments,
+        visited,
+        lengths,
+        candidate,
+        ..
+    } = scratch;
+    let segments: &[Segment] = &level_segments[m];
+    for (i, seg) in segments.iter().enumerate() {
+        face_segment_stamp[seg.face as usize] = stamp;
+        face_segment[seg.face as usize] = i as u32;
     }
-
-    // Link segments through shared edges.
-    let seg_in = |scratch: &ContourScratch, f: u32| -> Option<usize> {
-        (scratch.face_segment_stamp.get(f as usize) == Some(&stamp))
-            .then(|| scratch.face_segment[f as usize] as usize)
+    let seg_in = |f: u32| -> Option<usize> {
+        (face_segment_stamp.get(f as usize) == Some(&stamp))
+            .then(|| face_segment[f as usize] as usize)
     };
-    let next = |scratch: &ContourScratch, s: usize| -> Option<usize> {
-        let seg = scratch.segments[s];
+    let next = |s: usize| -> Option<usize> {
+        let seg = segments[s];
         let g = topo.face_neighbor(seg.face, seg.end_edge as usize)?;
-        let j = seg_in(scratch, g)?;
-        same_edge(mesh, &scratch.segments[j], true, &seg, false).then_some(j)
+        let j = seg_in(g)?;
+        same_edge(mesh, &segments[j], true, &seg, false).then_some(j)
     };
-    let prev = |scratch: &ContourScratch, s: usize| -> Option<usize> {
-        let seg = scratch.segments[s];
+    let prev = |s: usize| -> Option<usize> {
+        let seg = segments[s];
         let g = topo.face_neighbor(seg.face, seg.start_edge as usize)?;
-        let j = seg_in(scratch, g)?;
-        same_edge(mesh, &scratch.segments[j], false, &seg, true).then_some(j)
+        let j = seg_in(g)?;
+        same_edge(mesh, &segments[j], false, &seg, true).then_some(j)
     };
 
-    let count = scratch.segments.len();
-    scratch.visited.clear();
-    scratch.visited.resize(count, false);
-    let mut best: Option<(f64, ContourPolyline)> = None;
-    let mut lengths: Vec<f64> = Vec::new();
+    let count = segments.len();
+    visited.clear();
+    visited.resize(count, false);
+    lengths.clear();
+    let mut best = out.polyline.take().unwrap_or_default();
+    let mut best_len: Option<f64> = None;
     for s0 in 0..count {
-        if scratch.visited[s0] {
+        if visited[s0] {
             continue;
         }
         // Walk back to the start of an open chain (or all the way round a loop).
         let mut first = s0;
         let mut closed = false;
-        while let Some(p) = prev(scratch, first) {
+        while let Some(p) = prev(first) {
             if p == s0 {
                 closed = true;
                 break;
             }
-            if scratch.visited[p] {
+            if visited[p] {
                 break;
             }
             first = p;
@@ -335,20 +396,19 @@ fn trace_level(
                 break;
             }
         }
-        let mut poly = ContourPolyline {
-            points: Vec::new(),
-            normals: Vec::new(),
-            closed,
-        };
+        let poly = &mut *candidate;
+        poly.points.clear();
+        poly.normals.clear();
+        poly.closed = closed;
         let mut cur = first;
         loop {
-            scratch.visited[cur] = true;
-            let seg = scratch.segments[cur];
+            visited[cur] = true;
+            let seg = segments[cur];
             poly.points.push(seg.p0);
             poly.normals.push(seg.n0);
-            match next(scratch, cur) {
+            match next(cur) {
                 Some(n) if n == first && closed => break,
-                Some(n) if !scratch.visited[n] => cur = n,
+                Some(n) if !visited[n] => cur = n,
                 _ => {
                     poly.points.push(seg.p1);
                     poly.normals.push(seg.n1);
@@ -359,29 +419,27 @@ fn trace_level(
         }
         let len = poly.length();
         lengths.push(len);
-        if best.as_ref().is_none_or(|(l, _)| len > *l) {
-            best = Some((len, poly));
+        if best_len.is_none_or(|l| len > l) {
+            std::mem::swap(poly, &mut best);
+            best_len = Some(len);
         }
     }
-    let components = lengths.len();
-    match best {
-        None => ContourLevel {
-            radius: level,
-            polyline: None,
-            complete: false,
-            components,
-        },
-        Some((len, poly)) => {
+    out.radius = level;
+    out.components = lengths.len();
+    match best_len {
+        None => {
+            out.complete = false;
+            // Keep the buffers for the next patch, but report no contour.
+            *candidate = best;
+            out.polyline = None;
+        }
+        Some(len) => {
             let significant = lengths
                 .iter()
                 .filter(|&&l| l >= SPLIT_SIGNIFICANCE * len)
                 .count();
-            ContourLevel {
-                radius: level,
-                complete: poly.closed && significant == 1,
-                polyline: Some(poly),
-                components,
-            }
+            out.complete = best.closed && significant == 1;
+            out.polyline = Some(best);
         }
     }
 }
@@ -408,14 +466,65 @@ pub fn resample_levels(
     start_direction: &Vector3<f64>,
     k: usize,
 ) -> Option<GeodesicCircles> {
-    let mut out = GeodesicCircles {
-        radii: levels.iter().map(|l| l.radius).collect(),
-        points: vec![Vec::new(); levels.len()],
-        normals: vec![Vec::new(); levels.len()],
-        complete: levels.iter().map(|l| l.complete).collect(),
-    };
-    let mut have = vec![false; levels.len()];
+    let mut flat = FlatCircles::default();
+    if !resample_levels_flat(levels, centre, normal, start_direction, k, &mut flat) {
+        return None;
+    }
+    Some(flat.to_circles(levels))
+}
+
+/// M resampled circles of K points stored flat (circle m is `points[m·K..(m+1)·K]`), a
+/// reusable buffer for [`resample_levels_flat`].
+#[derive(Debug, Clone, Default)]
+pub struct FlatCircles {
+    pub points: Vec<Point3<f64>>,
+    pub normals: Vec<Vector3<f64>>,
+    pub complete: Vec<bool>,
+    /// K.
+    pub k: usize,
+    have: Vec<bool>,
+    cumulative: Vec<f64>,
+}
+
+impl FlatCircles {
+    /// Circle `m`'s points.
+    pub fn circle(&self, m: usize) -> &[Point3<f64>] {
+        self.points.get(m * self.k..(m + 1) * self.k).unwrap_or(&[])
+    }
+
+    /// The circles as [`GeodesicCircles`] (radii from `levels`).
+    pub fn to_circles(&self, levels: &[ContourLevel]) -> GeodesicCircles {
+        let k = self.k.max(1);
+        GeodesicCircles {
+            radii: levels.iter().map(|l| l.radius).collect(),
+            points: self.points.chunks(k).map(<[_]>::to_vec).collect(),
+            normals: self.normals.chunks(k).map(<[_]>::to_vec).collect(),
+            complete: self.complete.clone(),
+        }
+    }
+}
+
+/// [`resample_levels`] into a reusable [`FlatCircles`]; false when no level has a contour.
+pub fn resample_levels_flat(
+    levels: &[ContourLevel],
+    centre: &Point3<f64>,
+    normal: &Vector3<f64>,
+    start_direction: &Vector3<f64>,
+    k: usize,
+    out: &mut FlatCircles,
+) -> bool {
+    let m_count = levels.len();
+    out.k = k;
+    out.points.clear();
+    out.normals.clear();
+    out.complete.clear();
+    out.complete.extend(levels.iter().map(|l| l.complete));
+    out.have.clear();
+    out.have.resize(m_count, false);
+    let origin = Point3::origin();
+    let zero = Vector3::zeros();
     for (m, level) in levels.iter().enumerate() {
+        let at = out.points.len();
         if let Some(poly) = &level.polyline {
             let start = if poly.closed {
                 poly.start_parameter(centre, normal, start_direction)
@@ -423,23 +532,36 @@ pub fn resample_levels(
             } else {
                 0.0
             };
-            let (p, n) = poly.resample(k, start);
-            out.points[m] = p;
-            out.normals[m] = n;
-            have[m] = true;
+            poly.resample_into(
+                k,
+                start,
+                &mut out.points,
+                &mut out.normals,
+                &mut out.cumulative,
+            );
+        }
+        // A polyline with no points gives nothing: that level is missing, filled below.
+        out.have[m] = out.points.len() == at + k && out.normals.len() == at + k;
+        if !out.have[m] {
+            out.points.truncate(at);
+            out.normals.truncate(at);
+            out.points.resize(at + k, origin);
+            out.normals.resize(at + k, zero);
         }
     }
-    let any = have.iter().position(|&h| h)?;
-    for m in 0..levels.len() {
-        if have[m] {
+    let Some(any) = out.have.iter().position(|&h| h) else {
+        return false;
+    };
+    for m in 0..m_count {
+        if out.have[m] {
             continue;
         }
-        let src = (0..m).rev().find(|&j| have[j]).unwrap_or(any);
-        out.points[m] = out.points[src].clone();
-        out.normals[m] = out.normals[src].clone();
+        let src = (0..m).rev().find(|&j| out.have[j]).unwrap_or(any);
+        out.points.copy_within(src * k..(src + 1) * k, m * k);
+        out.normals.copy_within(src * k..(src + 1) * k, m * k);
         out.complete[m] = false;
     }
-    Some(out)
+    true
 }
 
 /// Runs the fast marching from `source` and returns M circles of K points at radii R·m/M,

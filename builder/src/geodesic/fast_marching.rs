@@ -14,7 +14,7 @@ use std::collections::BinaryHeap;
 
 use nalgebra::Vector2;
 
-use super::topology::{corner_frame, MeshTopology};
+use super::topology::MeshTopology;
 use crate::mesh::SurfaceMesh;
 
 const FAR: u8 = 0;
@@ -226,16 +226,14 @@ impl FastMarching {
     fn update_corner(&mut self, mesh: &SurfaceMesh, topo: &MeshTopology, f: u32, corner: usize) {
         let t = mesh.triangles[f as usize];
         let (vc, va, vb) = (t[corner], t[(corner + 1) % 3], t[(corner + 2) % 3]);
-        let pc = mesh.positions[vc as usize];
-        let pa3 = mesh.positions[va as usize];
-        let pb3 = mesh.positions[vb as usize];
-        let Some((pa, pb)) = corner_frame(pc, pa3, pb3) else {
+        let Some(frame) = topo.corner_frame(f, corner) else {
             return;
         };
+        let (pa, pb) = (frame.a, frame.b);
         let da = self.alive_distance(va);
         let db = self.alive_distance(vb);
-        let mut best = da + pa.norm();
-        best = best.min(db + pb.norm());
+        let mut best = da + frame.length_a;
+        best = best.min(db + frame.length_b);
         match topo.virtual_vertex(f, corner) {
             Some(vv) => {
                 // Obtuse corner: two acute virtual triangles (c, a, w) and (c, w, b).

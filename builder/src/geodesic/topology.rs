@@ -27,6 +27,17 @@ pub struct VirtualVertex {
     pub position: Vector2<f64>,
 }
 
+/// A corner's planar frame from [`MeshTopology::corner_frame`]: the corner c at the origin,
+/// the next vertex a on the +x axis, the previous vertex b in the upper half plane.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CornerFrame {
+    pub a: Vector2<f64>,
+    pub b: Vector2<f64>,
+    /// |ca| and |cb| (m).
+    pub length_a: f64,
+    pub length_b: f64,
+}
+
 /// Half-edge style adjacency of a [`SurfaceMesh`].
 ///
 /// Invariants: `vertex_face_offsets.len() == vertex_count + 1`; `face_neighbors[f][i]` is the
@@ -44,6 +55,10 @@ pub struct MeshTopology {
     virtual_user_offsets: Vec<u32>,
     /// Corners (3f+i) that use a vertex as their virtual vertex, grouped by that vertex.
     virtual_users: Vec<u32>,
+    /// Planar frame of every corner 3f+i, as (|ca|, b.x, b.y, |cb|) of [`corner_frame`]; all
+    /// zero for a degenerate corner. Precomputed so the marching's corner updates need no
+    /// square roots for the frame.
+    corner_frames: Vec<[f64; 4]>,
     mean_edge_length: f64,
     obtuse_corners: usize,
     unfolded_corners: usize,
@@ -131,6 +146,7 @@ impl MeshTopology {
             virtual_vertex: vec![None; faces.len() * 3],
             virtual_user_offsets: Vec::new(),
             virtual_users: Vec::new(),
+            corner_frames: corner_frames(mesh),
             mean_edge_length,
             obtuse_corners: 0,
             unfolded_corners: 0,
@@ -183,6 +199,20 @@ impl MeshTopology {
         self.virtual_vertex
             .get(f as usize * 3 + corner)
             .and_then(|v| v.as_ref())
+    }
+
+    /// The planar frame of corner `corner` of face `f` ([`corner_frame`] of its vertices) and
+    /// the lengths |ca|, |cb|, precomputed; `None` for a degenerate corner or an out-of-range
+    /// face.
+    #[inline]
+    pub fn corner_frame(&self, f: u32, corner: usize) -> Option<CornerFrame> {
+        let &[la, x, y, lb] = self.corner_frames.get(f as usize * 3 + corner)?;
+        (la > 0.0 && y > 0.0).then(|| CornerFrame {
+            a: Vector2::new(la, 0.0),
+            b: Vector2::new(x, y),
+            length_a: la,
+            length_b: lb,
+        })
     }
 
     /// Corners `(face, corner)` that use `w` as their virtual vertex: when `w` is frozen by the
@@ -330,6 +360,29 @@ pub fn corner_frame(
         return None;
     }
     Some((Vector2::new(la, 0.0), Vector2::new(x, y)))
+}
+
+/// [`corner_frame`] of every corner 3f+i (zeros when degenerate or out of range).
+fn corner_frames(mesh: &SurfaceMesh) -> Vec<[f64; 4]> {
+    let nv = mesh.vertex_count();
+    let mut out = Vec::with_capacity(mesh.triangles.len() * 3);
+    for t in &mesh.triangles {
+        for corner in 0..3 {
+            let frame = if t.iter().all(|&v| (v as usize) < nv) {
+                let c = mesh.positions[t[corner] as usize];
+                let a = mesh.positions[t[(corner + 1) % 3] as usize];
+                let b = mesh.positions[t[(corner + 2) % 3] as usize];
+                corner_frame(c, a, b)
+            } else {
+                None
+            };
+            out.push(match frame {
+                Some((pa, pb)) => [pa.x, pb.x, pb.y, pb.norm()],
+                None => [0.0; 4],
+            });
+        }
+    }
+    out
 }
 
 /// Local index of the edge joining `u` and `v` in triangle `t` (either direction).
