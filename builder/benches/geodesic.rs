@@ -2,7 +2,9 @@
 //! on a 20k-vertex, 30 cm object < 1 ms; all 1000 descriptors of such an object < 0.5 s on 2
 //! cores; the paper's three objects scaled to 30 cm).
 //!
-//! `cargo bench -p graspdb-builder --bench geodesic`
+//! `cargo bench -p graspdb-builder --bench geodesic`; the paper's objects alone:
+//! `cargo bench -p graspdb-builder --bench geodesic -- --warm-up-time 1 --measurement-time 5 '_cgal|_gatech|_laas'`.
+//! `builder/examples/descriptor_stages.rs` splits the same work into stages, in CPU time.
 
 use std::hint::black_box;
 use std::time::Duration;
@@ -56,6 +58,7 @@ fn descriptors(c: &mut Criterion) {
         "horse_gatech.ply",
         "mug_laas_move3d.off",
     ] {
+        // shared_file prints the skip reason when the data is absent.
         let Some(path) = shared_file(&format!("meshes/{name}")) else {
             continue;
         };

@@ -14,7 +14,7 @@ use graspdb_schema::PatchDescriptor;
 
 use super::quadric::{Curvatures, Quadric};
 use super::shape_index::{curvedness, shape_index};
-use super::symmetry::{symmetry_distance, SymmetryScratch};
+use super::symmetry::{symmetry_distance_circles, SymmetryScratch};
 use crate::geodesic::circles::{
     contour_levels_into, resample_levels_flat, ContourLevel, FlatCircles, GeodesicCircles,
 };
@@ -233,7 +233,7 @@ pub fn describe_patch_in(
         let d = q - centre;
         [d.dot(&lambda_min), d.dot(&lambda_max), d.dot(&n)]
     }));
-    let sd = symmetry_distance(frame_coords, symmetry);
+    let sd = symmetry_distance_circles(frame_coords, k, symmetry);
     let normal_variation: Vec<f32> = circles.normals.iter().map(|x| x.dot(&n) as f32).collect();
 
     Ok(PatchDescriptor {
