@@ -183,7 +183,7 @@ fn inspect_distances_file_gives_great_circle_distances_and_inf_beyond_the_radius
             assert!(gc > 0.98 * PATCH_R, "inf at great-circle distance {gc}");
         } else {
             let d: f64 = f[3].parse().unwrap();
-            assert!(d.is_finite() && d >= 0.0 && d <= PATCH_R, "{line}");
+            assert!((0.0..=PATCH_R).contains(&d), "{line}");
             assert!(
                 gc < 1.02 * PATCH_R,
                 "finite d {d} at great-circle distance {gc}"
