@@ -5,11 +5,18 @@ against the analytic great-circle distance.
 
     pip install potpourri3d
     cargo build --release -p graspdb-builder --example fmm_distances
-    python3 bench/potpourri3d_compare.py [--vertices 10242] [--radius 0.03]
+    python3 bench/potpourri3d_compare.py [--level 5] [--radius 0.03]
+    python3 bench/potpourri3d_compare.py --mesh ../shared/data/meshes/bunny_stanford_libigl.off
 
 The sphere (radius 50 mm, icosphere with tangential jitter) is written to an OFF file that
 both implementations read. Errors are mean |d - d_exact| / d_exact over the vertices with
 0.1 R < d_exact <= 0.98 R, for several sources; times are the best of several runs.
+
+With --mesh (scaled to --longest-side, 0.3 m by default) there is no analytic truth: the
+reference is the length of potpourri3d's EdgeFlipGeodesicSolver path (a locally shortest
+geodesic polyline, started from the Dijkstra path) from the source to up to --targets vertices
+within R, and every method is scored against it on those vertices. fmm_distances writes the
+mesh as graspdb loaded it (welded, cleaned, scaled) so both sides see the same vertices.
 """
 import argparse
 import os
@@ -114,6 +121,9 @@ def main():
     ap.add_argument("--radius", type=float, default=0.03)
     ap.add_argument("--sources", type=int, default=4)
     ap.add_argument("--binary", default=None, help="path to the fmm_distances example")
+    ap.add_argument("--mesh", default=None, help="a mesh file instead of the sphere")
+    ap.add_argument("--longest-side", type=float, default=0.3)
+    ap.add_argument("--targets", type=int, default=60)
     args = ap.parse_args()
 
     import potpourri3d as pp3d
@@ -124,6 +134,8 @@ def main():
     if not os.path.exists(binary):
         sys.exit(f"{binary} not found: cargo build --release -p graspdb-builder --example fmm_distances")
 
+    if args.mesh:
+        return compare_on_mesh(args, binary, pp3d)
     V, F = icosphere(args.level)
     V = jitter(V, F, args.jitter, 7) * R_SPHERE
     print(f"sphere R = {R_SPHERE} m, {len(V)} vertices, {len(F)} faces, "
@@ -171,6 +183,58 @@ def main():
                 print(f"{k:34} {np.mean(rows[k]):16.5f} {1e3 * np.mean(times[k]):13.3f} ms")
         print(f"graspdb FMM over the whole mesh: {1e3 * np.mean(full_times):.3f} ms; "
               f"potpourri3d heat solver set-up (factorisation): {1e3 * t_heat_setup:.1f} ms")
+
+
+def compare_on_mesh(args, binary, pp3d):
+    with tempfile.TemporaryDirectory() as tmp:
+        path = os.path.join(tmp, "mesh.off")
+        res = subprocess.run([binary, args.mesh, "0", str(args.radius), "1",
+                              "--longest-side", str(args.longest_side), "--write-off", path],
+                             capture_output=True, text=True, check=True)
+        V, F = pp3d.read_mesh(path)
+        print(f"{os.path.basename(args.mesh)} scaled to {args.longest_side} m: {len(V)} vertices, "
+              f"{len(F)} faces, {100 * obtuse_fraction(V, F):.1f}% obtuse triangles; "
+              f"geodesic radius {args.radius} m; reference: EdgeFlipGeodesicSolver path lengths")
+        heat = pp3d.MeshHeatMethodDistanceSolver(V, F)
+        fmm_solver = pp3d.MeshFastMarchingDistanceSolver(V, F)
+        flip = pp3d.EdgeFlipGeodesicSolver(V, F)
+        rng = np.random.default_rng(1)
+        names = ["graspdb FMM (truncated at R)", "potpourri3d heat method",
+                 "potpourri3d fast marching"]
+        errs = {k: [] for k in names}
+        times = {k: [] for k in names}
+        full_times = []
+        used = 0
+        for s in rng.choice(len(V), args.sources * 3, replace=False):
+            res = subprocess.run([binary, path, str(s), str(args.radius), "20"],
+                                 capture_output=True, text=True, check=True)
+            ours = np.array([float(x) for x in res.stdout.split()])
+            info = dict(line.split() for line in res.stderr.strip().splitlines())
+            inside = np.where(np.isfinite(ours) & (ours > 0.1 * args.radius)
+                              & (ours <= 0.98 * args.radius))[0]
+            if len(inside) < 10:
+                continue  # a source on a thin part: too few vertices within R
+            targets = rng.choice(inside, min(args.targets, len(inside)), replace=False)
+            ref = np.array([np.linalg.norm(np.diff(flip.find_geodesic_path(int(s), int(t)),
+                                                   axis=0), axis=1).sum() for t in targets])
+            t_heat, d_heat = best_time(lambda: heat.compute_distance(int(s)))
+            t_fmm, d_fmm = best_time(lambda: fmm_solver.compute_distance([[(int(s), [])]]))
+            for k, d, t in [(names[0], ours, float(info["fmm_truncated_s"])),
+                            (names[1], np.asarray(d_heat), t_heat),
+                            (names[2], np.asarray(d_fmm), t_fmm)]:
+                errs[k].append(float(np.mean(np.abs(d[targets] - ref) / ref)))
+                times[k].append(t)
+            full_times.append(float(info["fmm_full_s"]))
+            used += 1
+            if used == args.sources:
+                break
+        print(f"{used} sources, up to {args.targets} target vertices each")
+        print(f"{'implementation':34} {'mean rel. error':>16} {'time per field':>16}")
+        for k in names:
+            if errs[k]:
+                print(f"{k:34} {np.mean(errs[k]):16.5f} {1e3 * np.mean(times[k]):13.3f} ms")
+        if full_times:
+            print(f"graspdb FMM over the whole mesh: {1e3 * np.mean(full_times):.3f} ms")
 
 
 if __name__ == "__main__":
