@@ -4,16 +4,16 @@
 #[derive(Debug, Clone, Default)]
 pub struct SymmetryScratch {
     reflected: Vec<[f64; 3]>,
-    sorted: Vec<[f64; 3]>,
+    grid: Grid,
 }
 
 /// Sd(P) = Σ_{p∈P} min_{q∈γ_yz(P)} ‖p − q‖ + min_{q∈γ_zx(P)} ‖p − q‖ (eq. 4), for points
 /// already expressed in the patch frame (λmin, λmax, n) with the centre at the origin, so γ_yz
 /// is x → −x and γ_zx is y → −y. In metres, summed over all points.
 ///
-/// Nearest neighbours are exact, found by sweeping the reflected set sorted along one axis
-/// outwards from the query until the axis gap exceeds the best distance: on circle points this
-/// visits a thin slab (tens of points) instead of all |P| (see notes/geodesic.md for figures).
+/// Nearest neighbours are exact, found in a uniform (x, y) grid of the reflected set (about
+/// two points per cell) by rings of cells around the query, stopped when the unvisited cells
+/// are farther than the best distance found: a few cells instead of all |P|.
 pub fn symmetry_distance(points: &[[f64; 3]], scratch: &mut SymmetryScratch) -> f64 {
     symmetry_distance_impl(points, 0, scratch)
 }
@@ -23,8 +23,7 @@ pub fn symmetry_distance(points: &[[f64; 3]], scratch: &mut SymmetryScratch) -> 
 /// counter-clockwise (as the descriptor's circles are). Each query is first bounded by the
 /// reflection of its mirror partner on its own circle (index K/2 − j for x → −x, −j for
 /// y → −y, and their neighbours), which is near-optimal on a near-symmetric patch and keeps
-/// the exact sweep short (on the paper's elephant it cut the single-thread descriptor CPU time
-/// by about a fifth; see notes/descr.md).
+/// the exact search short.
 pub fn symmetry_distance_circles(
     points: &[[f64; 3]],
     k: usize,
@@ -42,22 +41,15 @@ fn symmetry_distance_impl(points: &[[f64; 3]], k: usize, scratch: &mut SymmetryS
             q[axis] = -q[axis];
             q
         }));
-        // Sweep along the other tangent axis: reflection leaves it unchanged, so a point's own
-        // reflection sits at the same coordinate and seeds a good first bound.
-        let sweep = 1 - axis;
-        let mut sorted = std::mem::take(&mut scratch.sorted);
-        sorted.clear();
-        sorted.extend_from_slice(&scratch.reflected);
-        sorted.sort_unstable_by(|a, b| a[sweep].total_cmp(&b[sweep]));
+        scratch.grid.build(&scratch.reflected);
         for (i, p) in points.iter().enumerate() {
             let seed = if k > 0 {
                 mirror_bound(&scratch.reflected, k, axis, i, p)
             } else {
                 f64::INFINITY
             };
-            total += nearest(&sorted, sweep, p, seed).sqrt();
+            total += scratch.grid.nearest(p, seed).sqrt();
         }
-        scratch.sorted = sorted;
     }
     total
 }
@@ -75,44 +67,145 @@ fn mirror_bound(reflected: &[[f64; 3]], k: usize, axis: usize, i: usize, p: &[f6
     let mut best = f64::INFINITY;
     for d in [k - 1, 0, 1] {
         if let Some(q) = reflected.get(circle * k + (partner + d) % k) {
-            let (dx, dy, dz) = (p[0] - q[0], p[1] - q[1], p[2] - q[2]);
-            best = best.min(dx * dx + dy * dy + dz * dz);
+            best = best.min(dist2(p, q));
         }
     }
     best
 }
 
-/// Squared distance from `p` to its nearest neighbour in `set` (sorted by coordinate `axis`).
-/// `best` is an upper bound already achieved (squared), or infinity.
-fn nearest(set: &[[f64; 3]], axis: usize, p: &[f64; 3], mut best: f64) -> f64 {
-    let dist2 = |q: &[f64; 3]| {
-        let (dx, dy, dz) = (p[0] - q[0], p[1] - q[1], p[2] - q[2]);
-        dx * dx + dy * dy + dz * dz
-    };
-    let start = set.partition_point(|q| q[axis] < p[axis]);
-    let (mut lo, mut hi) = (start, start);
-    let (mut lo_open, mut hi_open) = (true, true);
-    while lo_open || hi_open {
-        if hi_open {
-            match set.get(hi) {
-                Some(q) if (q[axis] - p[axis]).powi(2) < best => {
-                    best = best.min(dist2(q));
-                    hi += 1;
-                }
-                _ => hi_open = false,
-            }
+fn dist2(p: &[f64; 3], q: &[f64; 3]) -> f64 {
+    let (dx, dy, dz) = (p[0] - q[0], p[1] - q[1], p[2] - q[2]);
+    dx * dx + dy * dy + dz * dz
+}
+
+/// A uniform grid over the (x, y) bounding box of a point set, about two points per cell,
+/// stored as CSR; exact nearest neighbours by rings of cells around the query's cell, stopped
+/// when the (x, y) distance to the unvisited cells exceeds the best 3-D distance found.
+#[derive(Debug, Clone, Default)]
+struct Grid {
+    x0: f64,
+    y0: f64,
+    cell: f64,
+    nx: usize,
+    ny: usize,
+    start: Vec<u32>,
+    items: Vec<[f64; 3]>,
+    slot: Vec<u32>,
+}
+
+impl Grid {
+    fn build(&mut self, pts: &[[f64; 3]]) {
+        let (mut x0, mut y0, mut x1, mut y1) = (f64::MAX, f64::MAX, f64::MIN, f64::MIN);
+        for p in pts {
+            x0 = x0.min(p[0]);
+            y0 = y0.min(p[1]);
+            x1 = x1.max(p[0]);
+            y1 = y1.max(p[1]);
         }
-        if lo_open {
-            match lo.checked_sub(1).and_then(|i| set.get(i)) {
-                Some(q) if (q[axis] - p[axis]).powi(2) < best => {
-                    best = best.min(dist2(q));
-                    lo -= 1;
-                }
-                _ => lo_open = false,
+        let g = ((pts.len() as f64 / 2.0).sqrt().ceil() as usize).clamp(1, 64);
+        let w = (x1 - x0).max(y1 - y0);
+        self.cell = if w > 0.0 && w.is_finite() {
+            w / g as f64
+        } else {
+            1.0
+        };
+        (self.x0, self.y0) = if x0 <= x1 { (x0, y0) } else { (0.0, 0.0) };
+        let cells = |extent: f64| ((extent / self.cell) as usize).min(g) + 1;
+        self.nx = cells(x1 - x0);
+        self.ny = cells(y1 - y0);
+        self.start.clear();
+        self.start.resize(self.nx * self.ny + 1, 0);
+        self.slot.clear();
+        for p in pts {
+            let (ix, iy) = self.cell_of(p);
+            let c = iy * self.nx + ix;
+            self.slot.push(c as u32);
+            self.start[c + 1] += 1;
+        }
+        for c in 0..self.nx * self.ny {
+            self.start[c + 1] += self.start[c];
+        }
+        self.items.clear();
+        self.items.resize(pts.len(), [0.0; 3]);
+        // Fill each cell from its start, using start[c] as the cell's cursor.
+        for (p, &c) in pts.iter().zip(&self.slot) {
+            let at = &mut self.start[c as usize];
+            self.items[*at as usize] = *p;
+            *at += 1;
+        }
+        // The cursors now hold each cell's end: shift back so start[c] is cell c's start.
+        for c in (1..=self.nx * self.ny).rev() {
+            self.start[c] = self.start[c - 1];
+        }
+        self.start[0] = 0;
+    }
+
+    fn cell_of(&self, p: &[f64; 3]) -> (usize, usize) {
+        // `as usize` saturates (NaN → 0), then clamp into the grid.
+        let ix = (((p[0] - self.x0) / self.cell).max(0.0) as usize).min(self.nx - 1);
+        let iy = (((p[1] - self.y0) / self.cell).max(0.0) as usize).min(self.ny - 1);
+        (ix, iy)
+    }
+
+    /// Squared distance from `p` to its nearest item; `best` is a squared distance already
+    /// achieved (or infinity).
+    fn nearest(&self, p: &[f64; 3], mut best: f64) -> f64 {
+        if self.items.is_empty() {
+            return best;
+        }
+        let (cx, cy) = self.cell_of(p);
+        let (nx, ny) = (self.nx as isize, self.ny as isize);
+        let (cx, cy) = (cx as isize, cy as isize);
+        let scan = |ix: isize, iy: isize, best: &mut f64| {
+            if ix < 0 || iy < 0 || ix >= nx || iy >= ny {
+                return;
             }
+            let c = (iy * nx + ix) as usize;
+            let (a, b) = (self.start[c] as usize, self.start[c + 1] as usize);
+            for q in &self.items[a..b] {
+                *best = best.min(dist2(p, q));
+            }
+        };
+        let mut r: isize = 0;
+        loop {
+            if r == 0 {
+                scan(cx, cy, &mut best);
+            } else {
+                for ix in cx - r..=cx + r {
+                    scan(ix, cy - r, &mut best);
+                    scan(ix, cy + r, &mut best);
+                }
+                for iy in cy - r + 1..cy + r {
+                    scan(cx - r, iy, &mut best);
+                    scan(cx + r, iy, &mut best);
+                }
+            }
+            // The (x, y) distance from p to any cell outside the block visited so far.
+            let (bx0, by0, bx1, by1) = (cx - r, cy - r, cx + r, cy + r);
+            let mut gap = f64::INFINITY;
+            if bx0 > 0 {
+                gap = gap.min(p[0] - (self.x0 + bx0 as f64 * self.cell));
+            }
+            if by0 > 0 {
+                gap = gap.min(p[1] - (self.y0 + by0 as f64 * self.cell));
+            }
+            if bx1 < nx - 1 {
+                gap = gap.min(self.x0 + (bx1 + 1) as f64 * self.cell - p[0]);
+            }
+            if by1 < ny - 1 {
+                gap = gap.min(self.y0 + (by1 + 1) as f64 * self.cell - p[1]);
+            }
+            if gap == f64::INFINITY {
+                return best; // the block covers the whole grid
+            }
+            // Less a hair, so that rounding in the cell assignment can never prune a point.
+            let gap = (gap - 1e-9 * self.cell).max(0.0);
+            if gap * gap >= best {
+                return best;
+            }
+            r += 1;
         }
     }
-    best
 }
 
 #[cfg(test)]
@@ -151,14 +244,14 @@ mod tests {
 
     proptest! {
         #[test]
-        fn sweep_equals_brute_force(pts in prop::collection::vec(prop::array::uniform3(-1.0f64..1.0), 1..80)) {
+        fn grid_search_equals_brute_force(pts in prop::collection::vec(prop::array::uniform3(-1.0f64..1.0), 1..80)) {
             let fast = symmetry_distance(&pts, &mut SymmetryScratch::default());
             let slow = brute(&pts);
             prop_assert!((fast - slow).abs() <= 1e-9 * (1.0 + slow));
         }
 
         #[test]
-        fn seeded_sweep_equals_brute_force(
+        fn seeded_grid_search_equals_brute_force(
             pts in prop::collection::vec(prop::array::uniform3(-1.0f64..1.0), 1..80),
             k in 1usize..20,
         ) {
@@ -169,7 +262,23 @@ mod tests {
     }
 
     #[test]
-    fn seeded_sweep_equals_brute_force_on_shifted_circles() {
+    fn grid_search_equals_brute_force_on_degenerate_sets() {
+        let same = vec![[0.01, -0.02, 0.003]; 30];
+        let line: Vec<[f64; 3]> = (0..30).map(|i| [0.001 * i as f64, 0.0, 0.0]).collect();
+        let column: Vec<[f64; 3]> = (0..30).map(|i| [0.0, 0.002 * i as f64, 1e-3]).collect();
+        for pts in [same, line, column, vec![[1.0, 2.0, 3.0]]] {
+            let fast = symmetry_distance(&pts, &mut SymmetryScratch::default());
+            let slow = brute(&pts);
+            assert!(
+                (fast - slow).abs() <= 1e-12 * (1.0 + slow),
+                "{fast} vs {slow}"
+            );
+        }
+        assert_eq!(symmetry_distance(&[], &mut SymmetryScratch::default()), 0.0);
+    }
+
+    #[test]
+    fn seeded_grid_search_equals_brute_force_on_shifted_circles() {
         // M = 8 circles of K = 50 points, off-centre and tilted: an asymmetric patch.
         let (m, k) = (8, 50);
         let pts: Vec<[f64; 3]> = (0..m * k)
