@@ -247,7 +247,7 @@ impl FastMarching {
                 }
             }
             None => {
-                if let Some(d) = planar_update(pa, da, pb, db) {
+                if let Some(d) = planar_update_with_length(pa, da, pb, db, frame.length_ab) {
                     best = best.min(d);
                 }
             }
@@ -281,15 +281,26 @@ impl FastMarching {
 /// accepted only if the segment from s to the origin crosses segment ab, i.e. the wavefront
 /// reaches the origin through the triangle (upwind, and then the result is ≥ max(da, db)).
 pub fn planar_update(pa: Vector2<f64>, da: f64, pb: Vector2<f64>, db: f64) -> Option<f64> {
+    planar_update_with_length(pa, da, pb, db, (pb - pa).norm())
+}
+
+/// [`planar_update`] with |pb − pa| = `l` already known (precomputed per corner).
+#[inline]
+fn planar_update_with_length(
+    pa: Vector2<f64>,
+    da: f64,
+    pb: Vector2<f64>,
+    db: f64,
+    l: f64,
+) -> Option<f64> {
     if !(da.is_finite() && db.is_finite()) {
         return None;
     }
     let e = pb - pa;
-    let l2 = e.norm_squared();
-    if l2 <= 0.0 {
+    if l <= 0.0 {
         return None;
     }
-    let l = l2.sqrt();
+    let l2 = l * l;
     let ex = e / l;
     let x = (da * da - db * db + l2) / (2.0 * l);
     let h2 = da * da - x * x;

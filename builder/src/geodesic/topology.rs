@@ -33,9 +33,10 @@ pub struct VirtualVertex {
 pub struct CornerFrame {
     pub a: Vector2<f64>,
     pub b: Vector2<f64>,
-    /// |ca| and |cb| (m).
+    /// |ca|, |cb| and |ab| (m).
     pub length_a: f64,
     pub length_b: f64,
+    pub length_ab: f64,
 }
 
 /// Half-edge style adjacency of a [`SurfaceMesh`].
@@ -55,10 +56,10 @@ pub struct MeshTopology {
     virtual_user_offsets: Vec<u32>,
     /// Corners (3f+i) that use a vertex as their virtual vertex, grouped by that vertex.
     virtual_users: Vec<u32>,
-    /// Planar frame of every corner 3f+i, as (|ca|, b.x, b.y, |cb|) of [`corner_frame`]; all
-    /// zero for a degenerate corner. Precomputed so the marching's corner updates need no
+    /// Planar frame of every corner 3f+i, as (|ca|, b.x, b.y, |cb|, |ab|) of [`corner_frame`];
+    /// all zero for a degenerate corner. Precomputed so the marching's corner updates need no
     /// square roots for the frame.
-    corner_frames: Vec<[f64; 4]>,
+    corner_frames: Vec<[f64; 5]>,
     mean_edge_length: f64,
     obtuse_corners: usize,
     unfolded_corners: usize,
@@ -206,12 +207,13 @@ impl MeshTopology {
     /// face.
     #[inline]
     pub fn corner_frame(&self, f: u32, corner: usize) -> Option<CornerFrame> {
-        let &[la, x, y, lb] = self.corner_frames.get(f as usize * 3 + corner)?;
+        let &[la, x, y, lb, lab] = self.corner_frames.get(f as usize * 3 + corner)?;
         (la > 0.0 && y > 0.0).then(|| CornerFrame {
             a: Vector2::new(la, 0.0),
             b: Vector2::new(x, y),
             length_a: la,
             length_b: lb,
+            length_ab: lab,
         })
     }
 
@@ -363,7 +365,7 @@ pub fn corner_frame(
 }
 
 /// [`corner_frame`] of every corner 3f+i (zeros when degenerate or out of range).
-fn corner_frames(mesh: &SurfaceMesh) -> Vec<[f64; 4]> {
+fn corner_frames(mesh: &SurfaceMesh) -> Vec<[f64; 5]> {
     let nv = mesh.vertex_count();
     let mut out = Vec::with_capacity(mesh.triangles.len() * 3);
     for t in &mesh.triangles {
@@ -377,8 +379,8 @@ fn corner_frames(mesh: &SurfaceMesh) -> Vec<[f64; 4]> {
                 None
             };
             out.push(match frame {
-                Some((pa, pb)) => [pa.x, pb.x, pb.y, pb.norm()],
-                None => [0.0; 4],
+                Some((pa, pb)) => [pa.x, pb.x, pb.y, pb.norm(), (pb - pa).norm()],
+                None => [0.0; 5],
             });
         }
     }
