@@ -133,7 +133,7 @@ pub fn signed_distance_grid(bodies: &[PosedBody], spacing: f64) -> Result<Distan
         .enumerate()
         .for_each(|(k, slab)| {
             let z = origin.z + k as f64 * spacing;
-            for (body, (blo, bhi)) in posed.iter().zip(&boxes) {
+            for ((body, (blo, bhi)), posed_body) in posed.iter().zip(&boxes).zip(bodies) {
                 if z < blo.z - band || z > bhi.z + band {
                     continue;
                 }
@@ -142,7 +142,19 @@ pub fn signed_distance_grid(bodies: &[PosedBody], spacing: f64) -> Result<Distan
                 for j in j0..j1 {
                     let y = origin.y + j as f64 * spacing;
                     let row = j * nx;
-                    for i in i0..i1 {
+                    // Only the samples of this row inside the body-frame box [−a − band,
+                    // a + band] can be within the band (radial_distance_within rejects the
+                    // rest): clip the row to that oriented box, padded by a sample for rounding.
+                    let Some((xlo, xhi)) =
+                        row_in_box(body, &posed_body.shape.semi_axes, band, y, z)
+                    else {
+                        continue;
+                    };
+                    let first = ((xlo - origin.x) / spacing).floor() - 1.0;
+                    let last = ((xhi - origin.x) / spacing).ceil() + 2.0;
+                    let i_first = if first > 0.0 { first as usize } else { 0 }.max(i0);
+                    let i_last = if last > 0.0 { last as usize } else { 0 }.min(i1);
+                    for i in i_first..i_last {
                         let p = Point3::new(origin.x + i as f64 * spacing, y, z);
                         let Some(d) = body.radial_distance_within(&p, band) else {
                             continue;
@@ -167,4 +179,93 @@ pub fn signed_distance_grid(bodies: &[PosedBody], spacing: f64) -> Result<Distan
         dims,
         values,
     })
+}
+
+/// The x interval of the grid row (·, y, z) (root frame) inside the body-frame box
+/// |q_d| ≤ a_d + band of `body`, or `None` when the row misses it.
+fn row_in_box(
+    body: &PosedSuperellipsoid,
+    semi_axes: &[f64; 3],
+    band: f64,
+    y: f64,
+    z: f64,
+) -> Option<(f64, f64)> {
+    let q0 = body.to_body(&Point3::new(0.0, y, z));
+    let dir = body.to_body(&Point3::new(1.0, y, z)) - q0;
+    let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
+    for d in 0..3 {
+        let h = semi_axes[d] + band;
+        if dir[d].abs() < 1e-12 {
+            if q0[d].abs() > h {
+                return None;
+            }
+        } else {
+            let (t1, t2) = ((-h - q0[d]) / dir[d], (h - q0[d]) / dir[d]);
+            lo = lo.max(t1.min(t2));
+            hi = hi.min(t1.max(t2));
+        }
+    }
+    (lo <= hi && lo.is_finite() && hi.is_finite()).then_some((lo, hi))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use graspdb_schema::hand::Superellipsoid;
+    use nalgebra::{Isometry3, Vector3};
+
+    /// The oriented-box row clipping must not change a single sample: compare every grid value
+    /// with the brute-force minimum over the bodies, for long bodies at oblique angles.
+    #[test]
+    fn row_clipping_matches_brute_force_on_oblique_bodies() {
+        let body = |axes: [f64; 3], eps: [f64; 2], t: [f64; 3], axisangle: [f64; 3]| PosedBody {
+            link: 0,
+            body: 0,
+            pose: Isometry3::new(Vector3::from(t), Vector3::from(axisangle)),
+            shape: Superellipsoid {
+                semi_axes: axes,
+                exponents: eps,
+                pose: Default::default(),
+            },
+        };
+        let bodies = vec![
+            body(
+                [0.03, 0.006, 0.005],
+                [0.4, 1.0],
+                [0.0, 0.0, 0.0],
+                [0.3, 0.7, 0.2],
+            ),
+            body(
+                [0.004, 0.025, 0.007],
+                [1.0, 0.3],
+                [0.02, 0.01, -0.01],
+                [-0.9, 0.1, 1.1],
+            ),
+        ];
+        let spacing = 0.002;
+        let grid = signed_distance_grid(&bodies, spacing).unwrap();
+        let posed: Vec<PosedSuperellipsoid> = bodies
+            .iter()
+            .map(|b| PosedSuperellipsoid::new(&b.shape, &b.pose))
+            .collect();
+        let band = BAND_CELLS * spacing;
+        let mut within = 0;
+        for (idx, &v) in grid.values.iter().enumerate() {
+            let p = grid.point_of_index(idx);
+            let mut want = band;
+            for b in &posed {
+                if let Some(d) = b.radial_distance_within(&p, band) {
+                    want = want.min(d);
+                }
+            }
+            if want == 0.0 || want.is_nan() {
+                want = f64::MIN_POSITIVE;
+            }
+            if want < band {
+                within += 1;
+            }
+            assert_eq!(v, want, "sample {idx} at {p}");
+        }
+        assert!(within > 1000, "{within} samples within the band");
+    }
 }
