@@ -284,7 +284,8 @@ pub fn planar_update(pa: Vector2<f64>, da: f64, pb: Vector2<f64>, db: f64) -> Op
     planar_update_with_length(pa, da, pb, db, (pb - pa).norm())
 }
 
-/// [`planar_update`] with |pb − pa| = `l` already known (precomputed per corner).
+/// [`planar_update`] with |pb − pa| = `l` already known (precomputed per corner as
+/// `(pb − pa).norm()`, so the result is bit-identical to [`planar_update`]'s).
 #[inline]
 fn planar_update_with_length(
     pa: Vector2<f64>,
@@ -297,10 +298,11 @@ fn planar_update_with_length(
         return None;
     }
     let e = pb - pa;
-    if l <= 0.0 {
+    // The same l² as `planar_update` computes (bit for bit), only the square root is saved.
+    let l2 = e.norm_squared();
+    if l2 <= 0.0 || l <= 0.0 {
         return None;
     }
-    let l2 = l * l;
     let ex = e / l;
     let x = (da * da - db * db + l2) / (2.0 * l);
     let h2 = da * da - x * x;
