@@ -14,7 +14,7 @@ use std::collections::BinaryHeap;
 
 use nalgebra::Vector2;
 
-use super::topology::{corner_frame, MeshTopology};
+use super::topology::MeshTopology;
 use crate::mesh::SurfaceMesh;
 
 const FAR: u8 = 0;
@@ -226,16 +226,14 @@ impl FastMarching {
     fn update_corner(&mut self, mesh: &SurfaceMesh, topo: &MeshTopology, f: u32, corner: usize) {
         let t = mesh.triangles[f as usize];
         let (vc, va, vb) = (t[corner], t[(corner + 1) % 3], t[(corner + 2) % 3]);
-        let pc = mesh.positions[vc as usize];
-        let pa3 = mesh.positions[va as usize];
-        let pb3 = mesh.positions[vb as usize];
-        let Some((pa, pb)) = corner_frame(pc, pa3, pb3) else {
+        let Some(frame) = topo.corner_frame(f, corner) else {
             return;
         };
+        let (pa, pb) = (frame.a, frame.b);
         let da = self.alive_distance(va);
         let db = self.alive_distance(vb);
-        let mut best = da + pa.norm();
-        best = best.min(db + pb.norm());
+        let mut best = da + frame.length_a;
+        best = best.min(db + frame.length_b);
         match topo.virtual_vertex(f, corner) {
             Some(vv) => {
                 // Obtuse corner: two acute virtual triangles (c, a, w) and (c, w, b).
@@ -249,7 +247,7 @@ impl FastMarching {
                 }
             }
             None => {
-                if let Some(d) = planar_update(pa, da, pb, db) {
+                if let Some(d) = planar_update_with_length(pa, da, pb, db, frame.length_ab) {
                     best = best.min(d);
                 }
             }
@@ -283,15 +281,28 @@ impl FastMarching {
 /// accepted only if the segment from s to the origin crosses segment ab, i.e. the wavefront
 /// reaches the origin through the triangle (upwind, and then the result is ≥ max(da, db)).
 pub fn planar_update(pa: Vector2<f64>, da: f64, pb: Vector2<f64>, db: f64) -> Option<f64> {
+    planar_update_with_length(pa, da, pb, db, (pb - pa).norm())
+}
+
+/// [`planar_update`] with |pb − pa| = `l` already known (precomputed per corner as
+/// `(pb − pa).norm()`, so the result is bit-identical to [`planar_update`]'s).
+#[inline]
+fn planar_update_with_length(
+    pa: Vector2<f64>,
+    da: f64,
+    pb: Vector2<f64>,
+    db: f64,
+    l: f64,
+) -> Option<f64> {
     if !(da.is_finite() && db.is_finite()) {
         return None;
     }
     let e = pb - pa;
+    // The same l² as `planar_update` computes (bit for bit), only the square root is saved.
     let l2 = e.norm_squared();
-    if l2 <= 0.0 {
+    if l2 <= 0.0 || l <= 0.0 {
         return None;
     }
-    let l = l2.sqrt();
     let ex = e / l;
     let x = (da * da - db * db + l2) / (2.0 * l);
     let h2 = da * da - x * x;
