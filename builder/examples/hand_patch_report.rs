@@ -23,6 +23,8 @@ use graspdb_builder::geodesic::{FastMarching, MeshTopology};
 use graspdb_builder::hand::contact_zone::anchor;
 use graspdb_builder::hand::hand_mesh::{hand_mesh, HandMesh};
 use graspdb_builder::hand::kinematics::HandKinematics;
+use graspdb_builder::hand::superellipsoid::PosedSuperellipsoid;
+use std::collections::BTreeMap;
 use graspdb_schema::HandModel;
 use nalgebra::{Unit, Vector3};
 
@@ -66,6 +68,8 @@ struct Row {
     across: Vector3<f64>,
     palmar: Unit<Vector3<f64>>,
     radius: f64,
+    /// The hand's posed bodies, with their link names, to say which link a circle point is on.
+    bodies: Vec<(String, PosedSuperellipsoid)>,
 }
 
 fn describe(
@@ -91,6 +95,19 @@ fn describe(
         true,
     )?;
     let (along, across, palmar) = link_axes(kin, joints);
+    let bodies = kin
+        .bodies(joints)
+        .iter()
+        .map(|b| {
+            let name = kin
+                .model()
+                .links
+                .get(b.link as usize)
+                .map(|l| l.name.clone())
+                .unwrap_or_default();
+            (name, PosedSuperellipsoid::new(&b.shape, &b.pose))
+        })
+        .collect();
     Ok(Row {
         label,
         described,
@@ -98,6 +115,7 @@ fn describe(
         across,
         palmar,
         radius,
+        bodies,
     })
 }
 
@@ -130,7 +148,7 @@ fn print_circles(r: &Row) {
     let d = &r.described.descriptor;
     let c = v3(d.position);
     let n = v3(d.frame[2]);
-    println!("    circle  r(mm)  palmar  back  lat(mm)  nv     complete");
+    println!("    circle  r(mm)  palmar  back  lat(mm)  nv     complete  links (nearest body)");
     for (m, (pts, nrm)) in r
         .described
         .circles
@@ -148,8 +166,19 @@ fn print_circles(r: &Row) {
             .map(|q| (q.coords - c).dot(&r.across).abs())
             .fold(0.0, f64::max);
         let nv = nrm.iter().map(|x| x.dot(&n)).sum::<f64>() / k;
+        let mut links: BTreeMap<&str, usize> = BTreeMap::new();
+        for q in pts {
+            let nearest = r
+                .bodies
+                .iter()
+                .map(|(name, b)| (name.as_str(), b.radial_distance(q).abs()))
+                .min_by(|a, b| a.1.total_cmp(&b.1));
+            if let Some((name, _)) = nearest {
+                *links.entry(name).or_default() += 1;
+            }
+        }
         println!(
-            "    {:>6}  {:5.1}  {:6.2}  {:4.2}  {:7.1}  {:+.3}  {}",
+            "    {:>6}  {:5.1}  {:6.2}  {:4.2}  {:7.1}  {:+.3}  {:<8}  {:?}",
             m + 1,
             1e3 * r.described.circles.radii.get(m).copied().unwrap_or(0.0),
             palmar,
@@ -161,7 +190,8 @@ fn print_circles(r: &Row) {
                 .complete
                 .get(m)
                 .copied()
-                .unwrap_or(false)
+                .unwrap_or(false),
+            links
         );
     }
 }
@@ -184,6 +214,21 @@ fn main() -> Result<(), BoxError> {
         let joints = kin.preshape(&ps.name)?;
         let mesh = hand_mesh(&kin, &joints, spacing)?;
         let row = describe(&kin, &joints, &mesh, 0.030, ps.name.clone())?;
+        print_row(&row);
+        base_rows.push(row);
+    }
+    // The same preshapes with the thumb swung back into the palm plane and straightened: the
+    // middle finger is unchanged, so any difference is the thumb's share of the patch.
+    for name in ["paper_closed", "cylindrical"] {
+        let mut joints = kin.preshape(name)?;
+        for j in ["thumb_rot", "thumb_prox", "thumb_mid"] {
+            if let Some(slot) = kin.joint_index(j).and_then(|i| joints.get_mut(i)) {
+                *slot = 0.0;
+            }
+        }
+        kin.apply_couplings(&mut joints);
+        let mesh = hand_mesh(&kin, &joints, spacing)?;
+        let row = describe(&kin, &joints, &mesh, 0.030, format!("{name}, thumb away"))?;
         print_row(&row);
         base_rows.push(row);
     }
