@@ -32,11 +32,7 @@ use graspdb_schema::{HandModel, PatchDescriptor};
 type BoxError = Box<dyn std::error::Error>;
 
 fn describe_all(mesh: &SurfaceMesh, params: &BuildParameters) -> Vec<PatchDescriptor> {
-    let samples = sample_vertices(
-        mesh,
-        params.sampling.samples as usize,
-        params.sampling.seed,
-    );
+    let samples = sample_vertices(mesh, params.sampling.samples as usize, params.sampling.seed);
     describe_samples(mesh, &samples, &DescriptorParams::from(&params.geodesic))
         .into_iter()
         .filter_map(Result::ok)
@@ -97,10 +93,16 @@ fn main() -> Result<(), BoxError> {
         paper.frame[2],
     ];
     let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-    let pts = described.circles.points.iter().take(upto).flatten().map(|q| {
-        let r = [q.x - o[0], q.y - o[1], q.z - o[2]];
-        [dot(r, f0), dot(r, f1), dot(r, f2)]
-    });
+    let pts = described
+        .circles
+        .points
+        .iter()
+        .take(upto)
+        .flatten()
+        .map(|q| {
+            let r = [q.x - o[0], q.y - o[1], q.z - o[2]];
+            [dot(r, f0), dot(r, f1), dot(r, f2)]
+        });
     let scale = dp.radius * upto as f64 / dp.circles as f64;
     let inner = Quadric::fit(pts, scale)
         .map(|q| Curvatures::from_quadric(&q, scale))

@@ -24,9 +24,9 @@ use graspdb_builder::hand::contact_zone::anchor;
 use graspdb_builder::hand::hand_mesh::{hand_mesh, HandMesh};
 use graspdb_builder::hand::kinematics::HandKinematics;
 use graspdb_builder::hand::superellipsoid::PosedSuperellipsoid;
-use std::collections::BTreeMap;
 use graspdb_schema::HandModel;
 use nalgebra::{Unit, Vector3};
+use std::collections::BTreeMap;
 
 type BoxError = Box<dyn std::error::Error>;
 
