@@ -206,6 +206,30 @@ fn main() -> Result<(), BoxError> {
         );
     }
 
+    // The symmetry filter's cut against the rim samples' Sd, at Si_h = +0.7.
+    let survivors: Vec<&PatchDescriptor> = objects
+        .iter()
+        .filter(|d| (d.shape_index - 0.7).abs() <= params.matching.shape_index_tolerance)
+        .collect();
+    let mut sds: Vec<f64> = survivors.iter().map(|d| d.symmetry_distance).collect();
+    sds.sort_by(f64::total_cmp);
+    let keep = ((sds.len() as f64) * params.matching.symmetry_keep).ceil() as usize;
+    let cut = sds.get(keep.saturating_sub(1)).copied().unwrap_or(f64::NAN);
+    let mut rim_sd: Vec<f64> = survivors
+        .iter()
+        .filter(|d| rim(d))
+        .map(|d| d.symmetry_distance)
+        .collect();
+    rim_sd.sort_by(f64::total_cmp);
+    println!(
+        "  Si_h +0.7: {} QSD survivors, the kept third has Sd ≤ {cut:.4}; the {} rim survivors have Sd {:.4} … {:.4} (median {:.4})",
+        sds.len(),
+        rim_sd.len(),
+        rim_sd.first().copied().unwrap_or(f64::NAN),
+        rim_sd.last().copied().unwrap_or(f64::NAN),
+        rim_sd.get(rim_sd.len() / 2).copied().unwrap_or(f64::NAN)
+    );
+
     // A cylinder of the hand patch's curl radius.
     let r = (1.0 / paper.kappa_max.max(1.0)).clamp(0.015, 0.2);
     let cyl = cylinder(
