@@ -237,6 +237,65 @@ fn main() -> Result<(), BoxError> {
         print_circles(row);
     }
 
+    // Does the opposed thumb overlap the middle finger? Volume common to a thumb body and a
+    // middle-finger body, on a 0.5 mm grid over the thumb body's bounding box.
+    println!("\n== thumb ∩ middle finger (bodies' common volume, 0.5 mm grid)");
+    for ps in &model.preshapes {
+        let joints = kin.preshape(&ps.name)?;
+        let named: Vec<(String, PosedSuperellipsoid)> = kin
+            .bodies(&joints)
+            .iter()
+            .map(|b| {
+                let name = kin
+                    .model()
+                    .links
+                    .get(b.link as usize)
+                    .map(|l| l.name.clone())
+                    .unwrap_or_default();
+                (name, PosedSuperellipsoid::new(&b.shape, &b.pose))
+            })
+            .collect();
+        let h = 0.0005;
+        let mut common = 0usize;
+        let mut pairs: BTreeMap<(String, String), usize> = BTreeMap::new();
+        for (tn, t) in named.iter().filter(|(n, _)| n.starts_with("thumb")) {
+            let (lo, hi) = t.aabb();
+            let steps = |a: f64, b: f64| ((b - a) / h).ceil().max(0.0) as usize;
+            for i in 0..steps(lo.x, hi.x) {
+                for j in 0..steps(lo.y, hi.y) {
+                    for k in 0..steps(lo.z, hi.z) {
+                        let q = nalgebra::Point3::new(
+                            lo.x + h * i as f64,
+                            lo.y + h * j as f64,
+                            lo.z + h * k as f64,
+                        );
+                        if !t.contains(&q) {
+                            continue;
+                        }
+                        let hit = named
+                            .iter()
+                            .find(|(n, b)| n.starts_with("middle") && b.contains(&q));
+                        if let Some((mn, _)) = hit {
+                            common += 1;
+                            *pairs.entry((tn.clone(), mn.clone())).or_default() += 1;
+                        }
+                    }
+                }
+            }
+        }
+        let cm3 = |c: usize| c as f64 * h * h * h * 1e6;
+        let detail: Vec<String> = pairs
+            .iter()
+            .map(|((a, b), c)| format!("{a}∩{b} {:.2}", cm3(*c)))
+            .collect();
+        println!(
+            "{:<16} {:.2} cm³  {}",
+            ps.name,
+            cm3(common),
+            detail.join(", ")
+        );
+    }
+
     let preshapes = ["paper_closed", "paper_open"];
     println!("\n== R = 20 / 30 / 40 mm (spacing 2.2 mm, anchor = hand file's)");
     for name in preshapes {
