@@ -180,6 +180,33 @@ pub fn links_penetration(
     worst
 }
 
+/// The bodies of the links marked in `links`, posed in the hand-root frame for `joints`:
+/// computed once and then moved by many palm poses with [`bodies_penetration`].
+pub fn links_bodies(hand: &impl ArticulatedHand, joints: &[f64], links: &[bool]) -> Vec<HandBody> {
+    hand.root_bodies(joints)
+        .into_iter()
+        .filter(|b| links.get(b.link as usize).copied().unwrap_or(false))
+        .collect()
+}
+
+/// Largest penetration depth of root-frame `bodies` at object ← root `pose`; stops early
+/// once above `stop_above`. `links_penetration` with the forward kinematics done beforehand.
+pub fn bodies_penetration(
+    object: &ObjectModel,
+    bodies: &[HandBody],
+    pose: &Isometry3<f64>,
+    stop_above: f64,
+) -> f64 {
+    let mut worst: f64 = 0.0;
+    for b in bodies {
+        worst = worst.max(body_penetration(object, &b.moved(pose), stop_above));
+        if worst > stop_above {
+            break;
+        }
+    }
+    worst
+}
+
 impl ArticulatedHand for crate::hand::kinematics::HandKinematics {
     fn model(&self) -> &HandModel {
         crate::hand::kinematics::HandKinematics::model(self)

@@ -12,7 +12,8 @@
 //! A pose passes when the palm bodies are free and every finger is free either in the
 //! preshape or opened to its limits (the fingers are adjusted afterwards).
 
-use super::{links_penetration, ArticulatedHand, HandStructure};
+use super::{bodies_penetration, links_bodies, ArticulatedHand, HandStructure};
+use crate::collision::HandBody;
 use crate::collision::ObjectModel;
 use graspdb_schema::params::AdjustmentParams;
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
@@ -152,17 +153,28 @@ pub fn adjust_palm(
             q
         })
         .collect();
-    let finger_links: Vec<Vec<bool>> = (0..structure.fingers.len())
-        .map(|f| structure.finger_links(f))
+    // The palm never moves relative to the root and the finger joints are fixed during the
+    // search, so every body is posed in the root frame once: per sample only the rigid palm
+    // motion is applied (same bodies, same order, same early stop as `links_penetration`).
+    let palm_bodies = links_bodies(hand, joints, &structure.palm_links);
+    let finger_bodies: Vec<(Vec<HandBody>, Vec<HandBody>)> = (0..structure.fingers.len())
+        .zip(&opened)
+        .map(|(f, open)| {
+            let links = structure.finger_links(f);
+            (
+                links_bodies(hand, joints, &links),
+                links_bodies(hand, open, &links),
+            )
+        })
         .collect();
     for (tested, s) in neighbourhood.iter().enumerate() {
         let candidate = perturbed(pose, pivot, s);
-        if links_penetration(hand, object, &candidate, joints, &structure.palm_links, tol) > tol {
+        if bodies_penetration(object, &palm_bodies, &candidate, tol) > tol {
             continue;
         }
-        let fingers_ok = finger_links.iter().zip(&opened).all(|(links, open)| {
-            links_penetration(hand, object, &candidate, joints, links, tol) <= tol
-                || links_penetration(hand, object, &candidate, open, links, tol) <= tol
+        let fingers_ok = finger_bodies.iter().all(|(preshape, open)| {
+            bodies_penetration(object, preshape, &candidate, tol) <= tol
+                || bodies_penetration(object, open, &candidate, tol) <= tol
         });
         if fingers_ok {
             return Some(PalmOutcome {

@@ -5,9 +5,8 @@ use super::convert::{point_from_parry, point_to_parry};
 use super::CollisionError;
 use crate::mesh::SurfaceMesh;
 use nalgebra::{Point3, Vector3};
-use parry3d_f64::query::PointQuery;
+use parry3d_f64::query::{PointQuery, PointQueryWithLocation};
 use parry3d_f64::shape::{TriMesh, TriMeshFlags};
-use std::collections::HashMap;
 
 /// Surface points beyond this count are refused (a 0.3 m object at 2 mm has ~10⁵).
 const MAX_SURFACE_POINTS: usize = 20_000_000;
@@ -115,10 +114,14 @@ impl ObjectModel {
 
     /// Distance from `p` to the object surface, and whether `p` is inside.
     pub fn surface_distance(&self, p: &Point3<f64>) -> (f64, bool) {
-        let proj = self.trimesh.project_local_point(point_to_parry(p), false);
+        // One BVH descent: the projection onto the surface also classifies `p` by the
+        // pseudo-normal of the closest feature, which is exactly what `contains` does (parry's
+        // `TriMesh::contains_local_point` is this query's `is_inside` when ORIENTED).
+        let (proj, _) = self
+            .trimesh
+            .project_local_point_and_get_location(point_to_parry(p), false);
         let q = point_from_parry(proj.point);
-        let inside = self.contains(p);
-        ((q - p).norm(), inside)
+        ((q - p).norm(), proj.is_inside)
     }
 
     /// Calls `visit(i)` for every surface point index whose point lies in the box
@@ -130,22 +133,50 @@ impl ObjectModel {
         hi: &Point3<f64>,
         mut visit: impl FnMut(usize) -> bool,
     ) -> bool {
+        self.for_cells_in_box(lo, hi, |_, _, idx| idx.iter().all(|&i| visit(i as usize)))
+    }
+
+    /// Calls `visit(centre, radius, indices)` for every non-empty grid cell meeting the box
+    /// [`lo`, `hi`]: every point of `indices` lies within `radius` of `centre`, so a caller can
+    /// reject a whole cell with one test. Stops early when `visit` returns `false`; returns
+    /// `false` when stopped early.
+    pub fn for_cells_in_box(
+        &self,
+        lo: &Point3<f64>,
+        hi: &Point3<f64>,
+        mut visit: impl FnMut(&Point3<f64>, f64, &[u32]) -> bool,
+    ) -> bool {
         let lo = lo.sup(&self.lower);
         let hi = hi.inf(&self.upper);
         if lo.x > hi.x || lo.y > hi.y || lo.z > hi.z {
             return true;
         }
-        let a = self.grid.cell(&lo);
-        let b = self.grid.cell(&hi);
+        let g = &self.grid;
+        let a = g.cell(&lo);
+        let b = g.cell(&hi);
+        let h = 0.5 * g.cell;
+        let radius = h * 3f64.sqrt();
         for i in a[0]..=b[0] {
             for j in a[1]..=b[1] {
+                let row = (i * g.dims[1] + j) * g.dims[2];
                 for k in a[2]..=b[2] {
-                    if let Some(range) = self.grid.cells.get(&[i, j, k]) {
-                        for &idx in &self.grid.order[range.0..range.1] {
-                            if !visit(idx as usize) {
-                                return false;
-                            }
-                        }
+                    let (Some(&s), Some(&e)) = (g.starts.get(row + k), g.starts.get(row + k + 1))
+                    else {
+                        continue;
+                    };
+                    if s == e {
+                        continue;
+                    }
+                    let Some(idx) = g.order.get(s as usize..e as usize) else {
+                        continue;
+                    };
+                    let centre = Point3::new(
+                        (g.first[0] + i as i64) as f64 * g.cell + h,
+                        (g.first[1] + j as i64) as f64 * g.cell + h,
+                        (g.first[2] + k as i64) as f64 * g.cell + h,
+                    );
+                    if !visit(&centre, radius, idx) {
+                        return false;
                     }
                 }
             }
@@ -154,50 +185,94 @@ impl ObjectModel {
     }
 }
 
-/// Points bucketed by a uniform grid: `order` holds point indices sorted by cell.
+/// Cells beyond this count make the grid coarser (a 0.3 m object at 6 mm cells has ~10⁵).
+const MAX_GRID_CELLS: usize = 1 << 23;
+
+/// Points bucketed by a dense uniform grid over the points' bounds: `order` holds point
+/// indices sorted by cell, cell `c`'s points are `order[starts[c]..starts[c + 1]]`.
 #[derive(Clone)]
 struct PointGrid {
     cell: f64,
-    cells: HashMap<[i64; 3], (usize, usize)>,
+    /// Absolute index (⌊x / cell⌋, …) of the grid's first cell.
+    first: [i64; 3],
+    dims: [usize; 3],
+    starts: Vec<u32>,
     order: Vec<u32>,
 }
 
 impl PointGrid {
     fn new(points: &[Point3<f64>], cell: f64) -> PointGrid {
-        let key = |p: &Point3<f64>| {
-            [
-                (p.x / cell).floor() as i64,
-                (p.y / cell).floor() as i64,
-                (p.z / cell).floor() as i64,
-            ]
-        };
-        let mut keyed: Vec<([i64; 3], u32)> = points
-            .iter()
-            .enumerate()
-            .map(|(i, p)| (key(p), i as u32))
-            .collect();
-        keyed.sort_unstable();
-        let mut cells = HashMap::new();
-        let mut start = 0;
-        for i in 1..=keyed.len() {
-            if i == keyed.len() || keyed[i].0 != keyed[start].0 {
-                cells.insert(keyed[start].0, (start, i));
-                start = i;
+        let mut cell = cell;
+        let (lo, hi) = points.iter().fold(
+            (
+                Point3::from([f64::INFINITY; 3]),
+                Point3::from([f64::NEG_INFINITY; 3]),
+            ),
+            |(lo, hi), p| (lo.inf(p), hi.sup(p)),
+        );
+        if points.is_empty() {
+            return PointGrid {
+                cell,
+                first: [0; 3],
+                dims: [0; 3],
+                starts: vec![0],
+                order: Vec::new(),
+            };
+        }
+        let (first, dims) = loop {
+            let first = [
+                (lo.x / cell).floor() as i64,
+                (lo.y / cell).floor() as i64,
+                (lo.z / cell).floor() as i64,
+            ];
+            let last = [
+                (hi.x / cell).floor() as i64,
+                (hi.y / cell).floor() as i64,
+                (hi.z / cell).floor() as i64,
+            ];
+            let dims = [0, 1, 2].map(|a| (last[a] - first[a] + 1).max(1) as usize);
+            if dims[0].saturating_mul(dims[1]).saturating_mul(dims[2]) <= MAX_GRID_CELLS {
+                break (first, dims);
             }
-        }
-        PointGrid {
+            cell *= 2.0;
+        };
+        let mut grid = PointGrid {
             cell,
-            cells,
-            order: keyed.into_iter().map(|(_, i)| i).collect(),
+            first,
+            dims,
+            starts: Vec::new(),
+            order: Vec::new(),
+        };
+        let keys: Vec<usize> = points.iter().map(|p| grid.linear(&grid.cell(p))).collect();
+        let n_cells = dims[0] * dims[1] * dims[2];
+        let mut counts = vec![0u32; n_cells + 1];
+        for &k in &keys {
+            counts[k + 1] += 1;
         }
+        for c in 0..n_cells {
+            counts[c + 1] += counts[c];
+        }
+        let mut fill = counts.clone();
+        let mut order = vec![0u32; points.len()];
+        for (i, &k) in keys.iter().enumerate() {
+            order[fill[k] as usize] = i as u32;
+            fill[k] += 1;
+        }
+        grid.starts = counts;
+        grid.order = order;
+        grid
     }
 
-    fn cell(&self, p: &Point3<f64>) -> [i64; 3] {
-        [
-            (p.x / self.cell).floor() as i64,
-            (p.y / self.cell).floor() as i64,
-            (p.z / self.cell).floor() as i64,
-        ]
+    /// The cell of `p`, clamped into the grid.
+    fn cell(&self, p: &Point3<f64>) -> [usize; 3] {
+        [0, 1, 2].map(|a| {
+            let k = (p[a] / self.cell).floor() as i64 - self.first[a];
+            k.clamp(0, self.dims[a] as i64 - 1).max(0) as usize
+        })
+    }
+
+    fn linear(&self, c: &[usize; 3]) -> usize {
+        (c[0] * self.dims[1] + c[1]) * self.dims[2] + c[2]
     }
 }
 
@@ -333,6 +408,25 @@ mod tests {
             [3, 4, 7],
         ];
         SurfaceMesh::new(positions, triangles)
+    }
+
+    /// `surface_distance` answers inside/outside and distance from one projection; it must
+    /// agree with `contains` and with the cube's analytic distances.
+    #[test]
+    fn surface_distance_matches_contains_and_the_cube() {
+        let m = ObjectModel::new(&cube(0.1), 0.002).unwrap();
+        for (p, dist, inside) in [
+            (Point3::new(0.05, 0.05, 0.03), 0.03, true),
+            (Point3::new(0.05, 0.01, 0.05), 0.01, true),
+            (Point3::new(0.15, 0.05, 0.05), 0.05, false),
+            (Point3::new(0.13, 0.14, 0.05), 0.05, false),
+            (Point3::new(0.05, 0.05, -0.002), 0.002, false),
+        ] {
+            let (d, i) = m.surface_distance(&p);
+            assert_eq!(i, inside, "{p}");
+            assert_eq!(i, m.contains(&p), "{p}");
+            assert!((d - dist).abs() < 1e-12, "{p}: {d} vs {dist}");
+        }
     }
 
     #[test]

@@ -65,17 +65,30 @@ pub fn body_penetration(object: &ObjectModel, body: &HandBody, stop_above: f64) 
     let [a1, a2, a3] = body.shape.semi_axes;
     let mut depth: f64 = 0.0;
     let mut any_inside = false;
-    object.for_points_in_box(&lo, &hi, |i| {
-        let p = inv * object.points[i];
-        if p.x.abs() >= a1 || p.y.abs() >= a2 || p.z.abs() >= a3 {
+    object.for_cells_in_box(&lo, &hi, |centre, r, idx| {
+        // A cell whose ball misses the body's box holds no point the test below would keep.
+        let c = inv * centre;
+        if c.x.abs() >= a1 + r || c.y.abs() >= a2 + r || c.z.abs() >= a3 + r {
             return true;
         }
-        let d = body.shape.radial_distance(&p);
-        if d < 0.0 {
-            any_inside = true;
-            depth = depth.max(-d);
+        for &i in idx {
+            let Some(q) = object.points.get(i as usize) else {
+                continue;
+            };
+            let p = inv * q;
+            if p.x.abs() >= a1 || p.y.abs() >= a2 || p.z.abs() >= a3 {
+                continue;
+            }
+            let d = body.shape.radial_distance(&p);
+            if d < 0.0 {
+                any_inside = true;
+                depth = depth.max(-d);
+                if depth > stop_above {
+                    return false;
+                }
+            }
         }
-        depth <= stop_above
+        true
     });
     if depth > stop_above {
         return depth;
@@ -97,14 +110,25 @@ pub fn body_contacts(object: &ObjectModel, body: &HandBody, distance: f64, out: 
     let (lo, hi) = body.aabb(distance);
     let inv = body.pose.inverse();
     let [a1, a2, a3] = body.shape.semi_axes;
-    object.for_points_in_box(&lo, &hi, |i| {
-        let p = inv * object.points[i];
-        // Outside the box grown by `distance` the Euclidean (hence radial) distance exceeds it.
-        if p.x.abs() > a1 + distance || p.y.abs() > a2 + distance || p.z.abs() > a3 + distance {
+    let (b1, b2, b3) = (a1 + distance, a2 + distance, a3 + distance);
+    object.for_cells_in_box(&lo, &hi, |centre, r, idx| {
+        let c = inv * centre;
+        if c.x.abs() > b1 + r || c.y.abs() > b2 + r || c.z.abs() > b3 + r {
             return true;
         }
-        if body.shape.radial_distance(&p) <= distance {
-            out.push(i as u32);
+        for &i in idx {
+            let Some(q) = object.points.get(i as usize) else {
+                continue;
+            };
+            let p = inv * q;
+            // Outside the box grown by `distance` the Euclidean (hence radial) distance
+            // exceeds it.
+            if p.x.abs() > b1 || p.y.abs() > b2 || p.z.abs() > b3 {
+                continue;
+            }
+            if body.shape.radial_distance(&p) <= distance {
+                out.push(i);
+            }
         }
         true
     });
