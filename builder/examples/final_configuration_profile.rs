@@ -37,6 +37,7 @@ fn run(name: &str, mesh: &SurfaceMesh, kin: &HandKinematics, params: &BuildParam
     let tol = free_threshold(adj);
     let mut t = [Duration::ZERO; 5];
     let (mut n, mut palm_tested, mut finger_evals, mut stable) = (0usize, 0usize, 0usize, 0usize);
+    let (mut contacts_total, mut contacts_unique) = (0usize, 0usize);
     for _ in 0..REPEAT {
         for p in matched
             .placements
@@ -94,6 +95,14 @@ fn run(name: &str, mesh: &SurfaceMesh, kin: &HandKinematics, params: &BuildParam
                 .iter()
                 .map(|c| (Point3::from(c.point), Vector3::from(c.normal)))
                 .collect();
+            let mut uniq: Vec<[u64; 3]> = pairs
+                .iter()
+                .map(|(p, _)| [p.x.to_bits(), p.y.to_bits(), p.z.to_bits()])
+                .collect();
+            uniq.sort_unstable();
+            uniq.dedup();
+            contacts_total += pairs.len();
+            contacts_unique += uniq.len();
             if grasp_quality(&pairs, &model)
                 .map(|q| q.stable)
                 .unwrap_or(false)
@@ -105,7 +114,7 @@ fn run(name: &str, mesh: &SurfaceMesh, kin: &HandKinematics, params: &BuildParam
     }
     let per = |d: Duration| d.as_secs_f64() * 1e3 / n.max(1) as f64;
     println!(
-        "{name}: {} candidates × {REPEAT}; per candidate ms: palm {:.2} (tested {:.0}), fingers {:.2} ({:.0} evals), check {:.2}, contacts {:.2}, epsilon {:.2}; stable {}",
+        "{name}: {} candidates × {REPEAT}; per candidate ms: palm {:.2} (tested {:.0}), fingers {:.2} ({:.0} evals), check {:.2}, contacts {:.2}, epsilon {:.2} ({} contacts, {} distinct points); stable {}",
         n / REPEAT,
         per(t[0]),
         palm_tested as f64 / n.max(1) as f64,
@@ -114,6 +123,8 @@ fn run(name: &str, mesh: &SurfaceMesh, kin: &HandKinematics, params: &BuildParam
         per(t[2]),
         per(t[3]),
         per(t[4]),
+        contacts_total / REPEAT,
+        contacts_unique / REPEAT,
         stable / REPEAT
     );
 }
