@@ -214,8 +214,9 @@ impl PointGrid {
             return PointGrid {
                 cell,
                 first: [0; 3],
-                dims: [0; 3],
-                starts: vec![0],
+                // One empty cell, so `cell`'s clamp range is never empty.
+                dims: [1; 3],
+                starts: vec![0, 0],
                 order: Vec::new(),
             };
         }
@@ -267,7 +268,7 @@ impl PointGrid {
     fn cell(&self, p: &Point3<f64>) -> [usize; 3] {
         [0, 1, 2].map(|a| {
             let k = (p[a] / self.cell).floor() as i64 - self.first[a];
-            k.clamp(0, self.dims[a] as i64 - 1).max(0) as usize
+            k.clamp(0, (self.dims[a] as i64 - 1).max(0)) as usize
         })
     }
 
