@@ -65,17 +65,30 @@ pub fn body_penetration(object: &ObjectModel, body: &HandBody, stop_above: f64) 
     let [a1, a2, a3] = body.shape.semi_axes;
     let mut depth: f64 = 0.0;
     let mut any_inside = false;
-    object.for_points_in_box(&lo, &hi, |i| {
-        let p = inv * object.points[i];
-        if p.x.abs() >= a1 || p.y.abs() >= a2 || p.z.abs() >= a3 {
+    object.for_cells_in_box(&lo, &hi, |centre, r, idx| {
+        // A cell whose ball misses the body's box holds no point the test below would keep.
+        let c = inv * centre;
+        if c.x.abs() >= a1 + r || c.y.abs() >= a2 + r || c.z.abs() >= a3 + r {
             return true;
         }
-        let d = body.shape.radial_distance(&p);
-        if d < 0.0 {
-            any_inside = true;
-            depth = depth.max(-d);
+        for &i in idx {
+            let Some(q) = object.points.get(i as usize) else {
+                continue;
+            };
+            let p = inv * q;
+            if p.x.abs() >= a1 || p.y.abs() >= a2 || p.z.abs() >= a3 {
+                continue;
+            }
+            let d = body.shape.radial_distance(&p);
+            if d < 0.0 {
+                any_inside = true;
+                depth = depth.max(-d);
+                if depth > stop_above {
+                    return false;
+                }
+            }
         }
-        depth <= stop_above
+        true
     });
     if depth > stop_above {
         return depth;
@@ -97,15 +110,102 @@ pub fn body_contacts(object: &ObjectModel, body: &HandBody, distance: f64, out: 
     let (lo, hi) = body.aabb(distance);
     let inv = body.pose.inverse();
     let [a1, a2, a3] = body.shape.semi_axes;
-    object.for_points_in_box(&lo, &hi, |i| {
-        let p = inv * object.points[i];
-        // Outside the box grown by `distance` the Euclidean (hence radial) distance exceeds it.
-        if p.x.abs() > a1 + distance || p.y.abs() > a2 + distance || p.z.abs() > a3 + distance {
+    let (b1, b2, b3) = (a1 + distance, a2 + distance, a3 + distance);
+    object.for_cells_in_box(&lo, &hi, |centre, r, idx| {
+        let c = inv * centre;
+        if c.x.abs() > b1 + r || c.y.abs() > b2 + r || c.z.abs() > b3 + r {
             return true;
         }
-        if body.shape.radial_distance(&p) <= distance {
-            out.push(i as u32);
+        for &i in idx {
+            let Some(q) = object.points.get(i as usize) else {
+                continue;
+            };
+            let p = inv * q;
+            // Outside the box grown by `distance` the Euclidean (hence radial) distance
+            // exceeds it.
+            if p.x.abs() > b1 || p.y.abs() > b2 || p.z.abs() > b3 {
+                continue;
+            }
+            if body.shape.radial_distance(&p) <= distance {
+                out.push(i);
+            }
         }
         true
     });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::{Translation3, UnitQuaternion};
+
+    /// The grid prunes whole cells before testing points; depth and contacts must equal a
+    /// brute-force pass over every surface point (the definitions, with no grid at all).
+    #[test]
+    fn cell_pruning_matches_brute_force_over_every_point() {
+        let mesh = crate::mesh::primitives::cylinder(0.03, 0.16, 72, 48);
+        let object = ObjectModel::new(&mesh, 0.002).unwrap();
+        let mut state = 0x2545_F491_4F6C_DD1Du64;
+        let mut uniform = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (mut touching, mut penetrating) = (0, 0);
+        for _ in 0..200 {
+            let shape = SuperellipsoidShape {
+                semi_axes: [
+                    0.005 + 0.03 * uniform(),
+                    0.005 + 0.02 * uniform(),
+                    0.005 + 0.01 * uniform(),
+                ],
+                exponents: [0.3 + 1.5 * uniform(), 0.3 + 1.5 * uniform()],
+            };
+            let t = Translation3::new(
+                0.1 * uniform() - 0.05,
+                0.1 * uniform() - 0.05,
+                0.2 * uniform() - 0.02,
+            );
+            let axis = Vector3::new(uniform() - 0.5, uniform() - 0.5, uniform() - 0.5);
+            let r = UnitQuaternion::from_scaled_axis(axis * 6.0);
+            let body = HandBody {
+                link: 0,
+                pose: Isometry3::from_parts(t, r),
+                shape,
+            };
+            let inv = body.pose.inverse();
+            // Brute force: every point, no box, no grid.
+            let mut depth: f64 = 0.0;
+            let mut contacts = Vec::new();
+            for (i, q) in object.points.iter().enumerate() {
+                let d = shape.radial_distance(&(inv * q));
+                if d < 0.0 {
+                    depth = depth.max(-d);
+                }
+                if d <= 0.006 {
+                    contacts.push(i as u32);
+                }
+            }
+            let (dist, inside) = object.surface_distance(&Point3::from(t.vector));
+            if inside {
+                let [a1, a2, a3] = shape.semi_axes;
+                depth = depth.max(dist + a1.min(a2).min(a3));
+            }
+            let got = body_penetration(&object, &body, f64::INFINITY);
+            assert!((got - depth).abs() < 1e-15, "{got} vs {depth}");
+            let mut out = Vec::new();
+            body_contacts(&object, &body, 0.006, &mut out);
+            out.sort_unstable();
+            assert_eq!(out, contacts);
+            touching += usize::from(!contacts.is_empty());
+            penetrating += usize::from(depth > 0.0);
+        }
+        // The random bodies exercise both outcomes.
+        assert!(
+            touching > 20 && penetrating > 20,
+            "{touching} {penetrating}"
+        );
+        assert!(penetrating < 200);
+    }
 }
