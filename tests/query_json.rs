@@ -3,65 +3,25 @@
 //! `--via-service` returning the same grasps as the direct query, contacts and bodies included.
 
 use graspdb_query::{ClientOptions, QueryClient};
-use graspdb_schema::hand::{ContactZone, HandModel, Joint, Link, Preshape, Superellipsoid};
+use graspdb_schema::hand::HandModel;
 use graspdb_schema::ipc::{self, QueryRequest, Status};
 use graspdb_schema::store_records::GraspSet;
 use graspdb_schema::{BodyPose, BuildMetadata, BuildParameters, Contact, Grasp, ObjectRecord};
 use graspdb_schema::{Pose, StoredMesh, SCHEMA_VERSION};
 use graspdb_store::StoreWriter;
 use serde_json::Value;
-use std::collections::BTreeMap;
 use std::path::Path;
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
+
+#[path = "common/duo_hand.rs"]
+mod duo_hand;
 
 const BIN: &str = env!("CARGO_BIN_EXE_graspdb");
 const H: f64 = std::f64::consts::FRAC_1_SQRT_2;
 
 fn hand() -> HandModel {
-    let body = Superellipsoid {
-        semi_axes: [0.01, 0.01, 0.02],
-        exponents: [1.0, 1.0],
-        pose: Pose::IDENTITY,
-    };
-    HandModel {
-        name: "duo".into(),
-        description: String::new(),
-        root: "palm".into(),
-        links: vec![
-            Link {
-                name: "palm".into(),
-                bodies: vec![body.clone()],
-            },
-            Link {
-                name: "finger".into(),
-                bodies: vec![body],
-            },
-        ],
-        joints: vec![Joint {
-            name: "j0".into(),
-            parent: "palm".into(),
-            child: "finger".into(),
-            origin: Pose {
-                translation: [0.0, 0.0, 0.05],
-                rotation: [0.0, 0.0, 0.0, 1.0],
-            },
-            axis: [0.0, 1.0, 0.0],
-            limits: [-1.6, 1.6],
-            mimic: None,
-        }],
-        fingers: vec![],
-        preshapes: vec![Preshape {
-            name: "open".into(),
-            description: String::new(),
-            joints: BTreeMap::new(),
-        }],
-        contact_zone: ContactZone {
-            link: "finger".into(),
-            point: [0.0; 3],
-            palmar: [0.0, 0.0, -1.0],
-        },
-    }
+    duo_hand::duo_hand(&["open"])
 }
 
 /// The best grasp (stable, ε 0.2) has hand-checkable values; the others only vary.

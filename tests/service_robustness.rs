@@ -5,18 +5,20 @@
 
 use graspdb_query::service::MAX_CLIENTS;
 use graspdb_query::{ClientError, ClientOptions, QueryClient};
-use graspdb_schema::hand::{ContactZone, HandModel, Joint, Link, Preshape, Superellipsoid};
+use graspdb_schema::hand::HandModel;
 use graspdb_schema::ipc::{self, QueryRequest, RequestError, Status, NAME_LEN};
 use graspdb_schema::store_records::GraspSet;
 use graspdb_schema::{BuildMetadata, BuildParameters, Contact, Grasp, ObjectRecord, Pose};
 use graspdb_schema::{StoredMesh, SCHEMA_VERSION};
 use graspdb_store::StoreWriter;
 use serde_json::Value;
-use std::collections::BTreeMap;
 use std::path::Path;
 use std::process::{Child, Command, Output, Stdio};
 use std::sync::atomic::{AtomicU32, Ordering};
 use std::time::{Duration, Instant};
+
+#[path = "common/duo_hand.rs"]
+mod duo_hand;
 
 const BIN: &str = env!("CARGO_BIN_EXE_graspdb");
 
@@ -31,52 +33,7 @@ fn unique_service(tag: &str) -> String {
 
 /// A two-link hand with one body per link and two preshapes.
 fn hand() -> HandModel {
-    let body = Superellipsoid {
-        semi_axes: [0.01, 0.01, 0.02],
-        exponents: [1.0, 1.0],
-        pose: Pose::IDENTITY,
-    };
-    HandModel {
-        name: "duo".into(),
-        description: String::new(),
-        root: "palm".into(),
-        links: vec![
-            Link {
-                name: "palm".into(),
-                bodies: vec![body.clone()],
-            },
-            Link {
-                name: "finger".into(),
-                bodies: vec![body],
-            },
-        ],
-        joints: vec![Joint {
-            name: "j0".into(),
-            parent: "palm".into(),
-            child: "finger".into(),
-            origin: Pose {
-                translation: [0.0, 0.0, 0.05],
-                rotation: [0.0, 0.0, 0.0, 1.0],
-            },
-            axis: [0.0, 1.0, 0.0],
-            limits: [-1.6, 1.6],
-            mimic: None,
-        }],
-        fingers: vec![],
-        preshapes: ["open", "closed"]
-            .iter()
-            .map(|n| Preshape {
-                name: (*n).into(),
-                description: String::new(),
-                joints: BTreeMap::new(),
-            })
-            .collect(),
-        contact_zone: ContactZone {
-            link: "finger".into(),
-            point: [0.0; 3],
-            palmar: [0.0, 0.0, -1.0],
-        },
-    }
+    duo_hand::duo_hand(&["open", "closed"])
 }
 
 /// Deterministic grasps with varied qualities and poses; `salt` changes every value.
