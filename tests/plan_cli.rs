@@ -4,6 +4,8 @@
 //! sphere gets none, with the reason printed and exit status 0; a broken mesh is an error that
 //! names the file.
 
+#[path = "common/grasp_checks.rs"]
+mod grasp_checks;
 #[path = "common/penetration.rs"]
 mod penetration;
 
@@ -54,25 +56,6 @@ fn plan_json(mesh: &Path, preshape: &str) -> serde_json::Value {
     serde_json::from_slice(&out.stdout).unwrap()
 }
 
-/// ε of `grasp`'s contacts through `graspdb quality`, with the pipeline's torque centre and
-/// scale (`centre`, `rho`) given explicitly.
-fn quality_epsilon(dir: &Path, grasp: &serde_json::Value, centre: [f64; 3], rho: f64) -> f64 {
-    let f = dir.join(format!("contacts_{}.json", grasp["rank"]));
-    std::fs::write(&f, penetration::contacts_file_text(grasp)).unwrap();
-    let out = graspdb()
-        .args(["quality", "--json", "--torque-scale"])
-        .arg(rho.to_string())
-        .arg("--centre")
-        .arg(format!("{},{},{}", centre[0], centre[1], centre[2]))
-        .arg("--contacts")
-        .arg(&f)
-        .output()
-        .unwrap();
-    ok(&out);
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    v["epsilon"].as_f64().unwrap()
-}
-
 #[test]
 fn plan_cylinder_gives_stable_grasps_that_pass_the_independent_checks() {
     let dir = tempfile::tempdir().unwrap();
@@ -88,8 +71,7 @@ fn plan_cylinder_gives_stable_grasps_that_pass_the_independent_checks() {
     }
     assert_eq!(v["object"], "cylinder");
     assert_eq!(v["object_scale"], 1.0);
-    let grasps = v["grasps"].as_array().unwrap();
-    let stable: Vec<_> = grasps.iter().filter(|g| g["stable"] == true).collect();
+    let stable = grasp_checks::stable_grasps(&v);
     assert!(!stable.is_empty(), "no stable grasp: {}", v["reasons"]);
     let keys = [
         "rank",
@@ -135,7 +117,7 @@ fn plan_cylinder_gives_stable_grasps_that_pass_the_independent_checks() {
         assert!(penetration::deepest(&pushed, &points).0 > 0.0005);
         let eps = g["epsilon"].as_f64().unwrap();
         assert!(eps > 0.0);
-        let recomputed = quality_epsilon(dir.path(), g, centre, rho);
+        let recomputed = grasp_checks::quality_epsilon(dir.path(), g, centre, rho);
         assert!(recomputed > 0.0, "quality gives ε = {recomputed}");
         // Same contacts, same model: the same ε up to the mesh centroid's discretisation.
         assert!(
@@ -239,19 +221,9 @@ fn plan_paper_objects_give_verified_stable_grasps() {
         ok(&out);
         let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
         let scale = v["object_scale"].as_f64().unwrap();
-        let mesh = graspdb_builder::mesh::io::load_mesh(&path).unwrap().mesh;
-        let positions: Vec<[f64; 3]> = mesh
-            .positions
-            .iter()
-            .map(|p| [p.x * scale, p.y * scale, p.z * scale])
-            .collect();
-        let points = penetration::surface_points(&positions, &mesh.triangles, 0.0007);
-        let stable: Vec<_> = v["grasps"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .filter(|g| g["stable"] == true)
-            .collect();
+        let (positions, triangles) = grasp_checks::scaled_mesh(&path, scale);
+        let points = penetration::surface_points(&positions, &triangles, 0.0007);
+        let stable = grasp_checks::stable_grasps(&v);
         assert!(
             !stable.is_empty(),
             "{file}: no stable grasp: {}",

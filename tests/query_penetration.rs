@@ -3,6 +3,8 @@
 //! (tests/common/penetration.rs) against the object's own surface, and its ε recomputed by
 //! `graspdb quality` from the returned contacts is > 0.
 
+#[path = "common/grasp_checks.rs"]
+mod grasp_checks;
 #[path = "common/penetration.rs"]
 mod penetration;
 
@@ -25,29 +27,6 @@ fn ok(out: &Output) {
         String::from_utf8_lossy(&out.stdout),
         String::from_utf8_lossy(&out.stderr)
     );
-}
-
-/// Volume centroid and largest vertex distance from it of a closed, outward mesh (divergence
-/// theorem over the tetrahedra to the origin): the pipeline's torque centre and scale,
-/// computed here independently.
-fn centroid_and_radius(positions: &[[f64; 3]], triangles: &[[u32; 3]]) -> ([f64; 3], f64) {
-    let (mut vol, mut c) = (0.0, [0.0; 3]);
-    for t in triangles {
-        let [a, b, d] = t.map(|i| positions[i as usize]);
-        let v = (a[0] * (b[1] * d[2] - b[2] * d[1]) - a[1] * (b[0] * d[2] - b[2] * d[0])
-            + a[2] * (b[0] * d[1] - b[1] * d[0]))
-            / 6.0;
-        vol += v;
-        for k in 0..3 {
-            c[k] += v * (a[k] + b[k] + d[k]) / 4.0;
-        }
-    }
-    let c = c.map(|x| x / vol);
-    let rho = positions
-        .iter()
-        .map(|p| ((p[0] - c[0]).powi(2) + (p[1] - c[1]).powi(2) + (p[2] - c[2]).powi(2)).sqrt())
-        .fold(0.0, f64::max);
-    (c, rho)
 }
 
 #[test]
@@ -78,37 +57,14 @@ fn query_json_stable_grasps_of_the_demo_mug_pass_the_independent_checks() {
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let scale = v["object_scale"].as_f64().unwrap();
     // The object's surface as the file gives it, scaled as the store says (about the origin).
-    let mesh = graspdb_builder::mesh::io::load_mesh(&mug).unwrap().mesh;
-    let positions: Vec<[f64; 3]> = mesh
-        .positions
-        .iter()
-        .map(|p| [p.x * scale, p.y * scale, p.z * scale])
-        .collect();
-    let points = penetration::surface_points(&positions, &mesh.triangles, 0.0007);
-    let (centre, rho) = centroid_and_radius(&positions, &mesh.triangles);
-    let stable: Vec<_> = v["grasps"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .filter(|g| g["stable"] == true)
-        .collect();
+    let (positions, triangles) = grasp_checks::scaled_mesh(&mug, scale);
+    let points = penetration::surface_points(&positions, &triangles, 0.0007);
+    let (centre, rho) = grasp_checks::centroid_and_radius(&positions, &triangles);
+    let stable = grasp_checks::stable_grasps(&v);
     assert!(!stable.is_empty(), "no stable grasp in the store: {v}");
     for g in stable {
         penetration::assert_penetration_free(g, &points, 0.0005);
-        let f = dir.path().join(format!("contacts_{}.json", g["rank"]));
-        std::fs::write(&f, penetration::contacts_file_text(g)).unwrap();
-        let out = graspdb()
-            .args(["quality", "--json", "--torque-scale"])
-            .arg(rho.to_string())
-            .arg("--centre")
-            .arg(format!("{},{},{}", centre[0], centre[1], centre[2]))
-            .arg("--contacts")
-            .arg(&f)
-            .output()
-            .unwrap();
-        ok(&out);
-        let q: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-        let eps = q["epsilon"].as_f64().unwrap();
+        let eps = grasp_checks::quality_epsilon(dir.path(), g, centre, rho);
         assert!(eps > 0.0, "grasp {}: quality gives ε = {eps}", g["rank"]);
         let stored = g["epsilon"].as_f64().unwrap();
         assert!(
