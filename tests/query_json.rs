@@ -11,11 +11,13 @@ use graspdb_schema::{Pose, StoredMesh, SCHEMA_VERSION};
 use graspdb_store::StoreWriter;
 use serde_json::Value;
 use std::path::Path;
-use std::process::{Child, Command, Stdio};
+use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 #[path = "common/duo_hand.rs"]
 mod duo_hand;
+#[path = "common/json_close.rs"]
+mod json_close;
 
 const BIN: &str = env!("CARGO_BIN_EXE_graspdb");
 const H: f64 = std::f64::consts::FRAC_1_SQRT_2;
@@ -275,48 +277,12 @@ fn object_pose_moves_the_grasp_contacts_and_bodies_into_the_world() {
     );
 }
 
-/// A child process killed when dropped.
-struct Proc(Child);
-
-impl Drop for Proc {
-    fn drop(&mut self) {
-        let _ = self.0.kill();
-        let _ = self.0.wait();
-    }
-}
-
-fn close(a: &Value, b: &Value, path: &str) {
-    match (a, b) {
-        (Value::Number(x), Value::Number(y)) => {
-            let (x, y) = (x.as_f64().unwrap(), y.as_f64().unwrap());
-            // f32 through shared memory: ~6e-8 relative, plus the world transform in f32.
-            assert!(
-                (x - y).abs() <= 1e-5 * (1.0 + x.abs()),
-                "{path}: {x} vs {y}"
-            );
-        }
-        (Value::Array(x), Value::Array(y)) => {
-            assert_eq!(x.len(), y.len(), "{path}: lengths");
-            for (i, (p, q)) in x.iter().zip(y).enumerate() {
-                close(p, q, &format!("{path}[{i}]"));
-            }
-        }
-        (Value::Object(_), Value::Object(y)) => {
-            assert_eq!(keys(a), keys(b), "{path}: keys");
-            for k in keys(a) {
-                close(&a[k], &y[k], &format!("{path}.{k}"));
-            }
-        }
-        _ => assert_eq!(a, b, "{path}"),
-    }
-}
-
 #[test]
 fn via_service_json_equals_the_direct_json_with_contacts_and_bodies() {
     let dir = tempfile::tempdir().unwrap();
     write_store(dir.path());
     let service = format!("graspdb/test/{}/query_json", std::process::id());
-    let _server = Proc(
+    let _server = json_close::Proc(
         Command::new(BIN)
             .args(["serve", "--store"])
             .arg(dir.path())
@@ -370,7 +336,7 @@ fn via_service_json_equals_the_direct_json_with_contacts_and_bodies() {
         assert!(!g["contacts"].as_array().unwrap().is_empty());
         assert_eq!(g["bodies"].as_array().unwrap().len(), 2);
     }
-    close(&direct, &via, "$");
+    json_close::assert_close(&direct, &via, "$");
 }
 
 #[test]
@@ -381,7 +347,7 @@ fn via_service_refuses_to_join_records_of_another_generation() {
     write_store(other.path());
     write_store(other.path()); // generation 2: its grasp ids need not mean the same grasps
     let service = format!("graspdb/test/{}/query_json_gen", std::process::id());
-    let _server = Proc(
+    let _server = json_close::Proc(
         Command::new(BIN)
             .args(["serve", "--store"])
             .arg(served.path())

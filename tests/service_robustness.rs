@@ -19,6 +19,8 @@ use std::time::{Duration, Instant};
 
 #[path = "common/duo_hand.rs"]
 mod duo_hand;
+#[path = "common/json_close.rs"]
+mod json_close;
 
 const BIN: &str = env!("CARGO_BIN_EXE_graspdb");
 
@@ -136,18 +138,8 @@ fn write_store(dir: &Path, objects: usize, salt: f64) -> u64 {
     .unwrap()
 }
 
-/// A child process killed (SIGKILL) when dropped.
-struct Proc(Child);
-
-impl Drop for Proc {
-    fn drop(&mut self) {
-        let _ = self.0.kill();
-        let _ = self.0.wait();
-    }
-}
-
-fn serve(store: &Path, service: &str, wait: &str) -> Proc {
-    Proc(
+fn serve(store: &Path, service: &str, wait: &str) -> json_close::Proc {
+    json_close::Proc(
         Command::new(BIN)
             .args(["serve", "--store"])
             .arg(store)
@@ -216,32 +208,6 @@ fn query_args(store: &Path) -> Vec<String> {
         .map(String::from),
     );
     v
-}
-
-fn close(a: &Value, b: &Value, path: &str) {
-    match (a, b) {
-        (Value::Number(x), Value::Number(y)) => {
-            let (x, y) = (x.as_f64().unwrap(), y.as_f64().unwrap());
-            assert!(
-                (x - y).abs() <= 1e-5 * (1.0 + x.abs()),
-                "{path}: {x} vs {y}"
-            );
-        }
-        (Value::Array(x), Value::Array(y)) => {
-            assert_eq!(x.len(), y.len(), "{path}: lengths");
-            for (i, (p, q)) in x.iter().zip(y).enumerate() {
-                close(p, q, &format!("{path}[{i}]"));
-            }
-        }
-        (Value::Object(x), Value::Object(y)) => {
-            let keys = |m: &serde_json::Map<String, Value>| m.keys().cloned().collect::<Vec<_>>();
-            assert_eq!(keys(x), keys(y), "{path}: keys");
-            for (k, v) in x {
-                close(v, &y[k], &format!("{path}.{k}"));
-            }
-        }
-        _ => assert_eq!(a, b, "{path}"),
-    }
 }
 
 fn json_of(out: &Output) -> Value {
@@ -356,7 +322,7 @@ fn eight_client_processes_get_the_direct_query_results() {
         .collect();
     for ch in children {
         let via = json_of(&ch.wait_with_output().unwrap());
-        close(&direct, &via, "$");
+        json_close::assert_close(&direct, &via, "$");
     }
 }
 
