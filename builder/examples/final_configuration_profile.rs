@@ -14,9 +14,11 @@ use graspdb_builder::adjustment::{
 use graspdb_builder::collision::ObjectModel;
 use graspdb_builder::hand::kinematics::HandKinematics;
 use graspdb_builder::mesh::SurfaceMesh;
-use graspdb_builder::pipeline::{describe_hand_patch, describe_object, isometry_of};
+use graspdb_builder::pipeline::{
+    contact_pairs, describe_hand_patch, describe_object, friction_model, isometry_of,
+};
 use graspdb_builder::stability::contacts::hand_contacts;
-use graspdb_builder::stability::{grasp_quality, FrictionModel};
+use graspdb_builder::stability::grasp_quality;
 use graspdb_schema::params::BuildParameters;
 use graspdb_schema::HandModel;
 use nalgebra::{Point3, Vector3};
@@ -85,16 +87,8 @@ fn run(name: &str, mesh: &SurfaceMesh, kin: &HandKinematics, params: &BuildParam
             );
             t[3] += s.elapsed();
             let s = Instant::now();
-            let model = FrictionModel {
-                mu: st.friction,
-                edges: st.cone_edges,
-                torque_scale: object.max_radius.max(1e-9),
-                centre: object.centroid,
-            };
-            let pairs: Vec<_> = contacts
-                .iter()
-                .map(|c| (Point3::from(c.point), Vector3::from(c.normal)))
-                .collect();
+            let model = friction_model(params, &object);
+            let pairs = contact_pairs(&contacts);
             let mut uniq: Vec<[u64; 3]> = pairs
                 .iter()
                 .map(|(p, _)| [p.x.to_bits(), p.y.to_bits(), p.z.to_bits()])

@@ -13,7 +13,7 @@ use crate::adjustment::{
 use crate::collision::ObjectModel;
 use crate::stability::contacts::hand_contacts;
 use crate::stability::{grasp_quality, FrictionModel};
-use graspdb_schema::grasp::{BodyPose, Grasp, HandPlacement};
+use graspdb_schema::grasp::{BodyPose, Contact, Grasp, HandPlacement};
 use graspdb_schema::params::BuildParameters;
 use graspdb_schema::Pose;
 use nalgebra::{Isometry3, Point3, Quaternion, Translation3, UnitQuaternion, Vector3};
@@ -65,6 +65,26 @@ pub fn pose_of(iso: &Isometry3<f64>) -> Pose {
     }
 }
 
+/// The friction model of the build parameters for `object`: μ and cone edges from
+/// `params.stability`, torque scaled by the object's largest vertex distance from its volume
+/// centroid, about that centroid (as GraspIt does).
+pub fn friction_model(params: &BuildParameters, object: &ObjectModel) -> FrictionModel {
+    FrictionModel {
+        mu: params.stability.friction,
+        edges: params.stability.cone_edges,
+        torque_scale: object.max_radius.max(1e-9),
+        centre: object.centroid,
+    }
+}
+
+/// Contacts as the (point, outward normal) pairs the wrench hull takes.
+pub fn contact_pairs(contacts: &[Contact]) -> Vec<(Point3<f64>, Vector3<f64>)> {
+    contacts
+        .iter()
+        .map(|c| (Point3::from(c.point), Vector3::from(c.normal)))
+        .collect()
+}
+
 /// One placement → one grasp (stable or not), or the reason it has none.
 pub fn final_configuration(
     hand: &impl ArticulatedHand,
@@ -104,17 +124,8 @@ pub fn final_configuration(
         st.contact_distance,
         st.contacts_per_link as usize,
     );
-    let model = FrictionModel {
-        mu: st.friction,
-        edges: st.cone_edges,
-        torque_scale: object.max_radius.max(1e-9),
-        centre: object.centroid,
-    };
-    let pairs: Vec<_> = contacts
-        .iter()
-        .map(|c| (Point3::from(c.point), Vector3::from(c.normal)))
-        .collect();
-    let q = grasp_quality(&pairs, &model).map_err(|e| Rejection::Quality(e.to_string()))?;
+    let q = grasp_quality(&contact_pairs(&contacts), &friction_model(params, object))
+        .map_err(|e| Rejection::Quality(e.to_string()))?;
     Ok(Grasp {
         preshape: preshape.0.to_string(),
         placement_rank: candidate.rank,
