@@ -1,5 +1,8 @@
 //! `graspdb list --json` and `graspdb merge` against stores written through the store API.
 
+#[path = "common/test_records.rs"]
+mod test_records;
+
 use graspdb_schema::hand::{ContactZone, Link, Preshape};
 use graspdb_schema::store_records::GraspSet;
 use graspdb_schema::*;
@@ -55,19 +58,14 @@ fn write_store(dir: &Path, objects: &[(&str, f64, usize, usize)]) {
     w.put_hand(&hand()).unwrap();
     for &(name, scale, n, s) in objects {
         let rec = ObjectRecord {
-            name: name.into(),
             file: format!("{name}.off"),
-            mesh_hash: 1,
             object_scale: scale,
-            friction: 0.5,
             vertex_count: 3,
             face_count: 1,
             area: 0.5,
-            volume: 0.0,
             closed: false,
-            descriptors: 0,
-            warnings: vec![],
             input_hash: 2,
+            ..test_records::object_record(name)
         };
         w.put_object(&rec, &StoredMesh::default(), &[]).unwrap();
         let set = GraspSet {
@@ -81,21 +79,12 @@ fn write_store(dir: &Path, objects: &[(&str, f64, usize, usize)]) {
         w.put_results(&set, &[]).unwrap();
     }
     w.commit(&BuildMetadata {
-        schema_version: SCHEMA_VERSION,
-        builder_version: "test".into(),
-        parameters: BuildParameters::default(),
-        hands: vec![("sah".into(), vec!["paper_open".into()])],
-        shard: None,
-        started_unix: 0,
-        finished_unix: 0,
-        wall_seconds: 0.0,
-        stages: vec![],
         units_built: 1,
-        units_skipped: 0,
         failed: vec![FailedInput {
             file: "broken.stl".into(),
             reason: "truncated".into(),
         }],
+        ..test_records::metadata(&[("sah", &["paper_open"])])
     })
     .unwrap();
 }

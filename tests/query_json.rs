@@ -6,8 +6,8 @@ use graspdb_query::{ClientOptions, QueryClient};
 use graspdb_schema::hand::HandModel;
 use graspdb_schema::ipc::{self, QueryRequest, Status};
 use graspdb_schema::store_records::GraspSet;
-use graspdb_schema::{BodyPose, BuildMetadata, BuildParameters, Contact, Grasp, ObjectRecord};
-use graspdb_schema::{Pose, StoredMesh, SCHEMA_VERSION};
+use graspdb_schema::{BodyPose, Contact, Grasp, ObjectRecord};
+use graspdb_schema::{Pose, StoredMesh};
 use graspdb_store::StoreWriter;
 use serde_json::Value;
 use std::path::Path;
@@ -18,6 +18,8 @@ use std::time::{Duration, Instant};
 mod duo_hand;
 #[path = "common/json_close.rs"]
 mod json_close;
+#[path = "common/test_records.rs"]
+mod test_records;
 
 const BIN: &str = env!("CARGO_BIN_EXE_graspdb");
 const H: f64 = std::f64::consts::FRAC_1_SQRT_2;
@@ -91,19 +93,8 @@ fn write_store(dir: &Path) {
     w.put_hand(&h).unwrap();
     w.put_object(
         &ObjectRecord {
-            name: "cube".into(),
-            file: "cube.obj".into(),
-            mesh_hash: 1,
             object_scale: 0.5,
-            friction: 0.5,
-            vertex_count: 0,
-            face_count: 0,
-            area: 0.0,
-            volume: 0.0,
-            closed: true,
-            descriptors: 0,
-            warnings: vec![],
-            input_hash: 1,
+            ..test_records::object_record("cube")
         },
         &StoredMesh::default(),
         &[],
@@ -121,21 +112,8 @@ fn write_store(dir: &Path) {
         &[],
     )
     .unwrap();
-    w.commit(&BuildMetadata {
-        schema_version: SCHEMA_VERSION,
-        builder_version: "test".into(),
-        parameters: BuildParameters::default(),
-        hands: vec![("duo".into(), vec!["open".into()])],
-        shard: None,
-        started_unix: 0,
-        finished_unix: 0,
-        wall_seconds: 0.0,
-        stages: vec![],
-        units_built: 0,
-        units_skipped: 0,
-        failed: vec![],
-    })
-    .unwrap();
+    w.commit(&test_records::metadata(&[("duo", &["open"])]))
+        .unwrap();
 }
 
 fn query(store: &Path, extra: &[&str]) -> Value {

@@ -1,6 +1,9 @@
 //! `graspdb render` and `graspdb export` end to end: a known scene checked against the
 //! camera model, re-read exports, and clear errors for bad options.
 
+#[path = "common/test_records.rs"]
+mod test_records;
+
 use graspdb_builder::scene::primitives::uv_sphere;
 use graspdb_schema::hand::{ContactZone, Link, Preshape};
 use graspdb_schema::store_records::GraspSet;
@@ -178,19 +181,13 @@ fn ball_store(dir: &Path) -> PathBuf {
         normals: m.normals.iter().map(|n| [n.x, n.y, n.z]).collect(),
     };
     let record = ObjectRecord {
-        name: "ball".into(),
         file: "ball.off".into(),
-        mesh_hash: 1,
-        object_scale: 1.0,
-        friction: 0.5,
         vertex_count: m.positions.len() as u32,
         face_count: m.triangles.len() as u32,
         area: m.area(),
         volume: m.signed_volume(),
-        closed: true,
-        descriptors: 0,
-        warnings: vec![],
         input_hash: 2,
+        ..test_records::object_record("ball")
     };
     let grasps = (0..3)
         .map(|i| {
@@ -227,18 +224,8 @@ fn ball_store(dir: &Path) -> PathBuf {
     w.put_object(&record, &mesh, &[]).unwrap();
     w.put_results(&set, &[]).unwrap();
     w.commit(&BuildMetadata {
-        schema_version: SCHEMA_VERSION,
-        builder_version: "test".into(),
-        parameters: BuildParameters::default(),
-        hands: vec![("paddle".into(), vec!["flat".into()])],
-        shard: None,
-        started_unix: 0,
-        finished_unix: 0,
-        wall_seconds: 0.0,
-        stages: vec![],
         units_built: 1,
-        units_skipped: 0,
-        failed: vec![],
+        ..test_records::metadata(&[("paddle", &["flat"])])
     })
     .unwrap();
     store

@@ -8,7 +8,7 @@ use graspdb_query::{ClientError, ClientOptions, QueryClient};
 use graspdb_schema::hand::HandModel;
 use graspdb_schema::ipc::{self, QueryRequest, RequestError, Status, NAME_LEN};
 use graspdb_schema::store_records::GraspSet;
-use graspdb_schema::{BuildMetadata, BuildParameters, Contact, Grasp, ObjectRecord, Pose};
+use graspdb_schema::{Contact, Grasp, ObjectRecord, Pose};
 use graspdb_schema::{StoredMesh, SCHEMA_VERSION};
 use graspdb_store::StoreWriter;
 use serde_json::Value;
@@ -21,6 +21,8 @@ use std::time::{Duration, Instant};
 mod duo_hand;
 #[path = "common/json_close.rs"]
 mod json_close;
+#[path = "common/test_records.rs"]
+mod test_records;
 
 const BIN: &str = env!("CARGO_BIN_EXE_graspdb");
 
@@ -88,19 +90,9 @@ fn write_store(dir: &Path, objects: usize, salt: f64) -> u64 {
         let name = format!("thing{o}");
         w.put_object(
             &ObjectRecord {
-                name: name.clone(),
-                file: format!("{name}.obj"),
                 mesh_hash: o as u64,
-                object_scale: 1.0,
-                friction: 0.5,
-                vertex_count: 0,
-                face_count: 0,
-                area: 0.0,
-                volume: 0.0,
-                closed: true,
-                descriptors: 0,
-                warnings: vec![],
                 input_hash: o as u64,
+                ..test_records::object_record(&name)
             },
             &StoredMesh::default(),
             &[],
@@ -121,21 +113,8 @@ fn write_store(dir: &Path, objects: usize, salt: f64) -> u64 {
             .unwrap();
         }
     }
-    w.commit(&BuildMetadata {
-        schema_version: SCHEMA_VERSION,
-        builder_version: "test".into(),
-        parameters: BuildParameters::default(),
-        hands: vec![(h.name.clone(), vec!["open".into(), "closed".into()])],
-        shard: None,
-        started_unix: 0,
-        finished_unix: 0,
-        wall_seconds: 0.0,
-        stages: vec![],
-        units_built: 0,
-        units_skipped: 0,
-        failed: vec![],
-    })
-    .unwrap()
+    w.commit(&test_records::metadata(&[("duo", &["open", "closed"])]))
+        .unwrap()
 }
 
 fn serve(store: &Path, service: &str, wait: &str) -> json_close::Proc {
