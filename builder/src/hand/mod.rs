@@ -10,6 +10,7 @@
 //! Frames: everything is in the hand root frame ("root ← link"), SI units.
 
 pub mod contact_zone;
+pub mod fitting;
 pub mod hand_mesh;
 pub mod kinematics;
 pub mod marching;
