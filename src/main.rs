@@ -6,6 +6,7 @@ use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
 mod cmd;
+mod progress;
 
 /// A database of enveloping grasps for multi-fingered robot hands (Li, Saut et al. 2011),
 /// built offline and served over iceoryx2 shared memory.

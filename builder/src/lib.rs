@@ -1,15 +1,14 @@
 //! The graspdb geometry pipeline, after Li, Saut, Cortés, Siméon and Sidobre, "Finding
-//! Enveloping Grasps by Matching Continuous Surfaces" (2011), and the batch build driver.
+//! Enveloping Grasps by Matching Continuous Surfaces" (2011). Geometry only: no store I/O and
+//! no printing (the batch driver that writes stores lives in `graspdb-app`).
 //!
 //! Stages, in pipeline order: [`hand`] (superellipsoid hand model → closed hand mesh),
 //! [`mesh`] (object mesh input, clean-up, sampling), [`geodesic`] (fast marching, geodesic
 //! circles), [`descriptor`] (QSD shape index, symmetry distance), [`matching`] (filters,
 //! dissimilarity, placements), [`collision`], [`adjustment`] (penetration-free configuration),
-//! [`stability`] (contacts, Ferrari–Canny ε), [`scene`] (export and render) and [`build`] (the
-//! batch driver over objects × hands × preshapes).
+//! [`stability`] (contacts, Ferrari–Canny ε) and [`scene`] (export and render).
 
 pub mod adjustment;
-pub mod build;
 pub mod collision;
 pub mod descriptor;
 pub mod geodesic;

@@ -1,6 +1,9 @@
-//! `graspdb build`: build or update a grasp store (see `graspdb_builder::build`).
+//! `graspdb build`: build or update a grasp store (see `graspdb_app::build`).
 
-use graspdb_builder::build::{geometry::GeometryStages, run_build, shard::Shard, BuildOptions};
+use crate::progress::TerminalProgress;
+use graspdb_app::build::{
+    geometry::GeometryStages, run_build_reporting, shard::Shard, BuildOptions,
+};
 use graspdb_schema::BuildParameters;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -94,12 +97,13 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         longest_side: a.longest_side,
         shard: a.shard,
         keep: a.keep,
-        progress: true,
         checkpoint_every: a.checkpoint_every,
     };
+    let progress = TerminalProgress::default();
+    let build = || run_build_reporting(&opts, &GeometryStages, &progress);
     let s = match &pool {
-        Some(pool) => pool.install(|| run_build(&opts, &GeometryStages))?,
-        None => run_build(&opts, &GeometryStages)?,
+        Some(pool) => pool.install(build)?,
+        None => build()?,
     };
     println!(
         "generation {}: {} objects ({} unchanged), {} units built, {} skipped, {} grasps ({} stable), {} failed, {:.2} s",

@@ -3,8 +3,8 @@
 
 mod build_common;
 use build_common::*;
-use graspdb_builder::build::run_build;
-use graspdb_builder::build::stages::{PlanOutput, PreparedObject, ScaleSpec, Stages};
+use graspdb_app::build::run_build;
+use graspdb_app::build::stages::{PlanOutput, PreparedObject, ScaleSpec, Stages};
 use graspdb_schema::store_records::HandPatchRecord;
 use graspdb_schema::{BuildParameters, HandModel, PatchDescriptor};
 use graspdb_store::Store;

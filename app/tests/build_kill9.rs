@@ -9,7 +9,7 @@
 
 mod build_common;
 use build_common::*;
-use graspdb_builder::build::run_build;
+use graspdb_app::build::run_build;
 use graspdb_store::Store;
 use std::path::{Path, PathBuf};
 use std::process::Command;

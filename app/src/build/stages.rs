@@ -6,7 +6,7 @@
 //! logic plug in small deterministic stages. Every method returns a plain `String` reason on
 //! failure: the driver records it against the input file and carries on.
 
-use crate::mesh::SurfaceMesh;
+use graspdb_builder::mesh::SurfaceMesh;
 use graspdb_schema::store_records::HandPatchRecord;
 use graspdb_schema::{BuildParameters, Grasp, HandModel, HandPlacement, PatchDescriptor};
 use std::path::Path;

@@ -1,4 +1,4 @@
-//! [`GeometryStages`]: the real pipeline behind the build driver.
+//! [`GeometryStages`]: the real pipeline (`graspdb-builder`) behind the build driver.
 //!
 //! Mesh input goes through `mesh::io` (every format, clean-up) and `mesh::scale`; object
 //! descriptors through `pipeline::describe_object`; the hand patch through
@@ -6,10 +6,10 @@
 //! `pipeline::plan_with_descriptors`, so that stored descriptors and hand patches are reused.
 
 use super::stages::{PlanOutput, PreparedObject, ScaleSpec, Stages};
-use crate::hand::kinematics::HandKinematics;
-use crate::mesh::io::{load_mesh_bytes, MeshFormat};
-use crate::mesh::scale::scale_to_longest_side;
-use crate::pipeline;
+use graspdb_builder::hand::kinematics::HandKinematics;
+use graspdb_builder::mesh::io::{load_mesh_bytes, MeshFormat};
+use graspdb_builder::mesh::scale::scale_to_longest_side;
+use graspdb_builder::pipeline;
 use graspdb_schema::store_records::HandPatchRecord;
 use graspdb_schema::{BuildParameters, HandModel, PatchDescriptor};
 use std::path::Path;

@@ -3,7 +3,7 @@
 
 mod build_common;
 use build_common::*;
-use graspdb_builder::build::{run_build, shard::Shard};
+use graspdb_app::build::{run_build, shard::Shard};
 use graspdb_store::Store;
 
 #[test]

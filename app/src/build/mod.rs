@@ -3,9 +3,10 @@
 //! [`run_build`] collects the inputs ([`inputs`]), keeps this shard's objects ([`shard`]),
 //! opens a new generation with [`graspdb_store::StoreWriter`] (seeded with the previous
 //! generation's records), computes what changed and commits. The geometry comes through the
-//! [`stages::Stages`] trait, so this module is about scheduling and bookkeeping only; it talks
-//! to the store directly (builder depends on `graspdb-store`; the store knows nothing of the
-//! builder).
+//! [`stages::Stages`] trait ([`geometry::GeometryStages`] is `graspdb-builder`'s pipeline), so
+//! this module is about scheduling and bookkeeping only; it talks to the store directly (the
+//! builder knows nothing of the store, the store nothing of the builder). Progress goes to a
+//! [`progress::Progress`]; the driver prints nothing.
 //!
 //! Incremental rules (all hashes FNV-1a 64, [`graspdb_store::hash`]):
 //! * object: `H(mesh file bytes, scale spec, sampling + geodesic parameters)`; an object whose
@@ -34,7 +35,7 @@ pub mod progress;
 pub mod shard;
 pub mod stages;
 
-use crate::mesh::SurfaceMesh;
+use graspdb_builder::mesh::SurfaceMesh;
 use graspdb_schema::store_records::{GraspSet, StageTiming};
 use graspdb_schema::{
     BuildMetadata, BuildParameters, FailedInput, HandModel, ObjectRecord, PatchDescriptor,
@@ -43,7 +44,7 @@ use graspdb_schema::{
 use graspdb_store::hash::{hash_value, Fnv64};
 use graspdb_store::{StoreError, StoreWriter};
 use nalgebra::Point3;
-use progress::Progress;
+use progress::{NoProgress, Progress};
 use rayon::prelude::*;
 use shard::Shard;
 use stages::{PreparedObject, ScaleSpec, Stages};
@@ -73,8 +74,6 @@ pub struct BuildOptions {
     pub shard: Option<Shard>,
     /// Generations kept after commit.
     pub keep: usize,
-    /// Show progress (bar or lines); `false` for library use and tests.
-    pub progress: bool,
     /// Commit a generation after every this many objects (in input order), so that a build
     /// killed late resumes from the last checkpoint; `None` or 0: commit only at the end.
     pub checkpoint_every: Option<usize>,
@@ -463,9 +462,19 @@ fn load_hands(
     Ok(jobs)
 }
 
-/// Runs one build (see the module docs). Per-object failures are in the summary's `failed`;
-/// the `Err` cases stop the whole build before anything is published.
+/// Runs one build (see the module docs) without reporting progress. Per-object failures are
+/// in the summary's `failed`; the `Err` cases stop the whole build before anything is
+/// published.
 pub fn run_build(opts: &BuildOptions, stages: &dyn Stages) -> Result<BuildSummary, BuildError> {
+    run_build_reporting(opts, stages, &NoProgress)
+}
+
+/// [`run_build`], reporting each finished object and checkpoint to `progress`.
+pub fn run_build_reporting(
+    opts: &BuildOptions,
+    stages: &dyn Stages,
+    progress: &dyn Progress,
+) -> Result<BuildSummary, BuildError> {
     let wall = Instant::now();
     let started_unix = now_unix();
     let timings = Timings::default();
@@ -558,11 +567,7 @@ pub fn run_build(opts: &BuildOptions, stages: &dyn Stages) -> Result<BuildSummar
         work.push((file.clone(), name, scale, friction));
     }
 
-    let progress = if opts.progress {
-        Progress::auto(work.len() as u64)
-    } else {
-        Progress::Quiet
-    };
+    progress.start(work.len() as u64);
     let done = AtomicU64::new(0);
     let (grasps, stable) = (AtomicU64::new(0), AtomicU64::new(0));
     // Objects are built in chunks of `checkpoint_every` (in input order, each chunk in
@@ -653,6 +658,7 @@ pub fn run_build(opts: &BuildOptions, stages: &dyn Stages) -> Result<BuildSummar
         if ci + 1 < chunks.len() && changed {
             let meta = metadata(&failed, timings.snapshot(), units_built, units_skipped);
             let g = writer.commit(&meta)?;
+            progress.checkpoint(g, done.load(Ordering::Relaxed));
             tracing::info!(
                 "checkpoint: generation {g} after {} objects",
                 done.load(Ordering::Relaxed)

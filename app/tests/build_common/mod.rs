@@ -4,7 +4,7 @@
 //! known exactly. Calls are counted to check what the incremental build recomputes.
 #![allow(dead_code)]
 
-use graspdb_builder::build::stages::{PlanOutput, PreparedObject, ScaleSpec, Stages};
+use graspdb_app::build::stages::{PlanOutput, PreparedObject, ScaleSpec, Stages};
 use graspdb_builder::mesh::SurfaceMesh;
 use graspdb_schema::store_records::HandPatchRecord;
 use graspdb_schema::*;
@@ -256,8 +256,8 @@ pub fn fixture(root: &Path, n: usize) -> (std::path::PathBuf, std::path::PathBuf
     (objects, hand)
 }
 
-pub fn options(store: &Path, objects: &Path, hand: &Path) -> graspdb_builder::build::BuildOptions {
-    graspdb_builder::build::BuildOptions {
+pub fn options(store: &Path, objects: &Path, hand: &Path) -> graspdb_app::build::BuildOptions {
+    graspdb_app::build::BuildOptions {
         store: store.to_path_buf(),
         objects: vec![objects.to_path_buf()],
         hands: vec![hand.to_path_buf()],
@@ -267,7 +267,6 @@ pub fn options(store: &Path, objects: &Path, hand: &Path) -> graspdb_builder::bu
         longest_side: None,
         shard: None,
         keep: 2,
-        progress: false,
         checkpoint_every: None,
     }
 }
