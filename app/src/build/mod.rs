@@ -131,16 +131,7 @@ impl Timings {
             .collect()
     }
     fn into_vec(self) -> Vec<StageTiming> {
-        self.0
-            .into_inner()
-            .unwrap_or_default()
-            .into_iter()
-            .map(|(stage, (seconds, items))| StageTiming {
-                stage: stage.to_string(),
-                seconds,
-                items,
-            })
-            .collect()
+        self.snapshot()
     }
 }
 
