@@ -2,7 +2,7 @@
 //! the world frame by `--object-pose`, checked against hand-computed transforms), and
 //! `--via-service` returning the same grasps as the direct query, contacts and bodies included.
 
-use graspdb_query::{ClientOptions, QueryClient};
+use graspdb_client::{ClientOptions, QueryClient};
 use graspdb_schema::hand::HandModel;
 use graspdb_schema::ipc::{self, QueryRequest, Status};
 use graspdb_schema::store_records::GraspSet;

@@ -3,8 +3,8 @@
 //! store API. Every test uses its own service name (pid + counter) and store directory, so the
 //! tests run in parallel.
 
-use graspdb_query::service::MAX_CLIENTS;
-use graspdb_query::{ClientError, ClientOptions, QueryClient};
+use graspdb_client::service::MAX_CLIENTS;
+use graspdb_client::{ClientError, ClientOptions, QueryClient};
 use graspdb_schema::hand::HandModel;
 use graspdb_schema::ipc::{self, QueryRequest, RequestError, Status, NAME_LEN};
 use graspdb_schema::store_records::GraspSet;
@@ -476,7 +476,7 @@ fn serve_exits_cleanly_on_sigint_and_sigterm_in_every_wait_mode() {
             let mut c = client(&service, 2000);
             wait_ready(&mut c);
         } // the client's ports and node are gone: only the server holds the endpoint now
-        assert!(graspdb_query::service::endpoint_exists(&service).unwrap());
+        assert!(graspdb_client::service::endpoint_exists(&service).unwrap());
         signal(&child, sig);
         let start = Instant::now();
         let status = loop {
@@ -497,7 +497,7 @@ fn serve_exits_cleanly_on_sigint_and_sigterm_in_every_wait_mode() {
             "{wait}/{name}: no shutdown log line: {err}"
         );
         assert!(
-            !graspdb_query::service::endpoint_exists(&service).unwrap(),
+            !graspdb_client::service::endpoint_exists(&service).unwrap(),
             "{wait}/{name}: the endpoint's services were left behind"
         );
     }

@@ -9,8 +9,8 @@
 //! The request is the benchmark's: k = 10, stable only, the object rotated and shifted, a 100°
 //! approach cone about the world −z axis.
 
+use graspdb_client::{ClientOptions, QueryClient, WaitMode};
 use graspdb_query::bench::{percentile_us, stats};
-use graspdb_query::{ClientOptions, QueryClient, WaitMode};
 use graspdb_schema::ipc::{self, QueryRequest, Status, FLAG_APPROACH_CONE, FLAG_STABLE_ONLY};
 use std::time::{Duration, Instant};
 
@@ -26,7 +26,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let service = args
         .get(4)
         .map(String::as_str)
-        .unwrap_or(graspdb_query::service::DEFAULT_SERVICE);
+        .unwrap_or(graspdb_client::service::DEFAULT_SERVICE);
 
     let mut req = QueryRequest::new(0, object, 10).ok_or("object name too long")?;
     req.hand = ipc::write_name(hand).ok_or("hand name too long")?;

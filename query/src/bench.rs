@@ -5,11 +5,12 @@
 //! Clients are threads of one process, each with its own iceoryx2 node and ports; the round
 //! trip crosses shared memory exactly as between processes.
 
-use crate::client::{ClientOptions, QueryClient};
 use crate::index::{GraspIndex, GraspSet, IndexInput, ObjectInfo};
-use crate::server::{QueryServer, ServerOptions, WaitMode};
+use crate::server::{QueryServer, ServerOptions};
 use crate::source::{build_index, IndexSource, SourceError};
 use crate::uds::{UdsClient, UdsRequest, UdsServer};
+use graspdb_client::WaitMode;
+use graspdb_client::{ClientOptions, QueryClient};
 use graspdb_schema::hand::{ContactZone, HandModel, Joint, Link, Preshape};
 use graspdb_schema::ipc::{self, QueryRequest, Status, FLAG_APPROACH_CONE, FLAG_STABLE_ONLY};
 use graspdb_schema::{Contact, Grasp, Pose};
@@ -39,7 +40,7 @@ pub enum BenchError {
     #[error("server: {0}")]
     Server(#[from] crate::server::ServerError),
     #[error("client: {0}")]
-    Client(#[from] crate::client::ClientError),
+    Client(#[from] graspdb_client::ClientError),
     #[error("uds: {0}")]
     Uds(#[from] crate::uds::UdsError),
     #[error("the index has no (object, hand) pair with grasps to query")]

@@ -13,7 +13,8 @@
 
 use crate::answer::answer;
 use crate::index::GraspIndex;
-use crate::service::{self, Ipc, ServiceError, Wake};
+use graspdb_client::service::{self, Ipc, ServiceError, Wake};
+use graspdb_client::WaitMode;
 use graspdb_schema::ipc::{QueryReply, QueryRequest, FLAG_NOTIFY_REPLY};
 use iceoryx2::node::Node;
 use iceoryx2::port::listener::Listener;
@@ -24,40 +25,6 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
-
-/// How a peer waits for the other side.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum WaitMode {
-    /// Busy-poll.
-    #[default]
-    Spin,
-    /// Sleep on an iceoryx2 event until woken.
-    Block,
-    /// Spin for a while, then block.
-    Hybrid,
-}
-
-impl std::str::FromStr for WaitMode {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        match s {
-            "spin" => Ok(WaitMode::Spin),
-            "block" => Ok(WaitMode::Block),
-            "hybrid" => Ok(WaitMode::Hybrid),
-            _ => Err(format!("unknown wait mode `{s}` (spin, block or hybrid)")),
-        }
-    }
-}
-
-impl std::fmt::Display for WaitMode {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(match self {
-            WaitMode::Spin => "spin",
-            WaitMode::Block => "block",
-            WaitMode::Hybrid => "hybrid",
-        })
-    }
-}
 
 /// Server settings.
 #[derive(Debug, Clone)]

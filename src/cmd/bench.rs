@@ -2,9 +2,10 @@
 //! the same requests and payload, in the same run.
 
 use anyhow::Context;
+use graspdb_client::WaitMode;
 use graspdb_query::bench::{self, LatencyStats, Reload, ReloadStats, Tuning, Window};
 use graspdb_query::source::{build_index, IndexSource, StoreSource};
-use graspdb_query::{GraspIndex, WaitMode};
+use graspdb_query::GraspIndex;
 use serde_json::json;
 use std::path::PathBuf;
 use std::process::ExitCode;

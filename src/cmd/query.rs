@@ -9,9 +9,9 @@
 //! reply's `grasp_id` (protocol version 2), for the same store generation only.
 
 use anyhow::{bail, Context};
+use graspdb_client::{ClientOptions, QueryClient};
 use graspdb_query::index::{GraspIndex, Query};
 use graspdb_query::source::input_from_store;
-use graspdb_query::{ClientOptions, QueryClient};
 use graspdb_schema::hand::HandModel;
 use graspdb_schema::ipc::{self, QueryRequest, Status, FLAG_APPROACH_CONE, FLAG_STABLE_ONLY};
 use graspdb_schema::json::{GraspJson, GraspsJson};
@@ -77,7 +77,7 @@ pub struct Args {
     #[arg(long)]
     via_service: bool,
     /// Service name, with --via-service.
-    #[arg(long, default_value = graspdb_query::service::DEFAULT_SERVICE, requires = "via_service")]
+    #[arg(long, default_value = graspdb_client::service::DEFAULT_SERVICE, requires = "via_service")]
     service: String,
     /// With --via-service: send the query this many times and print the last reply (a load
     /// generator for smoke tests).

@@ -2,8 +2,9 @@
 //! server over the current store generation, reloading when a new generation appears.
 
 use anyhow::Context;
+use graspdb_client::WaitMode;
 use graspdb_query::source::{build_index, spawn_reloader, StoreSource};
-use graspdb_query::{QueryServer, ServerOptions, WaitMode};
+use graspdb_query::{QueryServer, ServerOptions};
 use graspdb_store::{Store, StoreError};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -17,7 +18,7 @@ pub struct Args {
     #[arg(long)]
     store: PathBuf,
     /// iceoryx2 service name of the endpoint.
-    #[arg(long, default_value = graspdb_query::service::DEFAULT_SERVICE)]
+    #[arg(long, default_value = graspdb_client::service::DEFAULT_SERVICE)]
     service: String,
     /// How the server waits for requests: `spin` (lowest latency, one core busy), `block`
     /// (sleeps until a block/hybrid client wakes it), `hybrid` (spins briefly, then blocks).

@@ -1,5 +1,5 @@
 //! Regression test: a reply that arrives just before the server drops the request (which it
-//! does right after sending) must be taken, not mistaken for a dead server. Session 1's client
+//! does right after sending) must be taken, not mistaken for a dead server. An earlier client
 //! checked `PendingResponse::is_connected()` after an empty `receive()`, so a reply landing in
 //! between made it reconnect and resend (a multi-millisecond stall) or fail with `NoServer`.
 //!
@@ -11,9 +11,9 @@
 //! no-reconnect invariant, not the race itself. The fix is argued from iceoryx2's documented
 //! `is_connected` semantics (see the comment at the check in `client.rs`).
 
-use graspdb_query::service;
-use graspdb_query::{ClientOptions, QueryClient};
-use graspdb_schema::ipc::{QueryReply, QueryRequest, Status};
+use graspdb_client::ipc::{QueryReply, QueryRequest, Status};
+use graspdb_client::service;
+use graspdb_client::{ClientOptions, QueryClient};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::Duration;

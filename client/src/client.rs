@@ -6,8 +6,8 @@
 //! retries once. So a client outlives server restarts without the caller doing anything;
 //! a query issued while no server runs fails with [`ClientError::NoServer`] quickly.
 
-use crate::server::WaitMode;
 use crate::service::{self, Ipc, ServiceError, Wake};
+use crate::WaitMode;
 use graspdb_schema::ipc::{QueryReply, QueryRequest, FLAG_NOTIFY_REPLY};
 use iceoryx2::node::Node;
 use iceoryx2::port::client::Client;
@@ -25,7 +25,7 @@ pub struct ClientOptions {
     pub hybrid_spin: Duration,
     /// In hybrid mode, a request sent longer than this after the client's previous reply
     /// wakes the server at once instead of after the spin: a hybrid server may have gone to
-    /// sleep meanwhile (it spins [`crate::ServerOptions::hybrid_spin`] after its last request).
+    /// sleep meanwhile (it spins `ServerOptions::hybrid_spin` in `graspdb-query` after its last request).
     /// Keep it below the server's spin; back-to-back requests then cost no syscall.
     pub server_awake: Duration,
     /// Give up on one reply after this long.
@@ -270,8 +270,8 @@ impl QueryClient {
             // `is_connected` turns false as soon as the server drops the request, which it
             // does right after sending the reply: so a reply may have arrived between the
             // `receive` above and this check. Only a disconnect seen *before* a last empty
-            // `receive` means no reply is coming (session 1 checked after, and took a reply in
-            // flight for a dead server: a reconnect and a resend, or a `NoServer` error).
+            // `receive` means no reply is coming (checking after would take a reply in flight
+            // for a dead server: a reconnect and a resend, or a `NoServer` error).
             if spins.is_multiple_of(1024) && !pending.is_connected() {
                 return match pending.receive() {
                     Ok(Some(response)) => {
