@@ -1,19 +1,22 @@
 //! Answering one request from an index: the one function the iceoryx2 server, the UDS
 //! baseline and the tests share, so that every path returns the same grasps.
 
-use crate::index::{GraspIndex, LookupError, Query};
+use crate::index::{GraspIndex, HandEntry, LookupError, Query};
 use graspdb_schema::ipc::{
-    QueryReply, QueryRequest, ReplyGrasp, Status, MAX_JOINTS, NAME_LEN, PROTOCOL_VERSION,
+    self, HandDescription, QueryReply, QueryRequest, ReplyGrasp, RequestKind, Status, ValidKind,
+    ValidRequest, MAX_JOINTS, MAX_LINKS, MAX_PRESHAPES, PROTOCOL_VERSION,
 };
 use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion, Vector3};
 
 /// Fills `out` (which the caller has zeroed: every entry past `count` stays zero) with the answer
 /// to `req`. Never panics, whatever the request bytes: a malformed request gets `BadRequest` with
-/// the field in `detail`, unknown names get their status, no index gets `NotReady`.
+/// the field in `detail`, unknown names get their status, no index gets `NotReady`. Every reply
+/// of a server with an index carries that index's generation, whatever its status.
 pub fn answer(index: Option<&GraspIndex>, req: &QueryRequest, out: &mut QueryReply) {
     out.version = PROTOCOL_VERSION;
     out.request_id = req.request_id;
-    let v = match req.validate() {
+    out.generation = index.map_or(0, |i| i.generation());
+    let valid = match req.validate_kind() {
         Ok(v) => v,
         Err(e) => {
             out.status = Status::BadRequest as u32;
@@ -23,9 +26,28 @@ pub fn answer(index: Option<&GraspIndex>, req: &QueryRequest, out: &mut QueryRep
     };
     let Some(index) = index else {
         out.status = Status::NotReady as u32;
+        if let ValidKind::DescribeHand { .. } = valid {
+            out.kind = RequestKind::DescribeHand as u32;
+        }
         return;
     };
-    out.generation = index.generation();
+    match valid {
+        ValidKind::Grasps(v) => answer_grasps(index, &v, out),
+        ValidKind::DescribeHand { hand } => {
+            out.kind = RequestKind::DescribeHand as u32;
+            match index.hand(hand) {
+                Some(h) => {
+                    out.status = Status::Ok as u32;
+                    out.joint_count = h.joint_names.len().min(MAX_JOINTS) as u32;
+                    describe(h, out.hand_mut());
+                }
+                None => out.status = Status::UnknownHand as u32,
+            }
+        }
+    }
+}
+
+fn answer_grasps(index: &GraspIndex, v: &ValidRequest<'_>, out: &mut QueryReply) {
     let f = |a: [f32; 3]| Vector3::new(a[0] as f64, a[1] as f64, a[2] as f64);
     let [qx, qy, qz, qw] = v.object_rotation.map(|c| c as f64);
     let object_pose = Isometry3::from_parts(
@@ -58,12 +80,13 @@ pub fn answer(index: Option<&GraspIndex>, req: &QueryRequest, out: &mut QueryRep
     out.joint_count = hand.joint_names.len().min(MAX_JOINTS) as u32;
     let mut count = 0usize;
     let mut matched = 0u32;
+    let slots = out.all_grasps_mut();
     for e in sel.iter() {
         matched += 1;
         if count >= v.k {
             continue;
         }
-        let Some(slot) = out.grasps.get_mut(count) else {
+        let Some(slot) = slots.get_mut(count) else {
             continue;
         };
         write_grasp(slot, count as u32, &sel, e);
@@ -82,18 +105,15 @@ fn write_grasp(
     let pose = sel.world_pose(e);
     let t = pose.translation.vector;
     let q = pose.rotation.coords; // [x, y, z, w] storage order in nalgebra
+    let a = sel.world_approach(e);
+    slot.grasp_id = e.grasp_id;
     slot.rank = rank;
     slot.preshape_index = e.preshape;
     if let Some(name) = sel.hand().preshapes.get(e.preshape as usize) {
-        // Names longer than the field are cut, always leaving the NUL (index names come from
-        // the store, which validated them; this only guards the layout).
-        let n = name.len().min(NAME_LEN - 1);
-        if let (Some(dst), Some(src)) = (slot.preshape.get_mut(..n), name.as_bytes().get(..n)) {
-            dst.copy_from_slice(src);
-        }
+        ipc::write_name_cut(&mut slot.preshape, name);
     }
     slot.translation = [t.x as f32, t.y as f32, t.z as f32];
-    slot.rotation = [q.x as f32, q.y as f32, q.z as f32, q.w as f32];
+    slot.rotation = ipc::canonical_quaternion([q.x, q.y, q.z, q.w]).map(|c| c as f32);
     for (dst, src) in slot.joints.iter_mut().zip(sel.joints(e)) {
         *dst = *src as f32;
     }
@@ -101,7 +121,45 @@ fn write_grasp(
     slot.epsilon = e.epsilon as f32;
     slot.stable = e.stable as u32;
     slot.contact_count = e.contact_count;
-    slot.grasp_id = e.source;
+    slot.approach = [a.x as f32, a.y as f32, a.z as f32];
+}
+
+/// Writes a hand's description in wire order: joints as in the model (the order of
+/// `ReplyGrasp::joints`), preshapes as in the model (`ReplyGrasp::preshape_index`), links.
+fn describe(hand: &HandEntry, out: &mut HandDescription) {
+    let m = &hand.model;
+    ipc::write_name_cut(&mut out.name, &m.name);
+    ipc::write_name_cut(&mut out.root_link, &m.root);
+    out.joint_count = m.joints.len() as u32;
+    out.preshape_count = m.preshapes.len() as u32;
+    out.link_count = m.links.len() as u32;
+    for (dst, j) in out.joints.iter_mut().zip(&m.joints) {
+        ipc::write_name_cut(&mut dst.name, &j.name);
+        dst.joint_type = ipc::JOINT_REVOLUTE;
+        dst.lower = j.limits[0] as f32;
+        dst.upper = j.limits[1] as f32;
+        dst.mimic = -1;
+        dst.mimic_multiplier = 0.0;
+        dst.mimic_offset = 0.0;
+        if let Some(mm) = &j.mimic {
+            if let Some(leader) = m.joints.iter().position(|x| x.name == mm.joint) {
+                dst.mimic = leader as i32;
+                dst.mimic_multiplier = mm.multiplier as f32;
+                dst.mimic_offset = mm.offset as f32;
+            }
+        }
+    }
+    for (dst, p) in out
+        .preshapes
+        .iter_mut()
+        .zip(&m.preshapes)
+        .take(MAX_PRESHAPES)
+    {
+        ipc::write_name_cut(dst, &p.name);
+    }
+    for (dst, l) in out.links.iter_mut().zip(&m.links).take(MAX_LINKS) {
+        ipc::write_name_cut(dst, &l.name);
+    }
 }
 
 #[cfg(test)]
@@ -129,13 +187,13 @@ mod tests {
             (r.request_id, r.generation, r.count, r.matched),
             (42, 3, 1, 2)
         );
-        let g0 = &r.grasps[0];
+        let g0 = &r.grasps()[0];
         assert_eq!(g0.preshape_name(), Some("narrow"));
         assert_eq!(g0.preshape_index, 1);
         assert_eq!(g0.translation, [1.0, 0.1, 0.0]);
         assert_eq!(g0.joints(r.joint_count), &[0.3f32]);
         assert_eq!((g0.epsilon, g0.stable), (0.5, 1));
-        assert_eq!(r.grasps[1], QueryReply::empty(0, Status::Ok).grasps[1]);
+        assert_eq!(r.all_grasps()[1], ReplyGrasp::ZERO);
     }
 
     #[test]

@@ -83,7 +83,7 @@ pub enum IndexError {
 pub enum LookupError {
     #[error("unknown object")]
     UnknownObject,
-    #[error("unknown hand, or no grasps for this object and hand")]
+    #[error("unknown hand")]
     UnknownHand,
     #[error("unknown preshape for this hand")]
     UnknownPreshape,
@@ -106,6 +106,10 @@ pub struct Entry {
     pub contact_count: u32,
     /// Position of the grasp in its `GraspSet::grasps` (to find the full stored record).
     pub source: u32,
+    /// The wire id (`graspdb_schema::ipc::grasp_id`): preshape index and the grasp's position
+    /// among its preshape's grasps in the set (which is its position in that preshape's stored
+    /// list, since the store's per-preshape lists are concatenated in order).
+    pub grasp_id: u64,
     joints: Range<u32>,
 }
 
@@ -117,6 +121,8 @@ pub struct HandEntry {
     pub joint_names: Vec<String>,
     /// Preshape names in the hand's order; `Entry::preshape` indexes this.
     pub preshapes: Vec<String>,
+    /// The whole model (joint limits and couplings, links, root) for hand descriptions.
+    pub model: HandModel,
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -227,6 +233,11 @@ impl<'i> Selection<'i> {
     /// World ← hand root of an entry (object pose ∘ grasp pose).
     pub fn world_pose(&self, e: &Entry) -> Isometry3<f64> {
         self.object_pose * e.pose
+    }
+
+    /// Unit approach direction of an entry in the world (module doc).
+    pub fn world_approach(&self, e: &Entry) -> Vector3<f64> {
+        self.object_pose.rotation * e.approach
     }
 
     /// Store generation the selection comes from.
@@ -371,6 +382,7 @@ impl GraspIndex {
                 name: h.name.clone(),
                 joint_names: h.joints.iter().map(|j| j.name.clone()).collect(),
                 preshapes: h.preshapes.iter().map(|p| p.name.clone()).collect(),
+                model: h.clone(),
             })
             .collect();
         let mut object_entries: Vec<ObjectEntry> = objects
@@ -404,6 +416,7 @@ impl GraspIndex {
                 });
             }
             let start = entries.len();
+            let mut per_preshape = vec![0u32; hand.preshapes.len()];
             for (gi, g) in set.grasps.iter().enumerate() {
                 let bad = |reason: String| IndexError::Grasp {
                     object: set.object.clone(),
@@ -434,6 +447,10 @@ impl GraspIndex {
                 let palmar = chain
                     .direction(&g.joints)
                     .ok_or_else(|| bad("joint values missing for the palmar chain".into()))?;
+                let position = per_preshape.get_mut(preshape).map_or(0, |n| {
+                    *n += 1;
+                    *n - 1
+                });
                 let j0 = joints.len() as u32;
                 joints.extend_from_slice(&g.joints);
                 entries.push(Entry {
@@ -445,6 +462,7 @@ impl GraspIndex {
                     approach: (pose.rotation * palmar).normalize(),
                     contact_count: g.contacts.len() as u32,
                     source: gi as u32,
+                    grasp_id: graspdb_schema::ipc::grasp_id(preshape as u32, position),
                     joints: j0..joints.len() as u32,
                 });
             }
@@ -478,6 +496,18 @@ impl GraspIndex {
     /// Hands, sorted by name.
     pub fn hands(&self) -> &[HandEntry] {
         &self.hands
+    }
+
+    /// A hand by name (`None` = the default hand, the first by name).
+    pub fn hand(&self, name: Option<&str>) -> Option<&HandEntry> {
+        match name {
+            Some(n) => self
+                .hands
+                .binary_search_by(|h| h.name.as_str().cmp(n))
+                .ok()
+                .and_then(|i| self.hands.get(i)),
+            None => self.hands.first(),
+        }
     }
 
     /// Objects, sorted by name.
@@ -527,13 +557,13 @@ impl GraspIndex {
         {
             return Err(LookupError::Damaged);
         }
+        // A known hand without grasps for this object is an empty answer, not an unknown hand.
         let range = object
             .groups
             .iter()
             .find(|(h, _)| *h as usize == hi)
-            .map(|(_, r)| r.start as usize..r.end as usize)
-            .ok_or(LookupError::UnknownHand)?;
-        let group = self.entries.get(range).ok_or(LookupError::UnknownHand)?;
+            .map_or(0..0, |(_, r)| r.start as usize..r.end as usize);
+        let group = self.entries.get(range).unwrap_or(&[]);
         let preshape = match q.preshape {
             Some(name) => Some(
                 hand.preshapes

@@ -67,8 +67,13 @@ pub enum ServerError {
 pub struct ServerStats {
     /// Requests answered (any status).
     pub answered: u64,
-    /// Replies that could not be loaned or sent (the client went away).
+    /// Replies that could not be sent (the client went away).
     pub send_failures: u64,
+    /// Reply loans that failed and were retried.
+    pub loan_retries: u64,
+    /// Requests left without a reply because every loan attempt failed (logged as a warning;
+    /// the client sees its request dropped).
+    pub loan_failures: u64,
     /// Index swaps.
     pub reloads: u64,
     /// Dead nodes whose resources were reclaimed.
@@ -92,7 +97,15 @@ pub struct QueryServer {
     /// longer than a request; the loop must not do it).
     retired: Option<mpsc::Sender<Arc<GraspIndex>>>,
     stats: ServerStats,
+    /// Fault injection for tests: this many coming reply loans fail as if the shared memory
+    /// were exhausted.
+    failing_loans: u32,
 }
+
+/// Attempts to loan a reply sample before a request is given up (the loan fails only when the
+/// server's data segment is exhausted, which the service limits should prevent; a retry after
+/// a yield lets clients release borrowed replies).
+pub const LOAN_ATTEMPTS: u32 = 4;
 
 impl QueryServer {
     /// Opens the endpoint and creates the server port. `index` may be `None` (requests are then
@@ -126,6 +139,7 @@ impl QueryServer {
             updates: None,
             retired: None,
             stats: ServerStats::default(),
+            failing_loans: 0,
         })
     }
 
@@ -158,6 +172,13 @@ impl QueryServer {
 
     pub fn options(&self) -> &ServerOptions {
         &self.options
+    }
+
+    /// Fault injection (tests): makes the next `n` reply loans fail, to exercise the retry and
+    /// the counted, logged give-up of [`Self::serve_pending`].
+    #[doc(hidden)]
+    pub fn fail_next_loans(&mut self, n: u32) {
+        self.failing_loans = n;
     }
 
     /// Swaps in the newest index waiting on the reload channel, if any.
@@ -197,15 +218,40 @@ impl QueryServer {
             let req: QueryRequest = *active.payload();
             let origin = active.origin().value();
             n += 1;
-            self.stats.answered += 1;
-            let mut resp = match active.loan_uninit() {
+            // Every request gets a reply: a failed loan is retried; only when every attempt
+            // fails is the request dropped, counted and logged.
+            let mut attempt = 0;
+            let loaned = loop {
+                attempt += 1;
+                let r = if self.failing_loans > 0 {
+                    self.failing_loans -= 1;
+                    Err("injected loan failure".to_string())
+                } else {
+                    active.loan_uninit().map_err(|e| format!("{e:?}"))
+                };
+                match r {
+                    Ok(r) => break Ok(r),
+                    Err(e) if attempt >= LOAN_ATTEMPTS => break Err(e),
+                    Err(_) => {
+                        self.stats.loan_retries += 1;
+                        std::thread::yield_now();
+                    }
+                }
+            };
+            let mut resp = match loaned {
                 Ok(r) => r,
                 Err(e) => {
-                    tracing::debug!("loan reply: {e:?}");
-                    self.stats.send_failures += 1;
+                    self.stats.loan_failures += 1;
+                    tracing::warn!(
+                        request_id = req.request_id,
+                        client = format!("{origin:032x}"),
+                        attempts = LOAN_ATTEMPTS,
+                        "no reply sent: the reply loan failed: {e}"
+                    );
                     continue;
                 }
             };
+            self.stats.answered += 1;
             let slot = resp.payload_mut();
             // SAFETY: QueryReply is plain old data (integers, floats and arrays of them), so the
             // all-zero bit pattern is a valid value; after write_bytes the slot is initialised.

@@ -48,7 +48,7 @@ pub struct UdsGrasp {
     pub epsilon: f32,
     pub stable: bool,
     pub contact_count: u32,
-    pub grasp_id: u32,
+    pub grasp_id: u64,
 }
 
 /// A reply on the socket.
@@ -113,6 +113,7 @@ impl UdsRequest {
             object_rotation: self.object_rotation,
             approach_axis: self.approach_axis,
             approach_max_angle: self.approach_max_angle,
+            kind: ipc::RequestKind::Grasps as u32,
         })
     }
 }

@@ -6,7 +6,7 @@
 //! record's (the superellipsoid poses the builder computed), moved into the world frame when
 //! `--object-pose` is given. Through the service, the pose, joints, Ds, ε and stable flag are the
 //! f32 of the shared-memory reply, and the contacts and bodies are joined from the store by the
-//! reply's `grasp_id` (protocol version 2), for the same store generation only.
+//! reply's `grasp_id` (protocol version 3), for the same store generation only.
 
 use anyhow::{bail, Context};
 use graspdb_client::{ClientOptions, QueryClient};
@@ -236,8 +236,11 @@ fn stored_json(
     world: Option<&Isometry3<f64>>,
 ) -> GraspJson {
     let mut j = GraspJson::from_grasp(rank, grasp, hand);
+    // The service's sign convention (w ≥ 0), so both paths print the same quaternion.
+    j.pose.rotation = ipc::canonical_quaternion(j.pose.rotation);
     if let Some(w) = world {
         j.pose = from_iso(&(w * to_iso(&j.pose)));
+        j.pose.rotation = ipc::canonical_quaternion(j.pose.rotation);
         for c in &mut j.contacts {
             let p = w * Point3::from(c.point);
             let n = w.rotation * Vector3::from(c.normal);
@@ -378,10 +381,19 @@ fn via_service(
     let mut out = Vec::with_capacity(reply.grasps().len());
     for (rank, g) in reply.grasps().iter().enumerate() {
         let preshape = g.preshape_name().unwrap_or("");
-        let Some(record) = stored
-            .get(g.grasp_id as usize)
-            .filter(|r| r.preshape == preshape)
-        else {
+        // grasp_id = (preshape index, position among that preshape's stored grasps).
+        let (pi, position) = ipc::split_grasp_id(g.grasp_id);
+        let record = hand
+            .preshapes
+            .get(pi as usize)
+            .filter(|p| p.name == preshape)
+            .and_then(|p| {
+                stored
+                    .iter()
+                    .filter(|r| r.preshape == p.name)
+                    .nth(position as usize)
+            });
+        let Some(record) = record else {
             bail!(
                 "the service's grasp {rank} names grasp id {} ({preshape}) of ({}, {}), which \
                  the store's generation {store_generation} does not hold",
