@@ -170,8 +170,26 @@ fn query_json_has_exactly_the_design_keys_and_the_stored_bodies() {
     let dir = tempfile::tempdir().unwrap();
     write_store(dir.path());
     let v = query(dir.path(), &["-k", "4"]);
-    assert_eq!(keys(&v), ["grasps", "hand", "object", "object_scale"]);
+    assert_eq!(
+        keys(&v),
+        [
+            "frame_id",
+            "generation",
+            "grasps",
+            "hand",
+            "hand_base_link",
+            "object",
+            "object_scale",
+            "store_id"
+        ]
+    );
     assert_eq!(v["object"], "cube");
+    assert_eq!(
+        v["frame_id"], "cube",
+        "no object pose: poses are in the object frame"
+    );
+    assert_eq!(v["hand_base_link"], "palm");
+    assert!(v["generation"].as_u64().unwrap() > 0);
     assert_eq!(v["hand"], "duo");
     assert_eq!(v["object_scale"], 0.5);
     let grasps = v["grasps"].as_array().unwrap();
@@ -180,16 +198,23 @@ fn query_json_has_exactly_the_design_keys_and_the_stored_bodies() {
         assert_eq!(
             keys(g),
             [
+                "approach",
                 "bodies",
                 "contacts",
                 "dissimilarity",
                 "epsilon",
+                "grasp_id",
                 "joints",
                 "pose",
                 "preshape",
                 "rank",
                 "stable"
             ]
+        );
+        assert_eq!(
+            g["grasp_id"].as_u64().unwrap() >> 32,
+            0,
+            "one preshape: index 0"
         );
         assert_eq!(keys(&g["pose"]), ["rotation", "translation"]);
         assert_eq!(keys(&g["joints"]), ["j0"]);
@@ -226,6 +251,7 @@ fn object_pose_moves_the_grasp_contacts_and_bodies_into_the_world() {
         dir.path(),
         &["-k", "4", "--object-pose", &format!("1,2,3,0,0,{H},{H}")],
     );
+    assert_eq!(v["frame_id"], "world");
     let g = &v["grasps"][0];
     assert_eq!(g["epsilon"], 0.2);
     assert_vec(&g["pose"]["translation"], &[1.0, 2.0, 3.1], "grasp pose");

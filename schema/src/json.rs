@@ -2,11 +2,14 @@
 //! (design.md): plain serde structs built from schema types only, so `query` need not link the
 //! builder.
 //!
-//! `{"object", "object_scale", "hand", "grasps": [{"rank", "preshape", "pose": {"translation",
-//! "rotation"}, "joints": {NAME: rad}, "dissimilarity", "epsilon", "stable", "contacts":
-//! [{"point", "normal", "link"}], "bodies": [{"link", "pose", "semi_axes", "exponents"}]}]}`.
-//! Links are named by the hand model's link names; poses are object ← hand root (grasp) and
-//! object ← body (bodies), quaternions `[x, y, z, w]`.
+//! `{"object", "object_scale", "hand", "generation", "store_id", "frame_id", "hand_base_link",
+//! "grasps": [{"rank", "grasp_id", "preshape", "pose": {"translation", "rotation"}, "joints":
+//! {NAME: rad}, "dissimilarity", "epsilon", "stable", "approach", "contacts": [{"point",
+//! "normal", "link"}], "bodies": [{"link", "pose", "semi_axes", "exponents"}]}]}`.
+//! Links are named by the hand model's link names; poses are `frame_id` ← hand base link
+//! (grasp) and `frame_id` ← body (bodies), quaternions `[x, y, z, w]`. `generation`,
+//! `store_id` and `grasp_id` (docs/protocol.md "Grasp id") are null where no store is involved
+//! (`plan`), `store_id` also while the store records no identity.
 
 use crate::grasp::Grasp;
 use crate::hand::HandModel;
@@ -20,6 +23,15 @@ pub struct GraspsJson {
     pub object: String,
     pub object_scale: f64,
     pub hand: String,
+    /// Store generation the grasps come from.
+    pub generation: Option<u64>,
+    /// The store's identity, when it records one.
+    pub store_id: Option<String>,
+    /// The frame every pose, contact and direction is given in: the object's (named like the
+    /// object) or `"world"` under an object pose.
+    pub frame_id: String,
+    /// The hand's base (root) link: the frame a grasp pose places.
+    pub hand_base_link: String,
     pub grasps: Vec<GraspJson>,
 }
 
@@ -28,6 +40,8 @@ pub struct GraspsJson {
 pub struct GraspJson {
     /// 0-based position in this reply.
     pub rank: usize,
+    /// The wire id (preshape index · 2³² + position in that preshape's stored list).
+    pub grasp_id: Option<u64>,
     pub preshape: String,
     /// Object ← hand root.
     pub pose: Pose,
@@ -36,6 +50,8 @@ pub struct GraspJson {
     pub dissimilarity: f64,
     pub epsilon: f64,
     pub stable: bool,
+    /// Unit approach direction (the hand's palmar direction, docs/protocol.md), when known.
+    pub approach: Option<[f64; 3]>,
     pub contacts: Vec<ContactJson>,
     pub bodies: Vec<BodyJson>,
 }
@@ -84,12 +100,14 @@ impl GraspJson {
             .collect();
         GraspJson {
             rank,
+            grasp_id: None,
             preshape: grasp.preshape.clone(),
             pose: grasp.pose,
             joints,
             dissimilarity: grasp.dissimilarity,
             epsilon: grasp.epsilon,
             stable: grasp.stable,
+            approach: None,
             contacts: grasp
                 .contacts
                 .iter()

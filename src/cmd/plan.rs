@@ -158,10 +158,15 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         .map(|(i, g)| GraspJson::from_grasp(i, g, &model))
         .collect();
     if args.json {
+        let frame_id = object.clone();
         let out = GraspsJson {
             object,
             object_scale,
             hand: model.name.clone(),
+            generation: None,
+            store_id: None,
+            frame_id,
+            hand_base_link: model.root.clone(),
             grasps,
         };
         let mut v = serde_json::to_value(&out)?;

@@ -197,12 +197,21 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     } else {
         from_store(input, &args, &hand, &pose, cone, &stored)?
     };
+    // Through the service the generation is the reply's, which the join checked equals this.
+    let frame_id = match args.object_pose {
+        Some(_) => "world".to_string(),
+        None => object.name.clone(),
+    };
     print_grasps(
         &args,
         GraspsJson {
             object: object.name,
             object_scale: object.object_scale,
             hand: hand.name.clone(),
+            generation: Some(store.generation()),
+            store_id: None,
+            frame_id,
+            hand_base_link: hand.root.clone(),
             grasps,
         },
     )?;
@@ -293,7 +302,11 @@ fn from_store(
                     e.source, args.object, hand.name
                 )
             })?;
-            Ok(stored_json(rank, g, hand, world))
+            let mut j = stored_json(rank, g, hand, world);
+            j.grasp_id = Some(e.grasp_id);
+            let a = sel.world_approach(e);
+            j.approach = Some([a.x, a.y, a.z]);
+            Ok(j)
         })
         .collect()
 }
@@ -420,6 +433,8 @@ fn via_service(
         j.dissimilarity = g.dissimilarity as f64;
         j.epsilon = g.epsilon as f64;
         j.stable = g.stable != 0;
+        j.grasp_id = Some(g.grasp_id);
+        j.approach = f(&g.approach).try_into().ok();
         out.push(j);
     }
     Ok(Ok(out))
