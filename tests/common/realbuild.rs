@@ -106,7 +106,7 @@ pub fn query_json(store: &Path, object: &str) -> Value {
 
 /// What two stores holding the same data must agree on, as the reader sees it: `list --json`
 /// without the generation number and the last build's timings, and `query --json` of every
-/// listed object.
+/// listed object without its generation and store identity.
 #[derive(Debug, PartialEq)]
 pub struct Snapshot {
     pub list: Value,
@@ -129,7 +129,11 @@ pub fn snapshot(store: &Path) -> Snapshot {
     obj.remove("build");
     let mut queries = BTreeMap::new();
     for name in object_names(&list) {
-        let q = query_json(store, &name);
+        let mut q = query_json(store, &name);
+        // Which generation of which store answered differs between equal stores.
+        let o = q.as_object_mut().unwrap();
+        o.remove("generation");
+        o.remove("store_id");
         queries.insert(name, q);
     }
     Snapshot { list, queries }
