@@ -82,7 +82,7 @@ fn flipped_byte_in_built_store_is_detected_reported_and_rebuilt() {
     write_demo_objects(&objects, None);
     let store = t.path().join("store");
     assert!(build(&store, &objects, &[]).status.success());
-    let before = query_json(&store, "demo_bottle");
+    let before = query_content(&store, "demo_bottle");
     let g = graspdb_store::Store::current_generation_id(&store)
         .unwrap()
         .unwrap();
@@ -122,7 +122,7 @@ fn flipped_byte_in_built_store_is_detected_reported_and_rebuilt() {
         "{}",
         String::from_utf8_lossy(&out.stdout)
     );
-    assert_eq!(query_json(&store, "demo_bottle"), before);
+    assert_eq!(query_content(&store, "demo_bottle"), before);
 }
 
 /// `--checkpoint-every 1` commits a generation after each changed object but the last, and the

@@ -104,6 +104,17 @@ pub fn query_json(store: &Path, object: &str) -> Value {
     serde_json::from_slice(&out.stdout).unwrap()
 }
 
+/// `query_json` without what differs between stores holding the same grasps: the generation
+/// that answered and the store's identity.
+pub fn query_content(store: &Path, object: &str) -> Value {
+    let mut q = query_json(store, object);
+    if let Some(o) = q.as_object_mut() {
+        o.remove("generation");
+        o.remove("store_id");
+    }
+    q
+}
+
 /// What two stores holding the same data must agree on, as the reader sees it: `list --json`
 /// without the generation number and the last build's timings, and `query --json` of every
 /// listed object without its generation and store identity.
@@ -129,12 +140,7 @@ pub fn snapshot(store: &Path) -> Snapshot {
     obj.remove("build");
     let mut queries = BTreeMap::new();
     for name in object_names(&list) {
-        let mut q = query_json(store, &name);
-        // Which generation of which store answered differs between equal stores.
-        let o = q.as_object_mut().unwrap();
-        o.remove("generation");
-        o.remove("store_id");
-        queries.insert(name, q);
+        queries.insert(name.clone(), query_content(store, &name));
     }
     Snapshot { list, queries }
 }
