@@ -42,6 +42,7 @@ impl ToyHand {
             ],
             joints: vec![Joint {
                 name: "j".into(),
+                kind: graspdb_schema::JointType::Revolute,
                 parent: "palm".into(),
                 child: "finger".into(),
                 origin: Pose::IDENTITY,
@@ -52,6 +53,7 @@ impl ToyHand {
             fingers: vec![Finger {
                 name: "f".into(),
                 joints: vec!["j".into()],
+                closes: Default::default(),
             }],
             preshapes: vec![],
             contact_zone: ContactZone {

@@ -25,6 +25,7 @@ struct TwoJointFinger {
 fn joint(name: &str, parent: &str, child: &str, x: f64) -> Joint {
     Joint {
         name: name.into(),
+        kind: graspdb_schema::JointType::Revolute,
         parent: parent.into(),
         child: child.into(),
         origin: Pose {
@@ -56,6 +57,7 @@ impl TwoJointFinger {
                 fingers: vec![Finger {
                     name: "f".into(),
                     joints: vec!["j1".into(), "j2".into()],
+                    closes: Default::default(),
                 }],
                 preshapes: vec![],
                 contact_zone: ContactZone {

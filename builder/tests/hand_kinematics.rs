@@ -168,3 +168,73 @@ fn sah_preshapes_respect_couplings_and_limits() {
         .count();
     assert_eq!(free, 13, "the SAH has 13 DOF");
 }
+
+/// A parallel jaw: two prismatic fingers, the second coupled to the first, moving along
+/// opposite axes; joint values are metres.
+const JAW: &str = r#"
+name = "jaw"
+root = "base"
+[[links]]
+name = "base"
+[[links]]
+name = "left"
+[[links]]
+name = "right"
+[[joints]]
+name = "left_slide"
+type = "prismatic"
+parent = "base"
+child = "left"
+origin = { translation = [0.0, 0.0, 0.05], rotation = [0.0, 0.0, 0.0, 1.0] }
+axis = [0.0, 1.0, 0.0]
+limits = [0.0, 0.04]
+[[joints]]
+name = "right_slide"
+type = "prismatic"
+parent = "base"
+child = "right"
+# Turned by 180° about z, so its +y is the base's -y.
+origin = { translation = [0.0, 0.0, 0.05], rotation = [0.0, 0.0, 1.0, 0.0] }
+axis = [0.0, 1.0, 0.0]
+limits = [0.0, 0.04]
+mimic = { joint = "left_slide" }
+[[fingers]]
+name = "jaw"
+joints = ["left_slide"]
+closes = "decreasing"
+[[preshapes]]
+name = "open"
+[preshapes.joints]
+left_slide = 0.04
+[contact_zone]
+link = "left"
+point = [0.0, 0.0, 0.0]
+palmar = [0.0, -1.0, 0.0]
+"#;
+
+#[test]
+fn prismatic_jaw_translates_along_its_axis() {
+    let model = HandModel::from_toml_str(JAW, "jaw").unwrap();
+    assert_eq!(
+        model.fingers[0].closes,
+        graspdb_schema::hand::Closing::Decreasing
+    );
+    let kin = HandKinematics::new(&model).unwrap();
+    for d in [0.0, 0.013, 0.04] {
+        let poses = kin.link_poses(&[d, 0.0]);
+        let left = poses[1] * Point3::origin();
+        let right = poses[2] * Point3::origin();
+        assert!((left - Point3::new(0.0, d, 0.05)).norm() < 1e-15, "{left}");
+        assert!(
+            (right - Point3::new(0.0, -d, 0.05)).norm() < 1e-15,
+            "{right}"
+        );
+        // The opening is the distance between the finger frames: 2·d.
+        assert!(((left - right).norm() - 2.0 * d).abs() < 1e-15);
+        // Translation only: the left finger keeps the base orientation.
+        assert!(poses[1].rotation.angle() < 1e-15);
+    }
+    // Limits in metres, and the coupled finger follows.
+    assert_eq!(kin.coupled(&[0.1, 0.0]), vec![0.04, 0.04]);
+    assert_eq!(kin.preshape("open").unwrap(), vec![0.04, 0.04]);
+}

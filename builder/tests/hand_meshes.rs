@@ -48,6 +48,78 @@ fn surface_points(b: &graspdb_builder::hand::PosedBody, n: usize) -> Vec<Point3<
     out
 }
 
+/// Closed and oriented (every directed edge once, with its reverse once) and
+/// vertex-manifold (the faces around each vertex form one fan).
+fn assert_closed_manifold(tag: &str, vertices: usize, triangles: &[[u32; 3]]) {
+    // Closed and oriented: every directed edge once, with its reverse once.
+    let mut directed: HashMap<(u32, u32), u32> = HashMap::new();
+    for t in triangles {
+        assert!(
+            t[0] != t[1] && t[1] != t[2] && t[0] != t[2],
+            "{tag}: degenerate face"
+        );
+        for e in 0..3 {
+            *directed.entry((t[e], t[(e + 1) % 3])).or_default() += 1;
+        }
+    }
+    for (&(a, b), &c) in &directed {
+        assert_eq!(c, 1, "{tag}: directed edge ({a},{b}) used {c} times");
+        assert_eq!(
+            directed.get(&(b, a)),
+            Some(&1),
+            "{tag}: boundary edge ({a},{b})"
+        );
+    }
+    // Vertex-manifold: the faces around each vertex form one fan (a single cycle).
+    let mut fan: Vec<HashMap<u32, u32>> = vec![HashMap::new(); vertices];
+    for t in triangles {
+        for e in 0..3 {
+            fan[t[e] as usize].insert(t[(e + 1) % 3], t[(e + 2) % 3]);
+        }
+    }
+    for (v, f) in fan.iter().enumerate() {
+        assert!(f.len() >= 3, "{tag}: vertex {v} in {} faces", f.len());
+        let start = *f.keys().next().unwrap();
+        let (mut cur, mut steps) = (start, 0);
+        loop {
+            cur = f[&cur];
+            steps += 1;
+            if cur == start {
+                break;
+            }
+            assert!(steps <= f.len(), "{tag}: vertex {v} is not a single fan");
+        }
+        assert_eq!(steps, f.len(), "{tag}: vertex {v} joins several fans");
+    }
+}
+
+/// The triangles with every vertex replaced by the first vertex at the same f32 position (the
+/// precision of glTF and binary PLY exports).
+fn weld_by_position(positions: &[Point3<f64>], triangles: &[[u32; 3]]) -> Vec<[u32; 3]> {
+    let mut first: HashMap<[u32; 3], u32> = HashMap::new();
+    let remap: Vec<u32> = positions
+        .iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let key = [p.x as f32, p.y as f32, p.z as f32].map(f32::to_bits);
+            *first.entry(key).or_insert(i as u32)
+        })
+        .collect();
+    triangles
+        .iter()
+        .map(|t| t.map(|v| remap[v as usize]))
+        .collect()
+}
+
+/// No face has an area below 1e-6 of a grid cell's face (h²).
+fn assert_no_zero_area_face(tag: &str, positions: &[Point3<f64>], triangles: &[[u32; 3]], h: f64) {
+    for (i, t) in triangles.iter().enumerate() {
+        let [a, b, c] = t.map(|v| positions[v as usize]);
+        let area = 0.5 * (b - a).cross(&(c - a)).norm();
+        assert!(area > 1e-6 * h * h, "{tag}: face {i} has area {area:e} m²");
+    }
+}
+
 fn check_hand(file: &str) {
     let kin = load(file);
     let h = DEFAULT_SPACING;
@@ -57,46 +129,14 @@ fn check_hand(file: &str) {
         let m = &hm.mesh;
         let tag = format!("{file} {preshape}");
 
-        // Closed and oriented: every directed edge once, with its reverse once.
-        let mut directed: HashMap<(u32, u32), u32> = HashMap::new();
-        for t in &m.triangles {
-            assert!(
-                t[0] != t[1] && t[1] != t[2] && t[0] != t[2],
-                "{tag}: degenerate face"
-            );
-            for e in 0..3 {
-                *directed.entry((t[e], t[(e + 1) % 3])).or_default() += 1;
-            }
-        }
-        for (&(a, b), &c) in &directed {
-            assert_eq!(c, 1, "{tag}: directed edge ({a},{b}) used {c} times");
-            assert_eq!(
-                directed.get(&(b, a)),
-                Some(&1),
-                "{tag}: boundary edge ({a},{b})"
-            );
-        }
-        // Vertex-manifold: the faces around each vertex form one fan (a single cycle).
-        let mut fan: Vec<HashMap<u32, u32>> = vec![HashMap::new(); m.positions.len()];
-        for t in &m.triangles {
-            for e in 0..3 {
-                fan[t[e] as usize].insert(t[(e + 1) % 3], t[(e + 2) % 3]);
-            }
-        }
-        for (v, f) in fan.iter().enumerate() {
-            assert!(f.len() >= 3, "{tag}: vertex {v} in {} faces", f.len());
-            let start = *f.keys().next().unwrap();
-            let (mut cur, mut steps) = (start, 0);
-            loop {
-                cur = f[&cur];
-                steps += 1;
-                if cur == start {
-                    break;
-                }
-                assert!(steps <= f.len(), "{tag}: vertex {v} is not a single fan");
-            }
-            assert_eq!(steps, f.len(), "{tag}: vertex {v} joins several fans");
-        }
+        assert_closed_manifold(&tag, m.positions.len(), &m.triangles);
+        let welded = weld_by_position(&m.positions, &m.triangles);
+        assert_closed_manifold(
+            &format!("{tag} (welded by f32 position)"),
+            m.positions.len(),
+            &welded,
+        );
+        assert_no_zero_area_face(&tag, &m.positions, &m.triangles, h);
         // One component (and nothing was dropped).
         assert_eq!(hm.dropped_components, 0, "{tag}: bodies are not connected");
         let mut comp: Vec<usize> = (0..m.positions.len()).collect();
@@ -221,6 +261,20 @@ fn sah_preshape_meshes_are_closed_manifold_and_match_the_bodies() {
 #[test]
 fn barrett_preshape_meshes_are_closed_manifold_and_match_the_bodies() {
     check_hand("barrett_bh8.toml");
+}
+
+/// Regression: with interpolation clamped 1e-6 from the grid samples, this mesh had 538
+/// zero-area faces and 376 vertex pairs from different grid edges at one position, so after
+/// welding by position edges were shared by 4 to 10 faces.
+#[test]
+fn sah_paper_closed_mesh_welded_by_position_is_manifold_without_zero_area_faces() {
+    let kin = load("sah.toml");
+    let q = kin.preshape("paper_closed").unwrap();
+    let m = hand_mesh(&kin, &q, DEFAULT_SPACING).unwrap().mesh;
+    assert_no_zero_area_face("paper_closed", &m.positions, &m.triangles, DEFAULT_SPACING);
+    let welded = weld_by_position(&m.positions, &m.triangles);
+    assert_eq!(welded, m.triangles, "vertices coincide at f32 precision");
+    assert_closed_manifold("paper_closed welded", m.positions.len(), &welded);
 }
 
 #[test]

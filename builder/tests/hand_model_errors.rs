@@ -285,3 +285,65 @@ proptest! {
         }
     }
 }
+
+/// Regression: unknown keys were ignored, so `type = "prismatic"` (before joints had a type)
+/// or a misspelt key gave a different hand and exit 0. Each table now refuses them.
+#[test]
+fn unknown_keys_are_refused_naming_the_key_and_line() {
+    let base = sah_text();
+    for (from, to, key) in [
+        (
+            "name = \"sah\"",
+            "name = \"sah\"\ncolour = \"red\"",
+            "colour",
+        ),
+        (
+            "parent = \"fore_base\"",
+            "parent = \"fore_base\"\nlimit = [0.0, 1.0]",
+            "limit",
+        ),
+        ("exponents = [", "exponent = 0.5\nexponents = [", "exponent"),
+        ("[contact_zone]", "[contact_zone]\npalm = true", "palm"),
+    ] {
+        let t = replace_once(&base, from, to);
+        let line = t
+            .lines()
+            .position(|l| l.trim_start().starts_with(&format!("{key} =")))
+            .map(|i| i + 1)
+            .expect("inserted line");
+        let e = error_of(&t);
+        assert!(e.contains(&format!("unknown field `{key}`")), "{e}");
+        assert!(e.contains(&format!("line {line}")), "line {line}: {e}");
+        assert!(e.contains("test.toml"), "{e}");
+    }
+    // A joint type the model does not have is refused, not read as revolute.
+    let t = replace_once(
+        &base,
+        "parent = \"fore_base\"",
+        "type = \"spherical\"\nparent = \"fore_base\"",
+    );
+    let e = error_of(&t);
+    assert!(e.contains("spherical") && e.contains("prismatic"), "{e}");
+}
+
+#[test]
+fn joint_types_and_fixed_limits() {
+    let base = sah_text();
+    let t = replace_once(
+        &base,
+        "parent = \"fore_base\"",
+        "type = \"continuous\"\nparent = \"fore_base\"",
+    );
+    let m = HandModel::from_toml_str(&t, "t").unwrap();
+    assert!(m
+        .joints
+        .iter()
+        .all(|j| j.kind == graspdb_schema::JointType::Revolute));
+    let t = replace_once(
+        &base,
+        "parent = \"fore_base\"",
+        "type = \"fixed\"\nparent = \"fore_base\"",
+    );
+    let e = error_of(&t);
+    assert!(e.contains("fixed joint has limits [0, 0]"), "{e}");
+}

@@ -135,7 +135,11 @@ fn describe(hand: &HandEntry, out: &mut HandDescription) {
     out.link_count = m.links.len() as u32;
     for (dst, j) in out.joints.iter_mut().zip(&m.joints) {
         ipc::write_name_cut(&mut dst.name, &j.name);
-        dst.joint_type = ipc::JOINT_REVOLUTE;
+        dst.joint_type = match j.kind {
+            graspdb_schema::JointType::Revolute => ipc::JOINT_REVOLUTE,
+            graspdb_schema::JointType::Prismatic => ipc::JOINT_PRISMATIC,
+            graspdb_schema::JointType::Fixed => ipc::JOINT_FIXED,
+        };
         dst.lower = j.limits[0] as f32;
         dst.upper = j.limits[1] as f32;
         dst.mimic = -1;

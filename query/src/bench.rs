@@ -532,6 +532,7 @@ pub fn synthetic_input(objects: usize, grasps_per_set: usize, seed: u64) -> Inde
             });
             joints.push(Joint {
                 name: format!("f{f}j{j}"),
+                kind: graspdb_schema::JointType::Revolute,
                 parent: parent.clone(),
                 child: child.clone(),
                 origin: Pose {

@@ -257,8 +257,9 @@ fn quality_order(a: &Entry, b: &Entry) -> std::cmp::Ordering {
 
 /// The kinematic chain from the hand root to the contact-zone link, for the palmar direction.
 struct PalmarChain {
-    /// (joint index, joint origin rotation, unit axis), root first.
-    chain: Vec<(usize, UnitQuaternion<f64>, Unit<Vector3<f64>>)>,
+    /// (joint index, joint origin rotation, unit rotation axis or `None` when the joint does
+    /// not rotate), root first.
+    chain: Vec<(usize, UnitQuaternion<f64>, Option<Unit<Vector3<f64>>>)>,
     /// Palmar direction in the contact-zone link frame (unit).
     palmar: Vector3<f64>,
 }
@@ -302,7 +303,9 @@ impl PalmarChain {
             let a = Vector3::new(joint.axis[0], joint.axis[1], joint.axis[2]);
             let axis = Unit::try_new(a, 1e-12)
                 .ok_or_else(|| err(format!("joints.{}.axis: zero", joint.name)))?;
-            chain.push((ji, q, axis));
+            // A prismatic or fixed joint does not turn the palmar direction.
+            let turns = joint.kind == graspdb_schema::JointType::Revolute;
+            chain.push((ji, q, turns.then_some(axis)));
             link = joint.parent.as_str();
         }
         Err(err("the joint tree has a cycle".into()))
@@ -313,7 +316,10 @@ impl PalmarChain {
         let mut r = UnitQuaternion::identity();
         for (ji, origin, axis) in &self.chain {
             let q = *joints.get(*ji)?;
-            r = r * origin * UnitQuaternion::from_axis_angle(axis, q);
+            r *= origin;
+            if let Some(axis) = axis {
+                r *= UnitQuaternion::from_axis_angle(axis, q);
+            }
         }
         Some(r * self.palmar)
     }
@@ -620,6 +626,7 @@ pub(crate) mod tests {
             ],
             joints: vec![Joint {
                 name: "j0".into(),
+                kind: graspdb_schema::JointType::Revolute,
                 parent: "palm".into(),
                 child: "finger".into(),
                 origin: Pose {

@@ -40,7 +40,8 @@ pub struct Grasp {
     pub sample: u32,
     /// Object ← hand root, after the palm adjustment.
     pub pose: Pose,
-    /// Joint values in `HandModel::joints` order (radians), couplings applied.
+    /// Joint values in `HandModel::joints` order (rad for revolute joints, m for prismatic
+    /// ones), couplings applied.
     pub joints: Vec<f64>,
     /// Ds of the placement (eq. 5).
     pub dissimilarity: f64,

@@ -1,7 +1,9 @@
-//! The hand model: a kinematic tree of links and revolute joints, each link a set of
-//! superellipsoids, named preshapes and a contact-zone anchor (paper §III-A).
+//! The hand model: a kinematic tree of links and revolute, prismatic or fixed joints, each
+//! link a set of superellipsoids, named preshapes and a contact-zone anchor (paper §III-A).
 //!
-//! Units are SI (metres, radians). Hand files are TOML; see `data/hands/sah.toml`.
+//! Units are SI (metres, radians): a revolute joint's value is an angle in radians, a
+//! prismatic joint's a displacement in metres, everywhere (preshapes, grasps, JSON, IPC).
+//! Hand files are TOML; see `data/hands/sah.toml`. Every table refuses keys it does not know.
 
 use crate::pose::Pose;
 use serde::{Deserialize, Serialize};
@@ -9,6 +11,7 @@ use std::collections::BTreeMap;
 
 /// A multi-body robot hand.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct HandModel {
     /// Short name, used in store keys and on the command line (`sah`).
     pub name: String,
@@ -18,7 +21,7 @@ pub struct HandModel {
     /// Name of the root link; the hand frame is this link's frame.
     pub root: String,
     pub links: Vec<Link>,
-    /// Revolute joints. Their order is the hand's joint order everywhere (grasps, IPC replies).
+    /// The joints. Their order is the hand's joint order everywhere (grasps, IPC replies).
     pub joints: Vec<Joint>,
     /// Fingers for the adjustment, each a list of its actuated joint names from proximal to
     /// distal (coupled joints follow their leader and are not listed).
@@ -30,6 +33,7 @@ pub struct HandModel {
 
 /// A rigid link and the superellipsoids that model it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Link {
     pub name: String,
     #[serde(default)]
@@ -39,6 +43,7 @@ pub struct Link {
 /// A superellipsoid body: |x/a1|^(2/ε2) + |y/a2|^(2/ε2))^(ε2/ε1) + |z/a3|^(2/ε1) = 1
 /// (Jaklič, Leonardis, Solina), posed in its link frame.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Superellipsoid {
     /// a1, a2, a3 (m), all > 0.
     pub semi_axes: [f64; 3],
@@ -49,18 +54,47 @@ pub struct Superellipsoid {
     pub pose: Pose,
 }
 
-/// A revolute joint between two links.
+/// How a joint moves its child link.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum JointType {
+    /// A rotation about `axis` by the joint value (rad). URDF's "continuous" reads as this.
+    #[default]
+    #[serde(alias = "continuous")]
+    Revolute,
+    /// A translation along `axis` by the joint value (m).
+    Prismatic,
+    /// No motion; the joint value is always 0 and its limits must be [0, 0].
+    Fixed,
+}
+
+impl JointType {
+    /// The unit of the joint value, for messages and docs.
+    pub fn unit(self) -> &'static str {
+        match self {
+            JointType::Prismatic => "m",
+            JointType::Revolute | JointType::Fixed => "rad",
+        }
+    }
+}
+
+/// A joint between two links.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Joint {
     pub name: String,
+    /// `revolute` (the default; `continuous` is read as revolute), `prismatic` or `fixed`.
+    #[serde(default, rename = "type")]
+    pub kind: JointType,
     pub parent: String,
     pub child: String,
-    /// Parent link ← joint frame at zero angle. The child link frame is the joint frame rotated
-    /// by the joint angle about `axis`.
+    /// Parent link ← joint frame at zero value. The child link frame is the joint frame
+    /// rotated by the joint angle about `axis` (revolute) or moved by the joint displacement
+    /// along `axis` (prismatic).
     pub origin: Pose,
-    /// Rotation axis in the joint frame (normalised on validation).
+    /// Rotation or translation axis in the joint frame (normalised on validation).
     pub axis: [f64; 3],
-    /// [lower, upper] (rad).
+    /// [lower, upper]: rad for a revolute joint, m for a prismatic one.
     pub limits: [f64; 2],
     /// When set, this joint's value is `multiplier · leader + offset` and is not free.
     // No `skip_serializing_if`: bincode (the store) is not self-describing, and a skipped field
@@ -71,6 +105,7 @@ pub struct Joint {
 
 /// A coupling: `value = multiplier · joint + offset`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Mimic {
     pub joint: String,
     #[serde(default = "one")]
@@ -85,26 +120,52 @@ fn one() -> f64 {
 
 /// A finger, for the proximal-to-distal adjustment of paper §V-A.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Finger {
     pub name: String,
-    /// Actuated flexion joints, proximal first. Closing = increasing the joint value.
+    /// Actuated flexion joints, proximal first (for a parallel jaw: its prismatic joint).
     pub joints: Vec<String>,
+    /// Whether the finger closes by increasing its joint values (the default) or by
+    /// decreasing them (a Franka jaw: 0 m is closed, 0.04 m open).
+    #[serde(default)]
+    pub closes: Closing,
+}
+
+/// The direction of a finger's joint values that closes it onto an object.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Closing {
+    #[default]
+    Increasing,
+    Decreasing,
+}
+
+impl Closing {
+    /// +1 when closing increases the joint value, −1 when it decreases it.
+    pub fn sign(self) -> f64 {
+        match self {
+            Closing::Increasing => 1.0,
+            Closing::Decreasing => -1.0,
+        }
+    }
 }
 
 /// A named hand configuration. Joints not named keep the value 0 clamped into their limits;
 /// coupled joints are computed from their leaders.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Preshape {
     pub name: String,
     #[serde(default)]
     pub description: String,
-    /// Joint name → value (rad).
+    /// Joint name → value (rad, or m for a prismatic joint).
     pub joints: BTreeMap<String, f64>,
 }
 
 /// The contact-zone anchor: the hand patch centre is the palmar hand-mesh vertex closest to
 /// `point` (paper §III-A, "closest to the center of the middle finger's middle phalanx").
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct ContactZone {
     pub link: String,
     /// Point in the link frame (m).
@@ -124,7 +185,7 @@ pub enum HandModelError {
 
 /// Tolerance on a quaternion's norm before it is normalised.
 const QUAT_TOL: f64 = 1e-3;
-/// Slack on joint limits when checking preshape values (radians).
+/// Slack on joint limits when checking preshape values (rad or m).
 const LIMIT_TOL: f64 = 1e-9;
 
 fn invalid(field: impl Into<String>, reason: impl Into<String>) -> HandModelError {
@@ -333,6 +394,12 @@ impl HandModel {
                     "lower > upper",
                 ));
             }
+            if j.kind == JointType::Fixed && (j.limits[0] != 0.0 || j.limits[1] != 0.0) {
+                return Err(invalid(
+                    format!("{f}: limits {:?}", j.limits),
+                    "a fixed joint has limits [0, 0]",
+                ));
+            }
         }
         for (li, link) in self.links.iter().enumerate() {
             // Walk up to the root; more steps than links means a cycle.
@@ -399,7 +466,7 @@ impl HandModel {
                 }
                 if v < j.limits[0] - LIMIT_TOL || v > j.limits[1] + LIMIT_TOL {
                     return Err(invalid(
-                        format!("{f} = {v}"),
+                        format!("{f} = {v} {}", j.kind.unit()),
                         format!("outside the limits {:?}", j.limits),
                     ));
                 }

@@ -483,6 +483,8 @@ pub struct HandJoint {
 pub const JOINT_REVOLUTE: u32 = 0;
 /// Joint type code of a prismatic joint.
 pub const JOINT_PRISMATIC: u32 = 1;
+/// Joint type code of a fixed joint (its value is always 0).
+pub const JOINT_FIXED: u32 = 2;
 
 /// The reply body of a [`RequestKind::DescribeHand`] request: the hand's names in wire order
 /// (the order of `ReplyGrasp::joints` and `ReplyGrasp::preshape_index`).

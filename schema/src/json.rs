@@ -4,7 +4,7 @@
 //!
 //! `{"object", "object_scale", "hand", "generation", "store_id", "frame_id", "hand_base_link",
 //! "grasps": [{"rank", "grasp_id", "preshape", "pose": {"translation", "rotation"}, "joints":
-//! {NAME: rad}, "dissimilarity", "epsilon", "stable", "approach", "contacts": [{"point",
+//! {NAME: rad, or m for a prismatic joint}, "dissimilarity", "epsilon", "stable", "approach", "contacts": [{"point",
 //! "normal", "link"}], "bodies": [{"link", "pose", "semi_axes", "exponents"}]}]}`.
 //! Links are named by the hand model's link names; poses are `frame_id` ← hand base link
 //! (grasp) and `frame_id` ← body (bodies), quaternions `[x, y, z, w]`. `generation`,
@@ -155,6 +155,7 @@ mod tests {
             ],
             joints: vec![Joint {
                 name: "j0".into(),
+                kind: crate::JointType::Revolute,
                 parent: "palm".into(),
                 child: "tip".into(),
                 origin: Pose::IDENTITY,

@@ -17,11 +17,11 @@ pub mod store_records;
 
 pub use descriptor::PatchDescriptor;
 pub use grasp::{BodyPose, Contact, Grasp, HandPlacement};
-pub use hand::{HandModel, HandModelError};
+pub use hand::{HandModel, HandModelError, JointType};
 pub use params::BuildParameters;
 pub use pose::Pose;
 pub use store_records::{BuildMetadata, FailedInput, ObjectRecord, StoredMesh};
 
 /// Version of every persisted and shared type in this crate. Bump it when a stored record or a
 /// shared-memory message changes shape; the store refuses to open a different version.
-pub const SCHEMA_VERSION: u32 = 1;
+pub const SCHEMA_VERSION: u32 = 2;

@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 ///
 /// `rotation` is a unit quaternion written `[x, y, z, w]` (the ROS order).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Pose {
     pub translation: [f64; 3],
     pub rotation: [f64; 4],

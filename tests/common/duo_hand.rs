@@ -28,6 +28,7 @@ pub fn duo_hand(preshapes: &[&str]) -> HandModel {
         ],
         joints: vec![Joint {
             name: "j0".into(),
+            kind: graspdb_schema::JointType::Revolute,
             parent: "palm".into(),
             child: "finger".into(),
             origin: Pose {

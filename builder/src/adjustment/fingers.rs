@@ -6,7 +6,9 @@
 //! free. A joint still penetrating at its opening limit is retried with the finger's distal
 //! joints opened to their limits as well (its moving links include theirs), closing it again
 //! from its limit. Every value set goes through the hand's couplings and is clamped into the
-//! limits.
+//! limits. Everything runs in each joint's closing coordinate, sign·q, so a finger that
+//! closes by decreasing its values (a jaw whose 0 is closed) is adjusted alike; a prismatic
+//! joint steps `finger_step` × [`super::PRISMATIC_STEP_PER_RADIAN`] metres.
 
 use super::{links_penetration, ArticulatedHand, HandStructure};
 use crate::collision::ObjectModel;
@@ -56,9 +58,17 @@ impl FingerOutcome {
     }
 }
 
-fn set_joint(hand: &impl ArticulatedHand, q: &mut [f64], j: usize, value: f64) {
-    if let Some(v) = q.get_mut(j) {
-        *v = value;
+/// A joint and the sign of its closing coordinate (sign · value grows as the finger closes).
+#[derive(Debug, Clone, Copy)]
+struct Dof {
+    joint: usize,
+    sign: f64,
+}
+
+/// Sets joint `j` to the closing coordinate `value`, couplings applied.
+fn set_joint(hand: &impl ArticulatedHand, q: &mut [f64], j: Dof, value: f64) {
+    if let Some(v) = q.get_mut(j.joint) {
+        *v = j.sign * value;
     }
     hand.apply_couplings(q);
 }
@@ -69,7 +79,7 @@ fn set_joint(hand: &impl ArticulatedHand, q: &mut [f64], j: usize, value: f64) {
 fn bisect_contact(
     hand: &impl ArticulatedHand,
     q: &mut [f64],
-    j: usize,
+    j: Dof,
     mut free: f64,
     mut deep: f64,
     tol: f64,
@@ -93,7 +103,7 @@ fn bisect_contact(
 fn open_until_free(
     hand: &impl ArticulatedHand,
     q: &mut [f64],
-    j: usize,
+    j: Dof,
     start: f64,
     lower: f64,
     step: f64,
@@ -123,7 +133,7 @@ fn open_until_free(
 fn close_until_contact(
     hand: &impl ArticulatedHand,
     q: &mut [f64],
-    j: usize,
+    j: Dof,
     start: f64,
     upper: f64,
     step: f64,
@@ -157,7 +167,7 @@ pub fn adjust_fingers(
     params: &AdjustmentParams,
 ) -> FingerOutcome {
     let tol = super::free_threshold(params);
-    let step = params.finger_step.abs().max(1e-4);
+    let base_step = params.finger_step.abs().max(1e-4);
     let mut q = joints.to_vec();
     hand.apply_couplings(&mut q);
     let mut evaluations = 0usize;
@@ -165,38 +175,45 @@ pub fn adjust_fingers(
     for (_, finger_joints) in &structure.fingers {
         let mut finger_states = Vec::with_capacity(finger_joints.len());
         for (i, &j) in finger_joints.iter().enumerate() {
-            let (Some(links), Some(&[lower, upper])) =
-                (structure.moves.get(j), structure.limits.get(j))
+            let (Some(links), Some(&[lo, hi])) = (structure.moves.get(j), structure.limits.get(j))
             else {
                 continue;
             };
+            let sign = structure.closing_sign.get(j).copied().unwrap_or(1.0);
+            let step = base_step * structure.step_scale.get(j).copied().unwrap_or(1.0);
+            let (lower, upper) = if sign < 0.0 { (-hi, -lo) } else { (lo, hi) };
+            let dof = Dof { joint: j, sign };
             let mut pen = |q: &[f64]| {
                 evaluations += 1;
                 links_penetration(hand, object, pose, q, links, tol)
             };
-            let start = q.get(j).copied().unwrap_or(lower);
+            let start = q.get(j).map_or(lower, |v| sign * v);
             let state = if pen(&q) > tol {
-                match open_until_free(hand, &mut q, j, start, lower, step, tol, &mut pen) {
+                match open_until_free(hand, &mut q, dof, start, lower, step, tol, &mut pen) {
                     FingerState::Penetrating => {
                         // `links` are this joint's whole subtree, so a distal link still in
                         // its preshape angle can keep it penetrating however far it opens.
                         // Open the distal joints of this finger too, then close this one
                         // again from its limit.
                         for &k in finger_joints.iter().skip(i + 1) {
-                            if let Some(&[lo, _]) = structure.limits.get(k) {
-                                set_joint(hand, &mut q, k, lo);
+                            if let Some(&[lo, hi]) = structure.limits.get(k) {
+                                let sign = structure.closing_sign.get(k).copied().unwrap_or(1.0);
+                                let open = if sign < 0.0 { -hi } else { lo };
+                                set_joint(hand, &mut q, Dof { joint: k, sign }, open);
                             }
                         }
                         if pen(&q) > tol {
                             FingerState::Penetrating
                         } else {
-                            close_until_contact(hand, &mut q, j, lower, upper, step, tol, &mut pen)
+                            close_until_contact(
+                                hand, &mut q, dof, lower, upper, step, tol, &mut pen,
+                            )
                         }
                     }
                     state => state,
                 }
             } else {
-                close_until_contact(hand, &mut q, j, start, upper, step, tol, &mut pen)
+                close_until_contact(hand, &mut q, dof, start, upper, step, tol, &mut pen)
             };
             finger_states.push(state);
         }

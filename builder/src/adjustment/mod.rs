@@ -11,7 +11,7 @@ pub mod fingers;
 pub mod palm;
 
 use crate::collision::{body_penetration, HandBody, ObjectModel};
-use graspdb_schema::hand::HandModel;
+use graspdb_schema::hand::{HandModel, JointType};
 use nalgebra::Isometry3;
 
 pub use fingers::{adjust_fingers, FingerOutcome, FingerState};
@@ -46,7 +46,16 @@ pub struct HandStructure {
     pub palm_links: Vec<bool>,
     /// Joint limits [lower, upper] by joint index.
     pub limits: Vec<[f64; 2]>,
+    /// By joint index: +1 when closing its finger increases the value, −1 when it decreases it.
+    pub closing_sign: Vec<f64>,
+    /// By joint index: the adjustment step per radian of `finger_step`, 1 for a revolute joint
+    /// and [`PRISMATIC_STEP_PER_RADIAN`] m for a prismatic one.
+    pub step_scale: Vec<f64>,
 }
+
+/// A prismatic joint's adjustment step per radian of a revolute one: the displacement of a
+/// point 2 cm from a revolute axis (0.05 rad → 1 mm), a fingertip's lever on a small hand.
+pub const PRISMATIC_STEP_PER_RADIAN: f64 = 0.02;
 
 /// A hand model whose fingers or joints the adjustment cannot use.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -115,6 +124,7 @@ impl HandStructure {
         }
         let mut fingers = Vec::new();
         let mut palm_links = vec![true; nl];
+        let mut closing_sign = vec![1.0; model.joints.len()];
         for (f, finger) in model.fingers.iter().enumerate() {
             let mut idx = Vec::new();
             for (k, name) in finger.joints.iter().enumerate() {
@@ -129,16 +139,29 @@ impl HandStructure {
                         palm_links[l] = false;
                     }
                 }
+                if let Some(s) = closing_sign.get_mut(j) {
+                    *s = finger.closes.sign();
+                }
                 idx.push(j);
             }
             fingers.push((finger.name.clone(), idx));
         }
         let limits = model.joints.iter().map(|j| j.limits).collect();
+        let step_scale = model
+            .joints
+            .iter()
+            .map(|j| match j.kind {
+                JointType::Prismatic => PRISMATIC_STEP_PER_RADIAN,
+                JointType::Revolute | JointType::Fixed => 1.0,
+            })
+            .collect();
         Ok(HandStructure {
             moves,
             fingers,
             palm_links,
             limits,
+            closing_sign,
+            step_scale,
         })
     }
 

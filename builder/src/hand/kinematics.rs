@@ -1,12 +1,14 @@
 //! Forward kinematics of a hand model on `Isometry3<f64>`, with joint limits and mimic
 //! couplings enforced.
 //!
-//! A joint's child link frame is `parent ← child = origin · Rot(axis, q)`: the joint frame at
-//! zero angle (`origin`, parent ← joint) turned by the joint value about its axis. Poses are
-//! "root ← link"; the root link's pose is the identity.
+//! A joint's child link frame is `parent ← child = origin · Rot(axis, q)` for a revolute
+//! joint (the joint frame at zero value, `origin` = parent ← joint, turned by q radians about
+//! its axis), `origin · Trans(q · axis)` for a prismatic one (moved q metres along its axis),
+//! and `origin` for a fixed one. Poses are "root ← link"; the root link's pose is the
+//! identity.
 
 use super::HandError;
-use graspdb_schema::hand::{HandModel, Superellipsoid};
+use graspdb_schema::hand::{HandModel, JointType, Superellipsoid};
 use graspdb_schema::{HandModelError, Pose};
 use nalgebra::{Isometry3, Quaternion, Translation3, Unit, UnitQuaternion, Vector3};
 
@@ -30,6 +32,19 @@ pub fn pose_of(iso: &Isometry3<f64>) -> Pose {
     }
 }
 
+/// The motion of a joint by `value` in its joint frame: a rotation of `value` rad about
+/// `axis`, a translation of `value` m along it, or nothing.
+pub fn joint_motion(kind: JointType, axis: &Unit<Vector3<f64>>, value: f64) -> Isometry3<f64> {
+    match kind {
+        JointType::Revolute => Isometry3::from_parts(
+            Translation3::identity(),
+            UnitQuaternion::from_axis_angle(axis, value),
+        ),
+        JointType::Prismatic => Translation3::from(axis.into_inner() * value).into(),
+        JointType::Fixed => Isometry3::identity(),
+    }
+}
+
 /// One superellipsoid of the hand posed in the root frame.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PosedBody {
@@ -44,6 +59,7 @@ pub struct PosedBody {
 
 #[derive(Debug, Clone)]
 struct ResolvedJoint {
+    kind: JointType,
     parent: usize,
     child: usize,
     origin: Isometry3<f64>,
@@ -98,6 +114,7 @@ impl HandKinematics {
             };
             let [x, y, z] = j.axis;
             joints.push(ResolvedJoint {
+                kind: j.kind,
                 parent,
                 child,
                 origin: isometry(&j.origin),
@@ -222,12 +239,12 @@ impl HandKinematics {
             let Some(j) = self.joints.get(ji) else {
                 continue;
             };
-            let angle = q.get(ji).copied().unwrap_or(0.0);
+            let value = q.get(ji).copied().unwrap_or(0.0);
             let parent = poses
                 .get(j.parent)
                 .copied()
                 .unwrap_or_else(Isometry3::identity);
-            let local = j.origin * UnitQuaternion::from_axis_angle(&j.axis, angle);
+            let local = j.origin * joint_motion(j.kind, &j.axis, value);
             if let Some(slot) = poses.get_mut(j.child) {
                 *slot = parent * local;
             }

@@ -54,8 +54,15 @@ pub const TETRAHEDRA: [[usize; 4]; 6] = [
 /// Even permutations of (0, 1, 2, 3) starting with each corner.
 const EVEN_FROM: [[usize; 4]; 4] = [[0, 1, 2, 3], [1, 0, 3, 2], [2, 3, 0, 1], [3, 2, 1, 0]];
 
-/// Interpolation parameters are kept this far from the edge ends so no two vertices coincide.
-const T_MIN: f64 = 1e-6;
+/// Interpolation parameters are kept this far from the edge ends. With 1e-6 (once used
+/// here) every vertex around a sample that is nearly zero sat within 2 nm of it: faces of zero
+/// area, and vertices that coincide once written in f32 or welded by position, leaving edges
+/// shared by 4 to 10 faces. At 1e-3 the vertices of different edges stay ≥ 1 µm apart for a
+/// 2 mm grid.
+const T_MIN: f64 = 1e-3;
+/// Samples closer to zero than this fraction of the spacing are interpolated as if they were
+/// exactly this far (keeping their sign), so that no vertex is pulled onto a grid sample.
+const SNAP: f64 = 1e-2;
 
 fn parity(p: [usize; 4]) -> bool {
     let mut inversions = 0;
@@ -81,12 +88,23 @@ pub fn marching_tetrahedra(grid: &DistanceGrid) -> (Vec<Point3<f64>>, Vec<[u32; 
     let mut edge_vertex: HashMap<(usize, usize), u32, BuildHasherDefault<EdgeHasher>> =
         HashMap::default();
     let values = &grid.values;
+    let delta = SNAP * grid.spacing;
+    // Inside is `v < 0`; the snapped value keeps that sign.
+    let snap = |v: f64| {
+        if v.abs() >= delta {
+            v
+        } else if v < 0.0 {
+            -delta
+        } else {
+            delta
+        }
+    };
     let corner_offset = |c: usize| (c & 1) + nx * (((c >> 1) & 1) + ny * ((c >> 2) & 1));
 
     let mut vertex = |a: usize, b: usize, positions: &mut Vec<Point3<f64>>| -> u32 {
         let key = if a < b { (a, b) } else { (b, a) };
         *edge_vertex.entry(key).or_insert_with(|| {
-            let (va, vb) = (values[a], values[b]);
+            let (va, vb) = (snap(values[a]), snap(values[b]));
             let t = (va / (va - vb)).clamp(T_MIN, 1.0 - T_MIN);
             let (pa, pb) = (grid.point_of_index(a), grid.point_of_index(b));
             positions.push(pa + (pb - pa) * t);
