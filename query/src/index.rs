@@ -255,11 +255,14 @@ fn quality_order(a: &Entry, b: &Entry) -> std::cmp::Ordering {
         .then(a.source.cmp(&b.source))
 }
 
+/// (joint index, joint origin rotation, unit rotation axis or `None` when the joint does not
+/// rotate).
+type ChainJoint = (usize, UnitQuaternion<f64>, Option<Unit<Vector3<f64>>>);
+
 /// The kinematic chain from the hand root to the contact-zone link, for the palmar direction.
 struct PalmarChain {
-    /// (joint index, joint origin rotation, unit rotation axis or `None` when the joint does
-    /// not rotate), root first.
-    chain: Vec<(usize, UnitQuaternion<f64>, Option<Unit<Vector3<f64>>>)>,
+    /// Root first.
+    chain: Vec<ChainJoint>,
     /// Palmar direction in the contact-zone link frame (unit).
     palmar: Vector3<f64>,
 }
