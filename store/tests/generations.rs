@@ -7,6 +7,11 @@ use graspdb_store::{generation, Store, StoreWriter};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
+/// The text of a CURRENT pointer to generation `g` at this build's schema version.
+fn pointer(g: u64) -> String {
+    format!("generation {g}\nschema {}\n", graspdb_schema::SCHEMA_VERSION)
+}
+
 #[test]
 fn uncommitted_generation_is_invisible_and_cleaned_up() {
     let dir = tempfile::tempdir().unwrap();
@@ -72,7 +77,7 @@ fn stale_temp_pointer_is_ignored() {
 fn pointer_to_missing_or_incomplete_generation_is_an_error_not_an_empty_store() {
     let dir = tempfile::tempdir().unwrap();
     build_sample(dir.path());
-    std::fs::write(dir.path().join("CURRENT"), "generation 8\nschema 1\n").unwrap();
+    std::fs::write(dir.path().join("CURRENT"), pointer(8)).unwrap();
     assert!(matches!(
         Store::open(dir.path()),
         Err(graspdb_store::StoreError::BadPointer { .. })
@@ -82,12 +87,12 @@ fn pointer_to_missing_or_incomplete_generation_is_an_error_not_an_empty_store() 
         "sled must not create it"
     );
     // A generation without its completion marker (pointer forced to an unfinished one).
-    std::fs::write(dir.path().join("CURRENT"), "generation 1\nschema 1\n").unwrap();
+    std::fs::write(dir.path().join("CURRENT"), pointer(1)).unwrap();
     {
         let w = StoreWriter::begin(dir.path()).unwrap();
         assert_eq!(w.generation(), 2);
     }
-    std::fs::write(dir.path().join("CURRENT"), "generation 2\nschema 1\n").unwrap();
+    std::fs::write(dir.path().join("CURRENT"), pointer(2)).unwrap();
     assert!(matches!(
         Store::open(dir.path()),
         Err(graspdb_store::StoreError::Incomplete { .. })
