@@ -9,7 +9,10 @@ use std::sync::Arc;
 
 /// The text of a CURRENT pointer to generation `g` at this build's schema version.
 fn pointer(g: u64) -> String {
-    format!("generation {g}\nschema {}\n", graspdb_schema::SCHEMA_VERSION)
+    format!(
+        "generation {g}\nschema {}\n",
+        graspdb_schema::SCHEMA_VERSION
+    )
 }
 
 #[test]
