@@ -58,50 +58,6 @@ fn venv(dir: &Path) -> PathBuf {
     dir.join("bin/python")
 }
 
-/// Every key the Python client prints equals the direct query's (numbers within f32
-/// rounding); both print the same number of grasps.
-fn assert_same_grasps(direct: &Value, py: &Value, what: &str) {
-    let (d, p) = (direct.as_object().unwrap(), py.as_object().unwrap());
-    for (k, v) in p {
-        if k == "grasps" {
-            continue;
-        }
-        let dv = d
-            .get(k)
-            .unwrap_or_else(|| panic!("{what}: direct JSON lacks `{k}`"));
-        json_close::assert_close(dv, v, &format!("{what}.{k}"));
-    }
-    let (dg, pg) = (
-        direct["grasps"].as_array().unwrap(),
-        py["grasps"].as_array().unwrap(),
-    );
-    assert_eq!(dg.len(), pg.len(), "{what}: number of grasps");
-    for (i, (a, b)) in dg.iter().zip(pg).enumerate() {
-        for (k, v) in b.as_object().unwrap() {
-            let av = a
-                .get(k)
-                .unwrap_or_else(|| panic!("{what}: direct grasp lacks `{k}`"));
-            json_close::assert_close(av, v, &format!("{what}.grasps[{i}].{k}"));
-        }
-    }
-    // The fields the wire carries are all there.
-    for k in [
-        "rank",
-        "grasp_id",
-        "preshape",
-        "pose",
-        "joints",
-        "dissimilarity",
-        "epsilon",
-        "stable",
-        "approach",
-    ] {
-        for g in pg {
-            assert!(g.get(k).is_some(), "{what}: python grasp lacks `{k}`");
-        }
-    }
-}
-
 #[test]
 fn python_client_in_a_fresh_venv_matches_the_direct_query() {
     if python3().is_none() {
@@ -184,7 +140,7 @@ fn python_client_in_a_fresh_venv_matches_the_direct_query() {
                 .output()
                 .unwrap(),
         );
-        assert_same_grasps(&direct, &py, &what);
+        json_close::assert_wire_fields(&direct, &py, &what);
         if !direct["grasps"].as_array().unwrap().is_empty() {
             nonempty += 1;
         }

@@ -8,6 +8,7 @@
 //! lives in `graspdb-query`, which depends on this crate for [`service`] and [`WaitMode`].
 
 pub mod client;
+pub mod ffi;
 pub mod service;
 pub mod wait;
 

@@ -47,3 +47,47 @@ impl Drop for Proc {
         let _ = self.0.wait();
     }
 }
+
+/// Every key a wire client (Python, C, C++) prints equals the direct `graspdb query --json`'s (numbers within f32
+/// rounding); both print the same number of grasps.
+pub fn assert_wire_fields(direct: &Value, py: &Value, what: &str) {
+    let (d, p) = (direct.as_object().unwrap(), py.as_object().unwrap());
+    for (k, v) in p {
+        if k == "grasps" {
+            continue;
+        }
+        let dv = d
+            .get(k)
+            .unwrap_or_else(|| panic!("{what}: direct JSON lacks `{k}`"));
+        assert_close(dv, v, &format!("{what}.{k}"));
+    }
+    let (dg, pg) = (
+        direct["grasps"].as_array().unwrap(),
+        py["grasps"].as_array().unwrap(),
+    );
+    assert_eq!(dg.len(), pg.len(), "{what}: number of grasps");
+    for (i, (a, b)) in dg.iter().zip(pg).enumerate() {
+        for (k, v) in b.as_object().unwrap() {
+            let av = a
+                .get(k)
+                .unwrap_or_else(|| panic!("{what}: direct grasp lacks `{k}`"));
+            assert_close(av, v, &format!("{what}.grasps[{i}].{k}"));
+        }
+    }
+    // The fields the wire carries are all there.
+    for k in [
+        "rank",
+        "grasp_id",
+        "preshape",
+        "pose",
+        "joints",
+        "dissimilarity",
+        "epsilon",
+        "stable",
+        "approach",
+    ] {
+        for g in pg {
+            assert!(g.get(k).is_some(), "{what}: client grasp lacks `{k}`");
+        }
+    }
+}
