@@ -34,6 +34,7 @@ fn hand() -> HandModel {
             point: [0.0; 3],
             palmar: [0.0, 0.0, 1.0],
         },
+        self_collision: Default::default(),
     }
 }
 

@@ -168,6 +168,7 @@ fn test_hand() -> HandModel {
             point: [0.0, 0.0, 0.0],
             palmar: [0.0, 0.0, 1.0],
         },
+        self_collision: Default::default(),
     }
 }
 

@@ -61,6 +61,7 @@ impl ToyHand {
                 point: [0.0; 3],
                 palmar: [0.0, -1.0, 0.0],
             },
+            self_collision: Default::default(),
         };
         ToyHand { model }
     }

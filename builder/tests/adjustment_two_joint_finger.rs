@@ -65,6 +65,7 @@ impl TwoJointFinger {
                     point: [0.0; 3],
                     palmar: [0.0, -1.0, 0.0],
                 },
+                self_collision: Default::default(),
             },
         }
     }

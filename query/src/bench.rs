@@ -571,6 +571,7 @@ pub fn synthetic_input(objects: usize, grasps_per_set: usize, seed: u64) -> Inde
             point: [0.0; 3],
             palmar: [0.0, 0.0, -1.0],
         },
+        self_collision: Default::default(),
     };
     let mut objs = Vec::new();
     let mut sets = Vec::new();

@@ -658,6 +658,7 @@ pub(crate) mod tests {
                 point: [0.0; 3],
                 palmar: [1.0, 0.0, 0.0],
             },
+            self_collision: Default::default(),
         }
     }
 

@@ -29,6 +29,25 @@ pub struct HandModel {
     pub fingers: Vec<Finger>,
     pub preshapes: Vec<Preshape>,
     pub contact_zone: ContactZone,
+    /// Self-collision rules: which link pairs that no joint joins may touch anyway.
+    #[serde(default)]
+    pub self_collision: SelfCollision,
+}
+
+/// Self-collision rules of a hand. The bodies of two links that no joint joins directly must
+/// not overlap in any preshape or returned grasp, except for the pairs listed here (e.g. the
+/// palm and a proximal phalanx across a two-axis knuckle whose middle link is massless).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct SelfCollision {
+    /// `[[self_collision.allow]] links = ["palm", "thumb_base"]`.
+    #[serde(default)]
+    pub allow: Vec<AllowedPair>,
+}
+
+/// Two links whose bodies are allowed to overlap.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct AllowedPair {
+    pub links: [String; 2],
 }
 
 /// A rigid link and the superellipsoids that model it.
@@ -299,8 +318,9 @@ impl HandModel {
     /// other link is the child of exactly one joint, no cycles, all reachable); every number
     /// finite; semi-axes > 0; exponents in (0, 2]; unit quaternions; non-zero joint axes;
     /// lower ≤ upper limits; mimic leaders exist and are not themselves coupled; preshapes,
-    /// fingers and the contact zone name existing joints and links, with preshape values
-    /// inside the limits.
+    /// fingers, allowed self-collision pairs and the contact zone name existing joints and
+    /// links, with preshape values inside the limits. Whether preshapes self-penetrate needs
+    /// geometry and is checked by the builder's `HandKinematics::new`.
     pub fn validate(&self) -> Result<(), HandModelError> {
         if self.name.trim().is_empty() {
             return Err(invalid("name", "empty hand name"));
@@ -488,6 +508,21 @@ impl HandModel {
                         "no joint has this name",
                     ));
                 }
+            }
+        }
+
+        for (ai, pair) in self.self_collision.allow.iter().enumerate() {
+            let f = format!("self_collision.allow[{ai}].links");
+            for name in &pair.links {
+                if self.link_index(name).is_none() {
+                    return Err(invalid(format!("{f} \"{name}\""), "no link has this name"));
+                }
+            }
+            if pair.links[0] == pair.links[1] {
+                return Err(invalid(
+                    format!("{f} {:?}", pair.links),
+                    "a link always touches itself; name two different links",
+                ));
             }
         }
 

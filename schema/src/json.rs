@@ -170,6 +170,7 @@ mod tests {
                 point: [0.0; 3],
                 palmar: [0.0, 0.0, 1.0],
             },
+            self_collision: Default::default(),
         };
         let g = Grasp {
             preshape: "p".into(),

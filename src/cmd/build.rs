@@ -40,6 +40,11 @@ pub struct Args {
     /// Samples per object (m).
     #[arg(long)]
     samples: Option<u32>,
+    /// Contact distance (m): object points within this radial distance of a hand body are
+    /// contacts. Default 1 mm (where the closed hand touches); the paper used 6 mm (0.006).
+    /// Recorded in the store's parameters.
+    #[arg(long)]
+    contact_distance: Option<f64>,
     /// Scale objects to this longest side (m) unless the manifest says otherwise.
     #[arg(long)]
     longest_side: Option<f64>,
@@ -80,6 +85,13 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     let mut params = BuildParameters::default();
     if let Some(m) = a.samples {
         params.sampling.samples = m;
+    }
+    if let Some(d) = a.contact_distance {
+        anyhow::ensure!(
+            d.is_finite() && d > 0.0,
+            "--contact-distance {d}: must be a positive length (m)"
+        );
+        params.stability.contact_distance = d;
     }
     if let Some(l) = a.longest_side {
         anyhow::ensure!(

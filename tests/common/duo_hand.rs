@@ -53,5 +53,6 @@ pub fn duo_hand(preshapes: &[&str]) -> HandModel {
             point: [0.0; 3],
             palmar: [0.0, 0.0, -1.0],
         },
+        self_collision: Default::default(),
     }
 }

@@ -10,7 +10,9 @@
 pub mod fingers;
 pub mod palm;
 
-use crate::collision::{body_penetration, HandBody, ObjectModel};
+use crate::collision::{
+    body_penetration, deepest_self_overlap, HandBody, ObjectModel, SelfCollisionPairs, SelfOverlap,
+};
 use graspdb_schema::hand::{HandModel, JointType};
 use nalgebra::Isometry3;
 
@@ -51,6 +53,8 @@ pub struct HandStructure {
     /// By joint index: the adjustment step per radian of `finger_step`, 1 for a revolute joint
     /// and [`PRISMATIC_STEP_PER_RADIAN`] m for a prismatic one.
     pub step_scale: Vec<f64>,
+    /// Link pairs that must not overlap (the hand's own other links are obstacles).
+    pub self_pairs: SelfCollisionPairs,
 }
 
 /// A prismatic joint's adjustment step per radian of a revolute one: the displacement of a
@@ -162,6 +166,7 @@ impl HandStructure {
             limits,
             closing_sign,
             step_scale,
+            self_pairs: SelfCollisionPairs::new(model),
         })
     }
 
@@ -201,6 +206,49 @@ pub fn links_penetration(
         }
     }
     worst
+}
+
+/// Largest depth by which the bodies of the links marked in `links` penetrate the object or
+/// another link of the hand that they must stay apart from (a finger closes until it touches
+/// the object or another finger), with the hand at `joints` and object ← root `pose`. Stops
+/// early once above `stop_above`.
+#[allow(clippy::too_many_arguments)]
+pub fn links_obstacle_depth(
+    hand: &impl ArticulatedHand,
+    structure: &HandStructure,
+    object: &ObjectModel,
+    pose: &Isometry3<f64>,
+    joints: &[f64],
+    links: &[bool],
+    stop_above: f64,
+) -> f64 {
+    let bodies = hand.root_bodies(joints);
+    let mut worst: f64 = 0.0;
+    for b in &bodies {
+        if !links.get(b.link as usize).copied().unwrap_or(false) {
+            continue;
+        }
+        worst = worst.max(body_penetration(object, &b.moved(pose), stop_above));
+        if worst > stop_above {
+            return worst;
+        }
+    }
+    let own = deepest_self_overlap(&bodies, &structure.self_pairs, Some(links), stop_above);
+    worst.max(own.map_or(0.0, |o| o.depth))
+}
+
+/// The deepest overlap of the whole hand at `joints` between links that must stay apart.
+pub fn hand_self_overlap(
+    hand: &impl ArticulatedHand,
+    structure: &HandStructure,
+    joints: &[f64],
+) -> Option<SelfOverlap> {
+    deepest_self_overlap(
+        &hand.root_bodies(joints),
+        &structure.self_pairs,
+        None,
+        f64::INFINITY,
+    )
 }
 
 /// The bodies of the links marked in `links`, posed in the hand-root frame for `joints`:

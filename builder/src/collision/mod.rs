@@ -8,15 +8,19 @@
 //!   inside tests) and its surface discretised at ≤ 2 mm spacing (vertices, edge and face
 //!   samples) in a uniform grid, for contacts and penetration depth.
 //! - [`penetration`]: depth of a posed body in the object, contacts within a distance.
+//! - [`self_collision`]: penetration depth between two hand bodies (GJK/EPA on the support
+//!   maps) and the deepest overlap among the link pairs that must stay apart.
 //! - [`convert`]: the only place where nalgebra and parry's glam types meet.
 
 pub mod convert;
 pub mod object;
 pub mod penetration;
+pub mod self_collision;
 pub mod superellipsoid;
 
 pub use object::ObjectModel;
 pub use penetration::{body_contacts, body_penetration, HandBody};
+pub use self_collision::{body_pair_depth, deepest_self_overlap, SelfCollisionPairs, SelfOverlap};
 pub use superellipsoid::SuperellipsoidShape;
 
 /// An object mesh that cannot be turned into a collision model.

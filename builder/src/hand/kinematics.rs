@@ -82,8 +82,15 @@ pub struct HandKinematics {
 }
 
 impl HandKinematics {
-    /// Validates the model (see [`HandModel::validate`]) and resolves it.
+    /// Validates the model (see [`HandModel::validate`]) and resolves it. The preshapes'
+    /// self-penetration is not checked here yet (the SAH's do self-penetrate, see
+    /// docs/design/hand.md); [`super::self_penetration::check_preshapes`] measures it.
     pub fn new(model: &HandModel) -> Result<Self, HandModelError> {
+        Self::resolve(model)
+    }
+
+    /// [`Self::new`]: validates and resolves, without the self-penetration check.
+    pub fn resolve(model: &HandModel) -> Result<Self, HandModelError> {
         model.validate()?;
         let mut model = model.clone();
         model.normalise();

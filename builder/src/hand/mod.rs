@@ -14,6 +14,7 @@ pub mod fitting;
 pub mod hand_mesh;
 pub mod kinematics;
 pub mod marching;
+pub mod self_penetration;
 pub mod signed_distance;
 pub mod superellipsoid;
 

@@ -1,14 +1,17 @@
 //! Contacts and grasp stability (paper §V-B): primitive wrenches of linearised Coulomb friction
 //! cones ([`wrench`]), the Ferrari–Canny ε quality ([`ferrari_canny`]) and the clustered hand–
-//! object contacts that feed them ([`contacts`]).
+//! object contacts that feed them ([`contacts`]); a grasp is stable when ε is above the
+//! documented floor ([`stable`]).
 
 pub mod contacts;
 pub mod ferrari_canny;
+pub mod stable;
 pub mod wrench;
 
 pub use ferrari_canny::{
     epsilon_l1, epsilon_linf, grasp_quality, grasp_quality_linf, GraspQuality, LINF_MAX_POINTS,
 };
+pub use stable::{is_stable, EPSILON_FLOOR};
 pub use wrench::{primitive_wrenches, FrictionModel, Wrench};
 
 /// Why a quality could not be computed. Each variant names the contact or parameter at fault.

@@ -27,6 +27,7 @@ pub fn hand(name: &str) -> HandModel {
             point: [0.0, 0.0, 0.01],
             palmar: [0.0, 0.0, 1.0],
         },
+        self_collision: Default::default(),
     }
 }
 

@@ -1,0 +1,91 @@
+//! Fits one superellipsoid to each LAAS Move3D link mesh of the SAH
+//! (`../shared/data/hands/sah_laas_move3d/links/*.off`) and prints the `[[links.bodies]]`
+//! entries for `data/hands/sah.toml`.
+//!
+//! The meshes are in the hand root frame at the zero configuration, so each mesh is taken
+//! into its link's frame by the forward kinematics of the hand file at q = 0 and fitted by
+//! the builder's `hand::fitting::fit_link` (least squares on the inside-outside function,
+//! split into at most `MAX_BODIES` bodies when one fits poorly). Prints the volume IoU and the
+//! largest surface distance of each link's fit.
+//!
+//! `cargo run --release -p graspdb-builder --example fit_sah_links -- data/hands/sah.toml`
+
+use graspdb_builder::hand::fitting::{fit_link, FitOptions, LinkGeometry};
+use graspdb_builder::hand::kinematics::HandKinematics;
+use graspdb_schema::HandModel;
+use nalgebra::Point3;
+
+/// Most bodies per link mesh.
+const MAX_BODIES: usize = 2;
+
+/// (mesh stem, link, unused).
+const LINKS: &[(&str, &str, bool)] = &[
+    ("palm", "palm", false),
+    ("palmBase", "palm", true),
+    ("thumbBase", "thumb_metacarpal", false),
+    ("thumbFingerBase", "thumb_base", false),
+    ("thumbFingerPhaProx", "thumb_proximal", true),
+    ("thumbFingerPhaMid", "thumb_middle", true),
+    ("thumbFingerPhaDist", "thumb_distal", true),
+    ("foreFingerBase", "fore_base", false),
+    ("foreFingerPhaProx", "fore_proximal", true),
+    ("foreFingerPhaMid", "fore_middle", true),
+    ("foreFingerPhaDist", "fore_distal", true),
+    ("middleFingerBase", "middle_base", false),
+    ("middleFingerPhaProx", "middle_proximal", true),
+    ("middleFingerPhaMid", "middle_middle", true),
+    ("middleFingerPhaDist", "middle_distal", true),
+    ("ringFingerBase", "ring_base", false),
+    ("ringFingerPhaProx", "ring_proximal", true),
+    ("ringFingerPhaMid", "ring_middle", true),
+    ("ringFingerPhaDist", "ring_distal", true),
+];
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let hand_path = std::env::args()
+        .nth(1)
+        .unwrap_or_else(|| "data/hands/sah.toml".into());
+    let dir = graspdb_builder::testdata::shared_data_dir()
+        .ok_or("../shared/data not found (set GRASPDB_SHARED_DATA)")?
+        .join("hands/sah_laas_move3d/links");
+    let model = HandModel::from_toml_str(&std::fs::read_to_string(&hand_path)?, &hand_path)?;
+    let kin = HandKinematics::resolve(&model)?;
+    let poses = kin.link_poses(&vec![0.0; kin.joint_count()]);
+    let opts = FitOptions {
+        max_bodies: MAX_BODIES,
+        ..FitOptions::default()
+    };
+    let mut last_link = "";
+    for &(stem, link, _) in LINKS {
+        let li = kin.link_index(link).ok_or(format!("no link {link}"))?;
+        let file = dir.join(format!("SAHandRight_{stem}.off"));
+        let mesh = graspdb_builder::mesh::io::load_mesh(&file)?.mesh;
+        let to_link = poses[li].inverse();
+        let pts: Vec<Point3<f64>> = mesh.positions.iter().map(|p| to_link * p).collect();
+        let (bodies, report) = fit_link(&LinkGeometry::from_mesh(pts, mesh.triangles), &opts)?;
+        if link != last_link {
+            println!("[[links]]\nname = \"{link}\"");
+            last_link = link;
+        }
+        for b in bodies {
+            let t = b.pose.translation;
+            let r = b.pose.rotation;
+            println!(
+                "[[links.bodies]] # SAHandRight_{stem}.off: IoU {:.3}, largest surface distance {:.1} mm",
+                report.volume_iou,
+                report.max_surface_distance * 1e3
+            );
+            println!(
+                "semi_axes = [{:.4}, {:.4}, {:.4}]",
+                b.semi_axes[0], b.semi_axes[1], b.semi_axes[2]
+            );
+            println!("exponents = [{:.3}, {:.3}]", b.exponents[0], b.exponents[1]);
+            println!(
+                "pose = {{ translation = [{:.5}, {:.5}, {:.5}], rotation = [{:.6}, {:.6}, {:.6}, {:.6}] }}",
+                t[0], t[1], t[2], r[0], r[1], r[2], r[3]
+            );
+        }
+        println!();
+    }
+    Ok(())
+}

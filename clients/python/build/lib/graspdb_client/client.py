@@ -1,0 +1,406 @@
+"""The graspdb query client over iceoryx2 (PyPI ``iceoryx2==0.10.0``), written from
+docs/protocol.md: the same services, limits, type names and wake-up events as the Rust client.
+"""
+
+import ctypes
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Dict, List, Optional, Sequence, Tuple
+
+import iceoryx2 as iox2
+
+from . import wire
+
+DEFAULT_SERVICE = "graspdb/query"
+
+
+class GraspdbError(Exception):
+    """Base of every error of this package."""
+
+
+class TransportError(GraspdbError):
+    """The service could not be reached: no server, a timeout, or an iceoryx2 failure."""
+
+
+class NoServer(TransportError):
+    """No query server is running on the service."""
+
+
+class Timeout(TransportError):
+    """No reply within the client's timeout."""
+
+
+class StatusError(GraspdbError):
+    """The server refused the request: ``status`` (and for status 3 the field, ``detail``)."""
+
+    def __init__(self, status: int, detail: int, request_id: int):
+        self.status = status
+        self.detail = detail
+        self.request_id = request_id
+        what = wire.STATUS_NAMES.get(status, f"status {status}")
+        if status == 3 and detail:
+            what += f": field {wire.DETAIL_NAMES.get(detail, detail)}"
+        super().__init__(what)
+
+
+@dataclass(frozen=True)
+class Joint:
+    name: str
+    #: "revolute" (rad) or "prismatic" (m).
+    joint_type: str
+    lower: float
+    upper: float
+    #: Name of the joint this one follows (value = multiplier · leader + offset), or None.
+    mimic: Optional[str] = None
+    mimic_multiplier: float = 0.0
+    mimic_offset: float = 0.0
+
+
+@dataclass(frozen=True)
+class HandDescription:
+    name: str
+    #: The hand's base link: the frame whose pose a grasp carries.
+    root_link: str
+    #: In wire order (the order of joint values in a reply).
+    joints: Tuple[Joint, ...]
+    #: In wire order (a grasp's ``preshape_index`` indexes this).
+    preshapes: Tuple[str, ...]
+    links: Tuple[str, ...]
+    generation: int
+
+    @property
+    def joint_names(self) -> List[str]:
+        return [j.name for j in self.joints]
+
+
+@dataclass(frozen=True)
+class Grasp:
+    #: preshape_index · 2**32 + position in that preshape's stored list (docs/protocol.md).
+    grasp_id: int
+    rank: int
+    preshape: str
+    preshape_index: int
+    #: World ← hand base link.
+    translation: Tuple[float, float, float]
+    #: ``(x, y, z, w)``, w ≥ 0.
+    rotation: Tuple[float, float, float, float]
+    #: Joint name → value, in the hand's joint order.
+    joints: Dict[str, float]
+    dissimilarity: float
+    epsilon: float
+    stable: bool
+    contact_count: int
+    #: Unit approach direction in the world.
+    approach: Tuple[float, float, float]
+
+
+@dataclass(frozen=True)
+class QueryResult:
+    """The grasps of one query (iterable, indexable, ``len``), with where they came from."""
+
+    grasps: Tuple[Grasp, ...]
+    #: Grasps that passed the filters in total (≥ len).
+    matched: int
+    generation: int
+    hand: str
+    #: The hand's base link: the frame each grasp pose places.
+    hand_base_link: str
+    #: The store identity as 32 hex digits, or None when the store records none.
+    store_id: Optional[str] = None
+
+    def __iter__(self):
+        return iter(self.grasps)
+
+    def __len__(self):
+        return len(self.grasps)
+
+    def __getitem__(self, i):
+        return self.grasps[i]
+
+
+def _f(v) -> float:
+    # f32 values widened exactly; JSON prints them like Rust's `f32 as f64`.
+    return float(v)
+
+
+class Client:
+    """A connection to a graspdb query endpoint. One request in flight at a time.
+
+    ``wait``: ``"spin"`` busy-polls for the reply; ``"block"`` sleeps on the client's reply
+    event; ``"hybrid"`` spins 20 µs, then blocks. In every mode the client notifies the server's
+    ``wake-server`` event after sending, since it cannot know whether the server sleeps
+    (``notify_server=False`` skips that, for a server known to spin).
+    """
+
+    def __init__(
+        self,
+        service: str = DEFAULT_SERVICE,
+        wait: str = "spin",
+        timeout: float = 1.0,
+        notify_server: bool = True,
+    ):
+        if wait not in ("spin", "block", "hybrid"):
+            raise ValueError(f"wait: `{wait}` is not spin, block or hybrid")
+        self.service = service
+        self.wait = wait
+        self.timeout = float(timeout)
+        self.notify_server = notify_server
+        self.hybrid_spin = 20e-6
+        self._next_id = 1
+        self._hands: Dict[str, HandDescription] = {}
+        iox2.set_log_level_from_env_or(iox2.LogLevel.Error)
+        self._node = (
+            iox2.NodeBuilder.new()
+            .signal_handling_mode(iox2.SignalHandlingMode.Disabled)
+            .create(iox2.ServiceType.Ipc)
+        )
+        self._ports = None
+        self._open()
+
+    # -- connection -------------------------------------------------------------------------
+
+    def _event(self, name: str):
+        return (
+            self._node.service_builder(iox2.ServiceName.new(name))
+            .event()
+            .max_notifiers(wire.EVENT_MAX_PORTS)
+            .max_listeners(wire.EVENT_MAX_PORTS)
+            .max_nodes(wire.MAX_NODES)
+            .open_or_create()
+        )
+
+    def _open(self):
+        self._ports = None
+        try:
+            iox2.Node.try_cleanup_dead_nodes(iox2.ServiceType.Ipc, iox2.config.global_config())
+        except Exception:  # best effort, as in the Rust client
+            pass
+        try:
+            svc = (
+                self._node.service_builder(iox2.ServiceName.new(self.service))
+                .request_response(wire.QueryRequest, wire.QueryReply)
+                .max_clients(wire.MAX_CLIENTS)
+                .max_servers(wire.MAX_SERVERS)
+                .max_nodes(wire.MAX_NODES)
+                .max_active_requests_per_client(wire.MAX_ACTIVE_REQUESTS_PER_CLIENT)
+                .max_loaned_requests(2)
+                .max_response_buffer_size(2)
+                .max_borrowed_responses_per_pending_response(2)
+                .enable_safe_overflow_for_requests(False)
+                .enable_safe_overflow_for_responses(False)
+                .open_or_create()
+            )
+            client = (
+                svc.client_builder()
+                .max_active_requests(wire.MAX_ACTIVE_REQUESTS_PER_CLIENT)
+                .create()
+            )
+            wake_server = self._event(f"{self.service}/wake-server").notifier_builder().create()
+            # Our own reply event, created before the first request (docs/protocol.md).
+            reply_event = f"{self.service}/reply/{client.id.value:032x}"
+            wake_me = self._event(reply_event).listener_builder().create()
+        except Exception as e:
+            raise TransportError(f"cannot open `{self.service}`: {e!r}") from e
+        self._ports = (svc, client, wake_server, wake_me)
+
+    def close(self):
+        """Releases the ports and the node (also done when the object is collected)."""
+        self._ports = None
+        self._node = None
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    # -- requests ---------------------------------------------------------------------------
+
+    def request(self, req: wire.QueryRequest) -> wire.QueryReply:
+        """Sends a raw request and returns a copy of the raw reply (any status). Reconnects
+        once when the request finds no server or its reply is lost."""
+        req.version = wire.PROTOCOL_VERSION
+        req.request_id = self._next_id
+        self._next_id += 1
+        if self._ports is None:
+            self._open()
+        reply = self._attempt(req)
+        if reply is None:
+            self._open()
+            reply = self._attempt(req)
+        if reply is None:
+            raise NoServer(f"no query server is running on `{self.service}`")
+        if reply.request_id != req.request_id:
+            raise TransportError(
+                f"reply for request {reply.request_id}, expected {req.request_id}"
+            )
+        return reply
+
+    def _attempt(self, req: wire.QueryRequest) -> Optional[wire.QueryReply]:
+        _svc, client, wake_server, wake_me = self._ports
+        blocking = self.wait != "spin"
+        if blocking:
+            req.flags |= wire.FLAG_NOTIFY_REPLY
+        try:
+            pending = client.loan_uninit().write_payload(req).send()
+        except Exception as e:
+            self._ports = None
+            raise TransportError(f"sending to `{self.service}`: {e!r}") from e
+        if pending.number_of_server_connections == 0:
+            return None
+        if self.notify_server or self.wait == "block":
+            wake_server.notify()
+        start = time.perf_counter()
+        spins = 0
+        tick = iox2.Duration.from_millis(10)
+        while True:
+            response = pending.receive()
+            if response is not None:
+                # Copy out of shared memory, then release the sample.
+                reply = wire.QueryReply.from_buffer_copy(response.payload().contents)
+                response.delete()
+                pending.delete()
+                return reply
+            elapsed = time.perf_counter() - start
+            if elapsed > self.timeout:
+                pending.delete()
+                self._ports = None
+                raise Timeout(f"no reply from `{self.service}` within {self.timeout} s")
+            spins += 1
+            if blocking and (self.wait == "block" or elapsed > self.hybrid_spin):
+                left = max(self.timeout - elapsed, 0.0)
+                wake_me.timed_wait(
+                    tick if left > 0.01 else iox2.Duration.from_secs_f64(left)
+                )
+            # A request the server dropped without a reply: only a disconnect seen before a
+            # last empty receive means none is coming (as in the Rust client).
+            if spins % 256 == 0 and not pending.is_connected:
+                response = pending.receive()
+                if response is None:
+                    pending.delete()
+                    return None
+                reply = wire.QueryReply.from_buffer_copy(response.payload().contents)
+                response.delete()
+                pending.delete()
+                return reply
+
+    def describe_hand(self, hand: Optional[str] = None) -> HandDescription:
+        """The hand's joints (names, types, limits, couplings), preshapes and links in wire
+        order; ``None`` = the server's default hand."""
+        req = wire.QueryRequest()
+        req.kind = wire.KIND_DESCRIBE_HAND
+        req.hand = wire.encode_name(hand or "", "hand")
+        rep = self.request(req)
+        if rep.status != 0:
+            raise StatusError(rep.status, rep.detail, rep.request_id)
+        h = rep.body.hand
+        joints = h.joints[: min(h.joint_count, wire.MAX_JOINTS)]
+        names = [wire.decode_name(j.name) for j in joints]
+        desc = HandDescription(
+            name=wire.decode_name(h.name),
+            root_link=wire.decode_name(h.root_link),
+            joints=tuple(
+                Joint(
+                    name=names[i],
+                    joint_type="prismatic" if j.joint_type == wire.JOINT_PRISMATIC else "revolute",
+                    lower=_f(j.lower),
+                    upper=_f(j.upper),
+                    mimic=names[j.mimic] if 0 <= j.mimic < len(names) else None,
+                    mimic_multiplier=_f(j.mimic_multiplier),
+                    mimic_offset=_f(j.mimic_offset),
+                )
+                for i, j in enumerate(joints)
+            ),
+            preshapes=tuple(
+                wire.decode_name(p) for p in h.preshapes[: min(h.preshape_count, wire.MAX_PRESHAPES)]
+            ),
+            links=tuple(wire.decode_name(n) for n in h.links[: min(h.link_count, wire.MAX_LINKS)]),
+            generation=rep.generation,
+        )
+        self._hands[hand or ""] = desc
+        return desc
+
+    def _hand(self, hand: Optional[str], generation: int) -> HandDescription:
+        d = self._hands.get(hand or "")
+        if d is None or d.generation != generation:
+            d = self.describe_hand(hand)
+        return d
+
+    def query(
+        self,
+        object: str,
+        k: int = 10,
+        hand: Optional[str] = None,
+        preshape: Optional[str] = None,
+        stable_only: bool = False,
+        min_epsilon: Optional[float] = None,
+        object_pose: Optional[Sequence[float]] = None,
+        approach_axis: Optional[Sequence[float]] = None,
+        approach_max_angle: Optional[float] = None,
+    ) -> QueryResult:
+        """The best ``k`` grasps of ``object``, ranked stable first, ε descending, Ds ascending.
+
+        ``object_pose``: world ← object as ``(x, y, z, qx, qy, qz, qw)``; grasp poses and
+        approach directions are then in the world. ``approach_axis`` (world) with
+        ``approach_max_angle`` (rad) keeps grasps whose approach direction is within the cone.
+        Raises :class:`StatusError` for a refused request, :class:`TransportError` otherwise.
+        """
+        req = wire.QueryRequest()
+        req.kind = wire.KIND_GRASPS
+        req.object = wire.encode_name(object, "object")
+        req.hand = wire.encode_name(hand or "", "hand")
+        req.preshape = wire.encode_name(preshape or "", "preshape")
+        req.k = int(k)
+        req.min_epsilon = -math.inf if min_epsilon is None else float(min_epsilon)
+        if stable_only:
+            req.flags |= wire.FLAG_STABLE_ONLY
+        pose = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0) if object_pose is None else tuple(object_pose)
+        if len(pose) != 7:
+            raise ValueError("object_pose: needs 7 numbers x, y, z, qx, qy, qz, qw")
+        req.object_translation[:] = [float(v) for v in pose[:3]]
+        req.object_rotation[:] = [float(v) for v in pose[3:]]
+        if (approach_axis is None) != (approach_max_angle is None):
+            raise ValueError("approach_axis and approach_max_angle go together")
+        if approach_axis is not None:
+            if len(approach_axis) != 3:
+                raise ValueError("approach_axis: needs 3 numbers")
+            req.flags |= wire.FLAG_APPROACH_CONE
+            req.approach_axis[:] = [float(v) for v in approach_axis]
+            req.approach_max_angle = float(approach_max_angle)
+        rep = self.request(req)
+        if rep.status != 0:
+            raise StatusError(rep.status, rep.detail, rep.request_id)
+        desc = self._hand(hand, rep.generation)
+        names = desc.joint_names
+        n = min(rep.joint_count, wire.MAX_JOINTS)
+        grasps = []
+        for g in rep.body.grasps[: min(rep.count, wire.MAX_K)]:
+            grasps.append(
+                Grasp(
+                    grasp_id=int(g.grasp_id),
+                    rank=int(g.rank),
+                    preshape=wire.decode_name(g.preshape),
+                    preshape_index=int(g.preshape_index),
+                    translation=tuple(_f(v) for v in g.translation),
+                    rotation=tuple(_f(v) for v in g.rotation),
+                    joints={
+                        (names[i] if i < len(names) else f"#{i}"): _f(g.joints[i])
+                        for i in range(n)
+                    },
+                    dissimilarity=_f(g.dissimilarity),
+                    epsilon=_f(g.epsilon),
+                    stable=bool(g.stable),
+                    contact_count=int(g.contact_count),
+                    approach=tuple(_f(v) for v in g.approach),
+                )
+            )
+        sid = bytes(rep.store_id)
+        return QueryResult(
+            grasps=tuple(grasps),
+            matched=int(rep.matched),
+            generation=int(rep.generation),
+            hand=desc.name,
+            hand_base_link=desc.root_link,
+            store_id=sid.hex() if any(sid) else None,
+        )
