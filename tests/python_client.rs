@@ -31,6 +31,23 @@ fn python3() -> Option<PathBuf> {
     ok.then(|| PathBuf::from("python3"))
 }
 
+fn copy_dir(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for e in std::fs::read_dir(from).unwrap() {
+        let e = e.unwrap();
+        let name = e.file_name();
+        if name == "build" || name == "__pycache__" || name.to_string_lossy().ends_with(".egg-info")
+        {
+            continue;
+        }
+        if e.file_type().unwrap().is_dir() {
+            copy_dir(&e.path(), &to.join(&name));
+        } else {
+            std::fs::copy(e.path(), to.join(&name)).unwrap();
+        }
+    }
+}
+
 /// A fresh venv with clients/python installed; returns its interpreter.
 fn venv(dir: &Path) -> PathBuf {
     let python = python3().unwrap();
@@ -43,7 +60,11 @@ fn venv(dir: &Path) -> PathBuf {
         st.success(),
         "python3 -m venv failed: install python3-venv (scripts/setup.sh does)"
     );
-    let pkg = Path::new(env!("CARGO_MANIFEST_DIR")).join("clients/python");
+    // pip builds in the source directory (build/, *.egg-info): give it a copy, so the test
+    // writes nothing into the repository.
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("clients/python");
+    let pkg = dir.with_file_name("graspdb-client-src");
+    copy_dir(&src, &pkg);
     let out = Command::new(dir.join("bin/pip"))
         .args(["install", "--quiet", "--disable-pip-version-check"])
         .arg(&pkg)

@@ -38,6 +38,7 @@ extern "C" {
 /* Joint types. */
 #define GRASPDB_JOINT_REVOLUTE 0u
 #define GRASPDB_JOINT_PRISMATIC 1u
+#define GRASPDB_JOINT_FIXED 2u
 
 /* Reply statuses (non-negative returns). */
 #define GRASPDB_OK 0
@@ -84,7 +85,7 @@ typedef struct graspdb_ReplyGrasp {
 
 typedef struct graspdb_HandJoint {
   char name[GRASPDB_NAME_LEN];
-  uint32_t joint_type; /* GRASPDB_JOINT_* */
+  uint32_t joint_type; /* GRASPDB_JOINT_*: revolute (rad), prismatic (m), fixed (always 0) */
   float lower, upper;
   int32_t mimic; /* index of the leader joint, or -1 */
   float mimic_multiplier, mimic_offset;

@@ -11,6 +11,7 @@ pub mod hand;
 pub mod ipc;
 pub mod json;
 pub mod keys;
+pub mod moveit;
 pub mod params;
 pub mod pose;
 pub mod store_records;

@@ -41,8 +41,8 @@ pub struct Args {
     #[arg(long)]
     samples: Option<u32>,
     /// Contact distance (m): object points within this radial distance of a hand body are
-    /// contacts. Default 1 mm (where the closed hand touches); the paper used 6 mm (0.006).
-    /// Recorded in the store's parameters.
+    /// contacts. Default: the build parameters' (the paper's 6 mm). Recorded in the store's
+    /// parameters.
     #[arg(long)]
     contact_distance: Option<f64>,
     /// Scale objects to this longest side (m) unless the manifest says otherwise.

@@ -23,6 +23,13 @@ use std::process::ExitCode;
 use std::time::Duration;
 
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Format {
+    Text,
+    Json,
+    Moveit,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum SortBy {
     /// Stable first, then ε descending, then Ds ascending.
     Quality,
@@ -70,9 +77,13 @@ pub struct Args {
     max_angle: Option<f64>,
     #[arg(long, value_enum, default_value = "quality")]
     sort: SortBy,
-    /// Print the JSON of design.md.
+    /// Print the JSON of design.md (the same as `--format json`).
     #[arg(long)]
     json: bool,
+    /// Output: `text`, `json` (design.md's), or `moveit` (a JSON list shaped like
+    /// `moveit_msgs/Grasp`, docs/moveit_grasp.schema.json).
+    #[arg(long, value_enum, default_value = "text")]
+    format: Format,
     /// Ask the running query server instead of reading the store.
     #[arg(long)]
     via_service: bool,
@@ -204,6 +215,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     };
     print_grasps(
         &args,
+        &hand,
         GraspsJson {
             object: object.name,
             object_scale: object.object_scale,
@@ -440,8 +452,14 @@ fn via_service(
     Ok(Ok(out))
 }
 
-fn print_grasps(args: &Args, out: GraspsJson) -> anyhow::Result<()> {
-    if args.json {
+fn print_grasps(args: &Args, hand: &HandModel, out: GraspsJson) -> anyhow::Result<()> {
+    if args.format == Format::Moveit {
+        let kin = graspdb_builder::hand::kinematics::HandKinematics::new(hand)
+            .with_context(|| format!("hand `{}`", hand.name))?;
+        let names: Vec<String> = hand.joints.iter().map(|j| j.name.clone()).collect();
+        let moveit = graspdb_schema::moveit::moveit_grasps(&out, &names, &|p| kin.preshape(p).ok());
+        println!("{}", serde_json::to_string_pretty(&moveit)?);
+    } else if args.json || args.format == Format::Json {
         println!("{}", serde_json::to_string_pretty(&out)?);
     } else {
         println!(

@@ -47,7 +47,7 @@ class StatusError(GraspdbError):
 @dataclass(frozen=True)
 class Joint:
     name: str
-    #: "revolute" (rad) or "prismatic" (m).
+    #: "revolute" (rad), "prismatic" (m) or "fixed" (always 0).
     joint_type: str
     lower: float
     upper: float
@@ -303,7 +303,9 @@ class Client:
             joints=tuple(
                 Joint(
                     name=names[i],
-                    joint_type="prismatic" if j.joint_type == wire.JOINT_PRISMATIC else "revolute",
+                    joint_type={wire.JOINT_PRISMATIC: "prismatic", wire.JOINT_FIXED: "fixed"}.get(
+                        j.joint_type, "revolute"
+                    ),
                     lower=_f(j.lower),
                     upper=_f(j.upper),
                     mimic=names[j.mimic] if 0 <= j.mimic < len(names) else None,
