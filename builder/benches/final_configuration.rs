@@ -11,6 +11,10 @@
 //! - `per_candidate_1_contact_per_link/OBJECT`: the same with `contacts_per_link = 1` (half the
 //!   contacts, so a much smaller wrench hull).
 //! - `palm_only/OBJECT`: the palm adjustment alone over the same candidates, to split the cost.
+//! - `epsilon_of_grasps/{subset_hull,whole_hull}/OBJECT`: ε alone of the contacts that the
+//!   final configuration of those candidates found (the grasps that reach ε), by the
+//!   output-sensitive subset hull that the pipeline uses and by the whole hull of every
+//!   wrench (the method before it): the same values, in the same run.
 //!
 //! `cargo bench -p graspdb-builder --bench final_configuration -- --warm-up-time 1
 //! --measurement-time 5 per_candidate`
@@ -20,10 +24,14 @@ use graspdb_builder::adjustment::{adjust_palm, palm_neighbourhood, HandStructure
 use graspdb_builder::collision::ObjectModel;
 use graspdb_builder::hand::kinematics::HandKinematics;
 use graspdb_builder::mesh::SurfaceMesh;
+use graspdb_builder::pipeline::{contact_pairs, friction_model};
 use graspdb_builder::pipeline::{
     describe_hand_patch, describe_object, final_configuration, isometry_of, Candidate,
 };
-use graspdb_builder::stability::{grasp_quality, FrictionModel};
+use graspdb_builder::stability::{
+    epsilon_l1, epsilon_l1_full_hull, grasp_quality, primitive_wrenches, FrictionModel,
+    StabilityError, Wrench,
+};
 use graspdb_schema::grasp::HandPlacement;
 use graspdb_schema::params::BuildParameters;
 use graspdb_schema::HandModel;
@@ -175,6 +183,62 @@ fn per_candidate(c: &mut Criterion) {
         }
         g.finish();
     }
+    // ε alone, of the grasps those candidates reach, by both hull methods.
+    let mut g = c.benchmark_group("epsilon_of_grasps");
+    g.sample_size(10);
+    for p in &prepared {
+        let wrench_sets: Vec<_> = p
+            .placements
+            .iter()
+            .enumerate()
+            .filter_map(|(rank, (pl, pivot, retreat))| {
+                let cand = Candidate {
+                    placement: pl,
+                    rank: rank as u32,
+                    pivot: *pivot,
+                    retreat: *retreat,
+                };
+                let grasp = final_configuration(
+                    &kin,
+                    &structure,
+                    &p.object,
+                    (PRESHAPE, &joints),
+                    &cand,
+                    &params,
+                )
+                .ok()?;
+                let model = friction_model(&params, &p.object);
+                primitive_wrenches(&contact_pairs(&grasp.contacts), &model).ok()
+            })
+            .filter(|w| w.len() >= 7)
+            .collect();
+        if wrench_sets.is_empty() {
+            continue;
+        }
+        for (w, (a, b)) in wrench_sets.iter().map(|w| {
+            (
+                w.len(),
+                (epsilon_l1(w).unwrap(), epsilon_l1_full_hull(w).unwrap()),
+            )
+        }) {
+            println!("{}: {w} wrenches, ε subset {a:.6e}, whole {b:.6e}", p.name);
+        }
+        g.throughput(Throughput::Elements(wrench_sets.len() as u64));
+        type Method = fn(&[Wrench]) -> Result<f64, StabilityError>;
+        for (method, f) in [
+            ("subset_hull", epsilon_l1 as Method),
+            ("whole_hull", epsilon_l1_full_hull as Method),
+        ] {
+            g.bench_function(BenchmarkId::new(method, p.name), |b| {
+                b.iter(|| {
+                    for w in &wrench_sets {
+                        black_box(f(black_box(w)).ok());
+                    }
+                })
+            });
+        }
+    }
+    g.finish();
     let mut g = c.benchmark_group("palm_only");
     g.sample_size(10);
     for p in &prepared {

@@ -1,6 +1,8 @@
 //! Ferrari–Canny ε (L1) against values and laws derived by hand.
 
-use graspdb_builder::stability::{epsilon_l1, grasp_quality, primitive_wrenches, FrictionModel};
+use graspdb_builder::stability::{
+    epsilon_l1, epsilon_l1_full_hull, grasp_quality, primitive_wrenches, FrictionModel,
+};
 use nalgebra::{Point3, Rotation3, Unit, Vector3};
 use proptest::prelude::*;
 
@@ -203,4 +205,33 @@ proptest! {
 #[test]
 fn offset_frictionless_cube_contacts_are_stable() {
     assert!(eps(&cube_contacts(), &model(0.0, 8, 1.0)) > 0.01);
+}
+
+/// Contacts as a pipeline grasp has them: 4–18 points on an ellipsoid-like blob with outward
+/// normals (not all force-closure), so both the ε > 0 and the ε = 0 paths are exercised.
+fn grasp_like_contacts() -> impl Strategy<Value = Contacts> {
+    proptest::collection::vec((unit_vector(), 0.5f64..1.5, unit_vector()), 4..18).prop_map(|v| {
+        v.into_iter()
+            .map(|(n, r, tilt)| {
+                let p = Point3::from(n * r);
+                let normal = (n + 0.3 * tilt).normalize();
+                (p, normal)
+            })
+            .collect()
+    })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(48))]
+
+    /// The output-sensitive ε (hull of a growing subset, checked against every wrench) equals
+    /// the ε of the whole hull of every wrench, for force-closure grasps and others alike.
+    #[test]
+    fn subset_hull_epsilon_equals_the_whole_hull(c in grasp_like_contacts(), mu in 0.2f64..0.9) {
+        let m = model(mu, 8, 1.0);
+        let w = primitive_wrenches(&c, &m).unwrap();
+        let fast = epsilon_l1(&w).unwrap();
+        let whole = epsilon_l1_full_hull(&w).unwrap();
+        prop_assert!((fast - whole).abs() < 1e-9, "subset {fast} vs whole hull {whole}");
+    }
 }

@@ -33,53 +33,193 @@ const BOUNDARY_TOLERANCE: f64 = 1e-9;
 /// ε of a set of primitive wrenches: min over hull facets of the distance from the origin to
 /// the facet's hyperplane, 0 when the origin is not strictly inside or the hull is degenerate
 /// (rank < 6, e.g. two antipodal contacts) — a degenerate hull is not an error.
+///
+/// Computed output-sensitively and exactly: the hull of a growing subset S of the wrenches
+/// (seeded by the extreme points along ±each axis and ±each principal direction), whose
+/// facets are checked against every wrench in order of their distance to the origin.
+/// CH(S) ⊆ CH(W), so ε(S) ≤ ε(W); and when the nearest facet of CH(S) has no wrench of W
+/// beyond its hyperplane (a support-function test, six multiply-adds per wrench), that
+/// hyperplane supports CH(W) too, so ε(W) ≤ ε(S): ε(W) = ε(S). Otherwise the farthest wrench
+/// beyond each facet nearer than the first valid one joins S and the hull is rebuilt. S ends
+/// far smaller than W (a facet count that grows steeply with the points in 6-D), and a grasp
+/// that is not force-closure stops as soon as a valid facet leaves the origin outside. The
+/// result equals [`epsilon_l1_full_hull`] up to [`SUPPORT_TOLERANCE`].
 pub fn epsilon_l1(wrenches: &[Wrench]) -> Result<f64, StabilityError> {
+    if let Some(early) = trivial_epsilon(wrenches)? {
+        return Ok(early);
+    }
+    let n = wrenches.len();
+    let mut in_subset = vec![false; n];
+    let mut subset: Vec<usize> = Vec::new();
+    for i in seed_points(wrenches) {
+        if !in_subset[i] {
+            in_subset[i] = true;
+            subset.push(i);
+        }
+    }
+    loop {
+        if subset.len() + 7 >= n {
+            return epsilon_l1_full_hull(wrenches);
+        }
+        let points: Vec<Wrench> = subset.iter().map(|&i| wrenches[i]).collect();
+        if points.len() < 7 || affine_rank_deficient(&points) {
+            return epsilon_l1_full_hull(wrenches);
+        }
+        let Some(mut facets) = hull_facets(&points)? else {
+            return epsilon_l1_full_hull(wrenches);
+        };
+        facets.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let mut added = false;
+        for (d, normal) in &facets {
+            // The wrench of W farthest beyond this facet's hyperplane.
+            let mut far: Option<(usize, f64)> = None;
+            for (i, w) in wrenches.iter().enumerate() {
+                if in_subset[i] {
+                    continue;
+                }
+                let excess = (0..6).map(|k| w[k] * normal[k]).sum::<f64>() - d;
+                if excess > SUPPORT_TOLERANCE && far.is_none_or(|(_, e)| excess > e) {
+                    far = Some((i, excess));
+                }
+            }
+            match far {
+                // A supporting hyperplane of CH(W): no nearer facet can matter any more.
+                None => {
+                    if added {
+                        break;
+                    }
+                    return Ok(if *d <= BOUNDARY_TOLERANCE { 0.0 } else { *d });
+                }
+                Some((i, _)) => {
+                    in_subset[i] = true;
+                    subset.push(i);
+                    added = true;
+                }
+            }
+        }
+        if !added {
+            // Every facet was valid except none at all: an empty hull (qhull gave no facet).
+            return epsilon_l1_full_hull(wrenches);
+        }
+    }
+}
+
+/// A wrench of W counts as beyond a facet of the subset's hull only when it lies more than
+/// this beyond its hyperplane: well above qhull's joggle (`QJ`, ~1e-11 relative) and the
+/// round-off of a 6-term dot product, so coplanar cone edges are not re-added forever; the
+/// ε it can miss is below it.
+pub const SUPPORT_TOLERANCE: f64 = 1e-10;
+
+/// ε by the whole hull of every wrench: qhull enumerates all facets and ε is the smallest
+/// facet distance. The reference for [`epsilon_l1`] (same value, far slower for the 100–150
+/// wrenches of a pipeline grasp).
+pub fn epsilon_l1_full_hull(wrenches: &[Wrench]) -> Result<f64, StabilityError> {
+    if let Some(early) = trivial_epsilon(wrenches)? {
+        return Ok(early);
+    }
+    let Some(facets) = hull_facets(wrenches)? else {
+        return Ok(0.0);
+    };
+    let eps = facets.iter().map(|f| f.0).fold(f64::INFINITY, f64::min);
+    if !eps.is_finite() || eps <= BOUNDARY_TOLERANCE {
+        return Ok(0.0);
+    }
+    Ok(eps)
+}
+
+/// ε without a hull when the answer is known: 0 for fewer than 7 wrenches or a flat set,
+/// an error for non-finite input.
+fn trivial_epsilon(wrenches: &[Wrench]) -> Result<Option<f64>, StabilityError> {
     // A 6-D hull with the origin strictly inside needs at least 7 points.
     if wrenches.len() < 7 {
-        return Ok(0.0);
+        return Ok(Some(0.0));
     }
     if wrenches.iter().flatten().any(|v| !v.is_finite()) {
         return Err(StabilityError::Hull("a wrench is not finite".into()));
     }
     if affine_rank_deficient(wrenches) {
-        return Ok(0.0);
+        return Ok(Some(0.0));
     }
-    let coords: Vec<f64> = wrenches.iter().flatten().copied().collect();
+    Ok(None)
+}
+
+/// The starting subset: the extreme wrench along ± each coordinate axis and ± each principal
+/// direction of the wrenches' spread (at most 24 points, usually spanning 6-D).
+fn seed_points(wrenches: &[Wrench]) -> Vec<usize> {
+    let n = wrenches.len() as f64;
+    let mean = wrenches
+        .iter()
+        .fold(Vector6::zeros(), |acc, w| acc + Vector6::from_row_slice(w))
+        / n;
+    let mut cov = Matrix6::zeros();
+    for w in wrenches {
+        let d = Vector6::from_row_slice(w) - mean;
+        cov += d * d.transpose();
+    }
+    let eig = SymmetricEigen::new(cov);
+    let mut dirs: Vec<Vector6<f64>> = (0..6).map(|k| Vector6::ith(k, 1.0)).collect();
+    dirs.extend(eig.eigenvectors.column_iter().map(|c| c.into_owned()));
+    let mut out = Vec::with_capacity(2 * dirs.len());
+    for u in dirs {
+        for s in [1.0, -1.0] {
+            let best = wrenches
+                .iter()
+                .enumerate()
+                .map(|(i, w)| (i, s * Vector6::from_row_slice(w).dot(&u)))
+                .max_by(|a, b| a.1.total_cmp(&b.1));
+            if let Some((i, _)) = best {
+                out.push(i);
+            }
+        }
+    }
+    out
+}
+
+/// A hull facet: (distance of the origin below its hyperplane, outward unit normal).
+type Facet = (f64, [f64; 6]);
+
+/// The facets of the hull of `points` as (distance of the origin below the hyperplane, outward
+/// unit normal): the hyperplane is normal·x = distance, interior points have normal·x <
+/// distance, so the distance is negative when the origin is outside. `None` when qhull finds
+/// the input flat (rank < 6 at its precision) or gives no facet.
+fn hull_facets(points: &[Wrench]) -> Result<Option<Vec<Facet>>, StabilityError> {
+    let coords: Vec<f64> = points.iter().flatten().copied().collect();
     let qh = match hull_builder()?.build_managed(6, coords) {
         Ok(qh) => qh,
         Err(e) => {
             // Qhull reports flat or near-flat input (QH6154, QH6271 ...) as precision errors:
-            // that is a hull of rank < 6, which the rank test above let through only at the
-            // margin. Anything else is a genuine failure.
+            // that is a hull of rank < 6, which the rank test let through only at the margin.
+            // Anything else is a genuine failure.
             let msg = e.to_string();
             if is_degenerate_input(&msg) {
-                return Ok(0.0);
+                return Ok(None);
             }
             return Err(StabilityError::Hull(msg));
         }
     };
-    let mut eps = f64::INFINITY;
-    let mut facets = 0usize;
+    let mut out = Vec::with_capacity(qh.num_facets());
     for facet in qh.facets() {
         if facet.upper_delaunay() {
             continue;
         }
-        facets += 1;
         // Qhull's facet hyperplane: normal·x + offset = 0 with an outward unit normal, so
         // interior points have normal·x + offset < 0 and the origin's distance is −offset.
         let d = -facet.offset();
-        if !d.is_finite() {
-            return Err(StabilityError::Hull("facet offset is not finite".into()));
+        let Some(&[a, b, c, e, f, g]) = facet.normal() else {
+            return Err(StabilityError::Hull("facet without a 6-D normal".into()));
+        };
+        let normal = [a, b, c, e, f, g];
+        if !d.is_finite() || normal.iter().any(|v| !v.is_finite()) {
+            return Err(StabilityError::Hull(
+                "facet hyperplane is not finite".into(),
+            ));
         }
-        if d <= BOUNDARY_TOLERANCE {
-            return Ok(0.0);
-        }
-        eps = eps.min(d);
+        out.push((d, normal));
     }
-    if facets == 0 || !eps.is_finite() {
-        return Ok(0.0);
+    if out.is_empty() {
+        return Ok(None);
     }
-    Ok(eps)
+    Ok(Some(out))
 }
 
 /// Qhull options: `QJ` joggles the input instead of merging facets. Every contact's cone
