@@ -71,6 +71,20 @@ fn plan_cylinder_gives_stable_grasps_that_pass_the_independent_checks() {
     }
     assert_eq!(v["object"], "cylinder");
     assert_eq!(v["object_scale"], 1.0);
+    // Seconds per stage, each measured (> 0: every stage ran) and within the process's life,
+    // and the candidates that went through the final configuration.
+    let t = &v["timings"];
+    for stage in [
+        "load",
+        "descriptors",
+        "hand_patch",
+        "matching",
+        "final_configuration",
+    ] {
+        let s = t[stage].as_f64().unwrap_or(-1.0);
+        assert!(s > 0.0 && s < 600.0, "timings.{stage} = {s}: {t}");
+    }
+    assert_eq!(t["candidates"], v["candidates"], "{t}");
     let stable = grasp_checks::stable_grasps(&v);
     assert!(!stable.is_empty(), "no stable grasp: {}", v["reasons"]);
     let keys = [

@@ -15,9 +15,10 @@ use crate::stability::contacts::hand_contacts;
 use crate::stability::{grasp_quality, FrictionModel};
 use graspdb_schema::grasp::{BodyPose, Contact, Grasp, HandPlacement};
 use graspdb_schema::params::BuildParameters;
-use graspdb_schema::Pose;
+use graspdb_schema::{Pose, StageTimings};
 use nalgebra::{Isometry3, Point3, Quaternion, Translation3, UnitQuaternion, Vector3};
 use rayon::prelude::*;
+use std::time::Instant;
 
 /// Why a placement gave no grasp.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -241,6 +242,8 @@ pub struct PlanResult {
     pub grasps: Vec<Grasp>,
     /// Why there is no stable grasp (first line) and how each candidate ended.
     pub reasons: Vec<String>,
+    /// Seconds per stage and the candidate count (`load` is the caller's: 0 here).
+    pub timings: StageTimings,
 }
 
 /// Stages of [`plan_object`] that can fail outright (a bad hand or preshape, a mesh the
@@ -370,9 +373,17 @@ pub fn plan_object(
     preshape: &str,
     params: &BuildParameters,
 ) -> Result<PlanResult, PlanError> {
+    let t = Instant::now();
     let (hand_descriptor, _) = describe_hand_patch(kin, preshape, params)?;
+    let hand_patch = t.elapsed().as_secs_f64();
+    let t = Instant::now();
     let descriptors = describe_object(mesh, params);
-    plan_with_descriptors(mesh, &descriptors, &hand_descriptor, kin, preshape, params)
+    let described = t.elapsed().as_secs_f64();
+    let mut plan =
+        plan_with_descriptors(mesh, &descriptors, &hand_descriptor, kin, preshape, params)?;
+    plan.timings.hand_patch = hand_patch;
+    plan.timings.descriptors = described;
+    Ok(plan)
 }
 
 /// [`plan_object`] from descriptors computed earlier (the batch build reuses stored object
@@ -387,7 +398,10 @@ pub fn plan_with_descriptors(
     params: &BuildParameters,
 ) -> Result<PlanResult, PlanError> {
     let joints = kin.preshape(preshape)?;
+    let t = Instant::now();
     let matched = crate::matching::match_object(hand_descriptor, descriptors, &params.matching)?;
+    let matching = t.elapsed().as_secs_f64();
+    let t = Instant::now();
     let object = ObjectModel::new(mesh, params.adjustment.surface_spacing)?;
     let structure = HandStructure::new(kin.model())?;
     let top = (params.matching.top_candidates as usize).min(matched.placements.len());
@@ -425,9 +439,16 @@ pub fn plan_with_descriptors(
             );
         }
     }
+    let timings = StageTimings {
+        matching,
+        final_configuration: t.elapsed().as_secs_f64(),
+        candidates: candidates.len(),
+        ..StageTimings::default()
+    };
     Ok(PlanResult {
         placements: matched.placements,
         grasps: done.grasps,
         reasons: done.reasons,
+        timings,
     })
 }

@@ -15,6 +15,7 @@ pub mod moveit;
 pub mod params;
 pub mod pose;
 pub mod store_records;
+pub mod timings;
 
 pub use descriptor::PatchDescriptor;
 pub use grasp::{BodyPose, Contact, Grasp, HandPlacement};
@@ -22,6 +23,7 @@ pub use hand::{HandModel, HandModelError, JointType};
 pub use params::BuildParameters;
 pub use pose::Pose;
 pub use store_records::{BuildMetadata, FailedInput, ObjectRecord, StoredMesh};
+pub use timings::StageTimings;
 
 /// Version of every persisted and shared type in this crate. Bump it when a stored record or a
 /// shared-memory message changes shape; the store refuses to open a different version.

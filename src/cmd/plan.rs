@@ -35,7 +35,9 @@ pub struct Args {
     k: usize,
     /// Print `{"object", "object_scale", "hand", "grasps": [...]}` as `query --json` does, plus
     /// `"placements"` (how many matching ranked), `"candidates"` (how many were finished) and
-    /// `"reasons"` (why there is no stable grasp, and how each candidate ended).
+    /// `"reasons"` (why there is no stable grasp, and how each candidate ended) and `"timings"`
+    /// (seconds per stage: `load`, `descriptors`, `hand_patch`, `matching`,
+    /// `final_configuration`; and `candidates`).
     #[arg(long)]
     json: bool,
     /// m: object vertices sampled for descriptors (paper: 1000).
@@ -119,6 +121,7 @@ impl Args {
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let params = args.parameters()?;
+    let started = std::time::Instant::now();
     let mut loaded = graspdb_builder::mesh::io::load_mesh(&args.mesh)?;
     let object_scale = match args.longest_side {
         Some(m) => {
@@ -130,12 +133,14 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         }
         None => 1.0,
     };
+    let load = started.elapsed().as_secs_f64();
     let text = std::fs::read_to_string(&args.hand)
         .with_context(|| format!("cannot read {}", args.hand.display()))?;
     let model = HandModel::from_toml_str(&text, &args.hand.display().to_string())?;
     let kin = HandKinematics::new(&model)?;
-    let plan = plan_object(&loaded.mesh, &kin, &args.preshape, &params)
+    let mut plan = plan_object(&loaded.mesh, &kin, &args.preshape, &params)
         .with_context(|| format!("{}", args.mesh.display()))?;
+    plan.timings.load = load;
     let object = args
         .mesh
         .file_stem()
@@ -180,6 +185,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                     .into(),
             );
             map.insert("reasons".into(), plan.reasons.clone().into());
+            map.insert("timings".into(), serde_json::to_value(plan.timings)?);
         }
         println!("{}", serde_json::to_string(&v)?);
     } else {
