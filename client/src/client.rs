@@ -7,6 +7,7 @@
 //! a query issued while no server runs fails with [`ClientError::NoServer`] quickly.
 
 use crate::service::{self, Ipc, ServiceError, Wake};
+use crate::wait::SPINS_BEFORE_YIELD;
 use crate::WaitMode;
 use graspdb_schema::ipc::{QueryReply, QueryRequest, FLAG_NOTIFY_REPLY};
 use iceoryx2::node::Node;
@@ -21,11 +22,12 @@ use std::time::{Duration, Instant};
 #[derive(Debug, Clone)]
 pub struct ClientOptions {
     pub wait: WaitMode,
-    /// In hybrid mode, how long to spin for the reply before blocking.
+    /// In hybrid mode, how long to spin for the reply before blocking; in spin mode, how long
+    /// to spin before waking the server once (it may have gone to sleep).
     pub hybrid_spin: Duration,
-    /// In hybrid mode, a request sent longer than this after the client's previous reply
-    /// wakes the server at once instead of after the spin: a hybrid server may have gone to
-    /// sleep meanwhile (it spins `ServerOptions::hybrid_spin` in `graspdb-query` after its last request).
+    /// In spin and hybrid mode, a request sent longer than this after the client's previous
+    /// reply wakes the server at once instead of after the spin: a hybrid server may have gone
+    /// to sleep meanwhile (it spins `ServerOptions::hybrid_spin` in `graspdb-query` after its last request).
     /// Keep it below the server's spin; back-to-back requests then cost no syscall.
     pub server_awake: Duration,
     /// Give up on one reply after this long.
@@ -215,11 +217,11 @@ impl QueryClient {
         if pending.number_of_server_connections() == 0 {
             return Ok(None);
         }
-        // A block client wakes the server at once; a hybrid client when the server may have
-        // gone to sleep since its last reply, else only when its spin phase ends without a
-        // reply (a spinning or hybrid server that is awake needs no syscall).
+        // A block client wakes the server at once; a spin or hybrid client when the server may
+        // have gone to sleep since its last reply (a hybrid or block server), else only when
+        // its spin phase ends without a reply (a server that is awake needs no syscall).
         let mut woke_server = false;
-        let server_may_sleep = self.options.wait == WaitMode::Hybrid
+        let server_may_sleep = self.options.wait != WaitMode::Block
             && self
                 .last_reply
                 .get()
@@ -252,17 +254,20 @@ impl QueryClient {
                 WaitMode::Block => true,
                 WaitMode::Hybrid => elapsed > self.options.hybrid_spin,
             };
+            if !woke_server && (block || elapsed > self.options.hybrid_spin) {
+                // A spinning client waits on: the server may have fallen asleep just after
+                // this client's last check.
+                let _ = ports.wake_server.notify();
+                woke_server = true;
+            }
             if block {
-                if !woke_server {
-                    let _ = ports.wake_server.notify();
-                    woke_server = true;
-                }
                 let left = self.options.timeout.saturating_sub(elapsed);
                 let _ = ports
                     .wake_me
                     .timed_wait(|_| {}, left.min(Duration::from_millis(10)));
-            } else if self.options.wait == WaitMode::Hybrid {
-                // Hybrid is meant for more waiters than cores: give the core away while spinning.
+            } else if self.options.wait == WaitMode::Hybrid || spins > SPINS_BEFORE_YIELD {
+                // More spinners than cores: give the core away between polls, or a spinner
+                // holds it for a whole time slice (crate::wait::Backoff).
                 std::thread::yield_now();
             } else {
                 std::hint::spin_loop();

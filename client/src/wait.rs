@@ -34,3 +34,60 @@ impl std::fmt::Display for WaitMode {
         })
     }
 }
+
+// Spin, then yield: how a busy-polling peer waits without starving the others.
+// A thread that only spins keeps its core for a whole scheduler time slice (several ms) when
+// more threads spin than there are cores, which is where spinning's p99.9 of 12 ms with four
+// clients on two cores came from. Spinning for a few microseconds first keeps the fast path
+// free of syscalls; yielding afterwards hands the core to a peer that has work (a
+// `sched_yield` returns at once when nobody else is runnable).
+
+/// Polls spun before each further poll yields the core (≈ 5–15 µs of polling).
+pub const SPINS_BEFORE_YIELD: u32 = 128;
+
+/// The wait state of one polling loop; [`Backoff::reset`] it when work arrives.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Backoff {
+    spins: u32,
+}
+
+impl Backoff {
+    /// Waits a little before the next poll: a CPU spin hint at first, then a yield.
+    pub fn snooze(&mut self) {
+        if self.spins < SPINS_BEFORE_YIELD {
+            self.spins += 1;
+            std::hint::spin_loop();
+        } else {
+            std::thread::yield_now();
+        }
+    }
+
+    /// Work arrived: spin again before yielding.
+    pub fn reset(&mut self) {
+        self.spins = 0;
+    }
+
+    /// Whether the next [`Backoff::snooze`] yields.
+    pub fn yielding(&self) -> bool {
+        self.spins >= SPINS_BEFORE_YIELD
+    }
+}
+
+#[cfg(test)]
+mod backoff_tests {
+    use super::*;
+
+    #[test]
+    fn spins_then_yields_until_reset() {
+        let mut b = Backoff::default();
+        for _ in 0..SPINS_BEFORE_YIELD {
+            assert!(!b.yielding());
+            b.snooze();
+        }
+        assert!(b.yielding());
+        b.snooze();
+        assert!(b.yielding());
+        b.reset();
+        assert!(!b.yielding());
+    }
+}

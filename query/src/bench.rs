@@ -8,7 +8,7 @@
 use crate::index::{GraspIndex, GraspSet, IndexInput, ObjectInfo};
 use crate::server::{QueryServer, ServerOptions};
 use crate::source::{build_index, IndexSource, SourceError};
-use crate::uds::{UdsClient, UdsRequest, UdsServer};
+use crate::uds::{UdsClient, UdsRequest, UdsServer, UdsWait};
 use graspdb_client::WaitMode;
 use graspdb_client::{ClientOptions, QueryClient};
 use graspdb_schema::hand::{ContactZone, HandModel, Joint, Link, Preshape};
@@ -359,20 +359,32 @@ fn split_by_reload(
     }
 }
 
-/// Runs the UDS side: a socket server, `clients` client threads, same requests.
+/// Runs the UDS side with blocking reads: a socket server, `clients` client threads, same
+/// requests.
 pub fn run_uds(
     index: Arc<GraspIndex>,
     socket: &Path,
     requests: &[QueryRequest],
     window: Window,
 ) -> Result<LatencyStats, BenchError> {
+    run_uds_with(index, socket, requests, UdsWait::Blocking, window)
+}
+
+/// [`run_uds`] in the given wait discipline (both server and clients).
+pub fn run_uds_with(
+    index: Arc<GraspIndex>,
+    socket: &Path,
+    requests: &[QueryRequest],
+    wait: UdsWait,
+    window: Window,
+) -> Result<LatencyStats, BenchError> {
     if requests.is_empty() {
         return Err(BenchError::NothingToQuery);
     }
-    let server = UdsServer::start(socket, index)?;
+    let server = UdsServer::start_with(socket, index, wait)?;
     let reqs: Vec<UdsRequest> = requests.iter().map(UdsRequest::from_request).collect();
     let result = client_threads(window, Instant::now(), |_| {
-        let mut c = UdsClient::connect(server.path())?;
+        let mut c = UdsClient::connect_with(server.path(), wait)?;
         let reqs = reqs.clone();
         let mut i = 0usize;
         Ok(move |id: u64| -> Result<(), BenchError> {

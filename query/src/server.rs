@@ -6,14 +6,17 @@
 //! (`crate::source::spawn_reloader`) builds the new index beside the old one, so a swap costs
 //! the loop one pointer store and requests never wait for a build.
 //!
-//! Wait modes: `spin` busy-polls (lowest latency, one core busy); `block` sleeps on the
-//! `wake-server` event that block/hybrid clients send (spinning clients are then served on the
-//! 10 ms housekeeping tick); `hybrid` spins for [`ServerOptions::hybrid_spin`] after the last
-//! request, then blocks.
+//! Wait modes: `spin` busy-polls (lowest latency, one core busy for as long as the server
+//! runs; it yields the core between polls once idle, so other threads still run); `block`
+//! sleeps on the `wake-server` event that clients send when the server may be asleep (no CPU
+//! while idle, a wake-up of tens of µs per request); `hybrid` spins for
+//! [`ServerOptions::hybrid_spin`] after the last request, then blocks (the default: spin's
+//! latency while a robot is asking, no CPU while it is not).
 
 use crate::answer::answer;
 use crate::index::GraspIndex;
 use graspdb_client::service::{self, Ipc, ServiceError, Wake};
+use graspdb_client::wait::Backoff;
 use graspdb_client::WaitMode;
 use graspdb_schema::ipc::{QueryReply, QueryRequest, FLAG_NOTIFY_REPLY};
 use iceoryx2::node::Node;
@@ -25,6 +28,10 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
+
+/// The longest a blocked server sleeps without a notification before it looks at its `stop`
+/// flag and housekeeping again. Not a serving tick: requests wake the server themselves.
+pub const STOP_CHECK: Duration = Duration::from_millis(50);
 
 /// Server settings.
 #[derive(Debug, Clone)]
@@ -42,7 +49,7 @@ impl Default for ServerOptions {
     fn default() -> Self {
         ServerOptions {
             service: service::DEFAULT_SERVICE.to_string(),
-            wait: WaitMode::Spin,
+            wait: WaitMode::Hybrid,
             hybrid_spin: Duration::from_micros(500),
             cleanup_interval: Duration::from_millis(500),
         }
@@ -305,12 +312,18 @@ impl QueryServer {
         }
     }
 
-    /// Serves until `stop` is set.
+    /// Serves until `stop` is set (checked at least every [`STOP_CHECK`] while blocked).
+    ///
+    /// The loop has no fixed tick. Spinning polls the request port, spinning for
+    /// [`graspdb_client::wait::SPINS_BEFORE_YIELD`] polls and then yielding the core between polls
+    /// (so more spinners than cores still take turns within microseconds). Blocking sleeps on
+    /// the one `wake-server` listener until a client's notification, or at the latest until the
+    /// next housekeeping is due ([`ServerOptions::cleanup_interval`]); a new index waiting on the
+    /// reload channel needs no wake-up, because it is swapped in before every batch of answers.
     pub fn run(&mut self, stop: &AtomicBool) -> Result<(), ServerError> {
-        let tick = Duration::from_millis(10);
         let mut last_request = Instant::now();
         let mut last_cleanup = Instant::now();
-        let mut idle_spins: u32 = 0;
+        let mut backoff = Backoff::default();
         let mut loops: u32 = 0;
         while !stop.load(Ordering::Relaxed) {
             loops = loops.wrapping_add(1);
@@ -322,33 +335,43 @@ impl QueryServer {
             self.take_update();
             let n = self.serve_pending()?;
             if n > 0 {
-                idle_spins = 0;
+                backoff.reset();
                 if self.options.wait == WaitMode::Hybrid {
                     last_request = Instant::now();
                 }
                 continue;
             }
-            idle_spins = idle_spins.wrapping_add(1);
             let blocking = match self.options.wait {
                 WaitMode::Spin => false,
                 WaitMode::Block => true,
                 WaitMode::Hybrid => {
-                    idle_spins.is_multiple_of(64)
-                        && last_request.elapsed() > self.options.hybrid_spin
+                    backoff.yielding() && last_request.elapsed() > self.options.hybrid_spin
                 }
             };
-            if blocking {
-                if let Err(e) = self.wake_listener.timed_wait(|_| {}, tick) {
-                    tracing::debug!("wait: {e:?}");
-                    std::thread::sleep(Duration::from_micros(100));
-                }
-            } else if self.options.wait == WaitMode::Hybrid {
-                // Hybrid is meant for more waiters than cores: give the core away while spinning.
-                std::thread::yield_now();
-            } else {
-                std::hint::spin_loop();
+            if !blocking {
+                backoff.snooze();
+                continue;
             }
-            if blocking && last_cleanup.elapsed() > self.options.cleanup_interval {
+            // Asleep until a client's notification or the next housekeeping. Notifications
+            // that arrived while spinning are consumed here at once, and the port is polled
+            // again before sleeping, so a request sent just before is never left waiting.
+            let _ = self.wake_listener.try_wait(|_| {});
+            self.take_update();
+            if self.serve_pending()? > 0 {
+                backoff.reset();
+                last_request = Instant::now();
+                continue;
+            }
+            let due = self
+                .options
+                .cleanup_interval
+                .saturating_sub(last_cleanup.elapsed())
+                .clamp(Duration::from_millis(1), STOP_CHECK);
+            if let Err(e) = self.wake_listener.timed_wait(|_| {}, due) {
+                tracing::debug!("wait: {e:?}");
+                std::thread::sleep(Duration::from_micros(100));
+            }
+            if last_cleanup.elapsed() > self.options.cleanup_interval {
                 self.housekeeping();
                 last_cleanup = Instant::now();
             }

@@ -6,7 +6,7 @@
 //! (so a signal sent right after is never lost to the default disposition) and polls it on a
 //! small thread, which sets the server loop's `stop` flag. The server loop itself never takes
 //! the handler's lock: it only reads the flag it already reads, so spinning costs nothing more.
-//! Every wait mode sees the flag within one wait tick (block / hybrid wait at most 10 ms).
+//! Every wait mode sees the flag within [`crate::server::STOP_CHECK`] (50 ms) at most.
 //!
 //! The library's nodes keep `SignalHandlingMode::Disabled` (see `service::node`); only a
 //! binary that wants this behaviour (`graspdb serve`) calls [`watch_termination`].

@@ -1,12 +1,19 @@
 //! The Unix-domain-socket baseline: the same queries answered by the same [`answer`] function,
-//! carried as bincode 2 (serde) frames over a stream socket, one thread per connection,
-//! blocking reads (the kernel wakes the reader: the best mode for a socket on few cores).
+//! carried as bincode 2 (serde) frames over a stream socket, in one of two wait disciplines
+//! ([`UdsWait`]), so that each iceoryx2 wait mode has its like-for-like socket counterpart:
+//! - `Blocking` (against iceoryx2 block/hybrid): one server thread per connection, blocking
+//!   reads on both sides; the kernel wakes the reader.
+//! - `BusyPoll` (against iceoryx2 spin): one server thread polls every connection's
+//!   non-blocking `recv` in turn, as the iceoryx2 server polls its one port, and the client
+//!   polls its own; both spin, then yield (the same [`graspdb_client::wait::Backoff`] the iceoryx2
+//!   peers use), so neither side sleeps in the kernel.
 //!
 //! Frame: a little-endian `u32` length, then the bincode (`config::standard()`) encoding of
 //! [`UdsRequest`] or [`UdsReply`]. Requests are decoded with a size limit.
 
 use crate::answer::answer;
 use crate::index::GraspIndex;
+use graspdb_client::wait::Backoff;
 use graspdb_schema::ipc::{self, QueryReply, QueryRequest, Status, NAME_LEN};
 use serde::{Deserialize, Serialize};
 use std::io::{Read, Write};
@@ -181,7 +188,27 @@ fn write_frame(s: &mut UnixStream, payload: &[u8], out: &mut Vec<u8>) -> std::io
     s.write_all(out)
 }
 
-/// A running socket server (one accept thread, one thread per connection).
+/// How the socket peers wait for data.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum UdsWait {
+    /// Blocking `recv`: the kernel wakes the reader.
+    #[default]
+    Blocking,
+    /// Non-blocking `recv` polled in a loop (spin, then yield).
+    BusyPoll,
+}
+
+impl std::fmt::Display for UdsWait {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            UdsWait::Blocking => "blocking",
+            UdsWait::BusyPoll => "busy-poll",
+        })
+    }
+}
+
+/// A running socket server (blocking: one accept thread, one thread per connection;
+/// busy-poll: one thread that accepts and serves every connection).
 pub struct UdsServer {
     path: PathBuf,
     stop: Arc<AtomicBool>,
@@ -189,8 +216,18 @@ pub struct UdsServer {
 }
 
 impl UdsServer {
-    /// Binds `path` (removing a stale socket file) and serves `index` until dropped.
+    /// Binds `path` (removing a stale socket file) and serves `index` until dropped, with
+    /// blocking reads.
     pub fn start(path: &Path, index: Arc<GraspIndex>) -> Result<UdsServer, UdsError> {
+        UdsServer::start_with(path, index, UdsWait::Blocking)
+    }
+
+    /// [`UdsServer::start`] in the given wait discipline.
+    pub fn start_with(
+        path: &Path,
+        index: Arc<GraspIndex>,
+        wait: UdsWait,
+    ) -> Result<UdsServer, UdsError> {
         let io = |source| UdsError::Io {
             path: path.to_path_buf(),
             source,
@@ -201,6 +238,18 @@ impl UdsServer {
         let listener = UnixListener::bind(path).map_err(io)?;
         let stop = Arc::new(AtomicBool::new(false));
         let stop2 = stop.clone();
+        if wait == UdsWait::BusyPoll {
+            listener.set_nonblocking(true).map_err(io)?;
+            let poller = std::thread::Builder::new()
+                .name("graspdb-uds-poll".into())
+                .spawn(move || busy_poll_server(&listener, &index, &stop2))
+                .map_err(io)?;
+            return Ok(UdsServer {
+                path: path.to_path_buf(),
+                stop,
+                accept: Some(poller),
+            });
+        }
         let accept = std::thread::Builder::new()
             .name("graspdb-uds-accept".into())
             .spawn(move || {
@@ -240,31 +289,34 @@ impl Drop for UdsServer {
     }
 }
 
+/// The encoded reply to one request frame (`None` only if the reply cannot be encoded).
+fn reply_to(frame: &[u8], index: &GraspIndex) -> Option<Vec<u8>> {
+    let decoded: Result<(UdsRequest, usize), _> =
+        bincode::serde::decode_from_slice(frame, config());
+    let mut reply = QueryReply::empty(0, Status::Ok);
+    match decoded.map(|(r, _)| (r.request_id, r.to_request())) {
+        Ok((_, Ok(req))) => answer(Some(index), &req, &mut reply),
+        Ok((id, Err(e))) => {
+            reply.request_id = id;
+            reply.status = Status::BadRequest as u32;
+            reply.detail = e.code();
+        }
+        Err(_) => {
+            reply.status = Status::BadRequest as u32;
+        }
+    }
+    bincode::serde::encode_to_vec(UdsReply::from_reply(&reply), config()).ok()
+}
+
 fn serve_connection(mut conn: UnixStream, index: &GraspIndex) {
     let mut buf = Vec::with_capacity(512);
     let mut out = Vec::with_capacity(8192);
-    let mut reply;
     loop {
         match read_frame(&mut conn, &mut buf) {
             Ok(true) => {}
             _ => return,
         }
-        let decoded: Result<(UdsRequest, usize), _> =
-            bincode::serde::decode_from_slice(&buf, config());
-        reply = QueryReply::empty(0, Status::Ok);
-        match decoded.map(|(r, _)| (r.request_id, r.to_request())) {
-            Ok((_, Ok(req))) => answer(Some(index), &req, &mut reply),
-            Ok((id, Err(e))) => {
-                reply.request_id = id;
-                reply.status = Status::BadRequest as u32;
-                reply.detail = e.code();
-            }
-            Err(_) => {
-                reply.status = Status::BadRequest as u32;
-            }
-        }
-        let Ok(bytes) = bincode::serde::encode_to_vec(UdsReply::from_reply(&reply), config())
-        else {
+        let Some(bytes) = reply_to(&buf, index) else {
             return;
         };
         if write_frame(&mut conn, &bytes, &mut out).is_err() {
@@ -273,26 +325,178 @@ fn serve_connection(mut conn: UnixStream, index: &GraspIndex) {
     }
 }
 
+/// One connection of the busy-poll server: bytes received so far that do not yet make a
+/// whole frame.
+struct Polled {
+    conn: UnixStream,
+    pending: Vec<u8>,
+}
+
+/// Reads what `conn` has now without blocking, answers every whole frame, and says whether the
+/// connection is still usable.
+fn poll_connection(
+    p: &mut Polled,
+    index: &GraspIndex,
+    chunk: &mut [u8],
+    out: &mut Vec<u8>,
+) -> Result<usize, ()> {
+    let mut answered = 0;
+    loop {
+        match p.conn.read(chunk) {
+            Ok(0) => return Err(()),
+            Ok(n) => p.pending.extend_from_slice(chunk.get(..n).ok_or(())?),
+            Err(e) if e.kind() == std::io::ErrorKind::WouldBlock => break,
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
+            Err(_) => return Err(()),
+        }
+    }
+    while p.pending.len() >= 4 {
+        let len =
+            u32::from_le_bytes([p.pending[0], p.pending[1], p.pending[2], p.pending[3]]) as usize;
+        if len > MAX_FRAME {
+            return Err(());
+        }
+        if p.pending.len() < 4 + len {
+            break;
+        }
+        let bytes = reply_to(&p.pending[4..4 + len], index).ok_or(())?;
+        p.pending.drain(..4 + len);
+        // The reply is written whole (a short write on a non-blocking socket is retried).
+        write_all_nonblocking(&mut p.conn, &bytes, out).map_err(|_| ())?;
+        answered += 1;
+    }
+    Ok(answered)
+}
+
+fn write_all_nonblocking(
+    s: &mut UnixStream,
+    payload: &[u8],
+    out: &mut Vec<u8>,
+) -> std::io::Result<()> {
+    out.clear();
+    out.extend_from_slice(&(payload.len() as u32).to_le_bytes());
+    out.extend_from_slice(payload);
+    let mut sent = 0;
+    let mut backoff = Backoff::default();
+    while sent < out.len() {
+        match s.write(&out[sent..]) {
+            Ok(0) => return Err(std::io::ErrorKind::WriteZero.into()),
+            Ok(n) => sent += n,
+            Err(e) if e.kind() == std::io::ErrorKind::WouldBlock => backoff.snooze(),
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+            Err(e) => return Err(e),
+        }
+    }
+    Ok(())
+}
+
+/// The busy-poll server: one thread accepting (non-blocking) and polling every connection.
+fn busy_poll_server(listener: &UnixListener, index: &GraspIndex, stop: &AtomicBool) {
+    let mut conns: Vec<Polled> = Vec::new();
+    let mut chunk = vec![0u8; 8192];
+    let mut out = Vec::with_capacity(8192);
+    let mut backoff = Backoff::default();
+    let mut turns: u32 = 0;
+    while !stop.load(Ordering::Relaxed) {
+        turns = turns.wrapping_add(1);
+        let mut served = 0;
+        // New connections are rare: look for them every 64 turns, or when idle.
+        if turns.is_multiple_of(64) || conns.is_empty() {
+            while let Ok((conn, _)) = listener.accept() {
+                if conn.set_nonblocking(true).is_ok() {
+                    conns.push(Polled {
+                        conn,
+                        pending: Vec::with_capacity(512),
+                    });
+                }
+            }
+        }
+        conns.retain_mut(|p| match poll_connection(p, index, &mut chunk, &mut out) {
+            Ok(n) => {
+                served += n;
+                true
+            }
+            Err(()) => false,
+        });
+        if served > 0 {
+            backoff.reset();
+        } else {
+            backoff.snooze();
+        }
+    }
+}
+
 /// A socket client.
 pub struct UdsClient {
     path: PathBuf,
     stream: UnixStream,
+    wait: UdsWait,
     buf: Vec<u8>,
     out: Vec<u8>,
 }
 
 impl UdsClient {
+    /// Connects with blocking reads.
     pub fn connect(path: &Path) -> Result<UdsClient, UdsError> {
-        let stream = UnixStream::connect(path).map_err(|source| UdsError::Io {
+        UdsClient::connect_with(path, UdsWait::Blocking)
+    }
+
+    /// Connects in the given wait discipline.
+    pub fn connect_with(path: &Path, wait: UdsWait) -> Result<UdsClient, UdsError> {
+        let io = |source| UdsError::Io {
             path: path.to_path_buf(),
             source,
-        })?;
+        };
+        let stream = UnixStream::connect(path).map_err(io)?;
+        if wait == UdsWait::BusyPoll {
+            stream.set_nonblocking(true).map_err(io)?;
+        }
         Ok(UdsClient {
             path: path.to_path_buf(),
             stream,
+            wait,
             buf: Vec::with_capacity(8192),
             out: Vec::with_capacity(512),
         })
+    }
+
+    /// Polls the non-blocking socket until one whole frame is in `buf`.
+    fn read_frame_polling(&mut self) -> std::io::Result<()> {
+        self.buf.clear();
+        let mut need = 4usize;
+        let mut have_len = false;
+        let mut chunk = [0u8; 4096];
+        let mut backoff = Backoff::default();
+        loop {
+            if !have_len && self.buf.len() >= 4 {
+                let n = u32::from_le_bytes([self.buf[0], self.buf[1], self.buf[2], self.buf[3]])
+                    as usize;
+                if n > MAX_FRAME {
+                    return Err(std::io::Error::new(
+                        std::io::ErrorKind::InvalidData,
+                        format!("frame of {n} bytes exceeds {MAX_FRAME}"),
+                    ));
+                }
+                need = 4 + n;
+                have_len = true;
+            }
+            if have_len && self.buf.len() >= need {
+                self.buf.drain(..4);
+                return Ok(());
+            }
+            let want = if have_len { need - self.buf.len() } else { 4 };
+            let want = want.max(1).min(chunk.len());
+            match self.stream.read(&mut chunk[..want]) {
+                Ok(0) => return Err(std::io::ErrorKind::UnexpectedEof.into()),
+                Ok(n) => {
+                    self.buf.extend_from_slice(&chunk[..n]);
+                    backoff.reset();
+                }
+                Err(e) if e.kind() == std::io::ErrorKind::WouldBlock => backoff.snooze(),
+                Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+                Err(e) => return Err(e),
+            }
+        }
     }
 
     /// Sends one request and waits for its reply.
@@ -307,12 +511,17 @@ impl UdsClient {
                 path: path.clone(),
                 reason: e.to_string(),
             })?;
-        write_frame(&mut self.stream, &bytes, &mut self.out).map_err(io)?;
-        if !read_frame(&mut self.stream, &mut self.buf).map_err(io)? {
-            return Err(UdsError::Frame {
-                path,
-                reason: "server closed the connection".into(),
-            });
+        if self.wait == UdsWait::BusyPoll {
+            write_all_nonblocking(&mut self.stream, &bytes, &mut self.out).map_err(io)?;
+            self.read_frame_polling().map_err(io)?;
+        } else {
+            write_frame(&mut self.stream, &bytes, &mut self.out).map_err(io)?;
+            if !read_frame(&mut self.stream, &mut self.buf).map_err(io)? {
+                return Err(UdsError::Frame {
+                    path,
+                    reason: "server closed the connection".into(),
+                });
+            }
         }
         bincode::serde::decode_from_slice(&self.buf, config())
             .map(|(r, _)| r)

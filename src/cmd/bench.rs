@@ -1,10 +1,12 @@
 //! `graspdb bench query`: latency of the iceoryx2 service against the Unix-socket baseline,
-//! the same requests and payload, in the same run.
+//! the same requests and payload, in the same run, each iceoryx2 wait mode beside the socket
+//! in the same wait discipline (spin against busy-poll, block and hybrid against blocking).
 
 use anyhow::Context;
 use graspdb_client::WaitMode;
 use graspdb_query::bench::{self, LatencyStats, Reload, ReloadStats, Tuning, Window};
 use graspdb_query::source::{build_index, IndexSource, StoreSource};
+use graspdb_query::uds::UdsWait;
 use graspdb_query::GraspIndex;
 use serde_json::json;
 use std::path::PathBuf;
@@ -27,18 +29,16 @@ pub struct QueryArgs {
     #[arg(long, conflicts_with = "store")]
     synthetic: Option<usize>,
     /// Concurrent clients; a list runs each count in turn.
-    #[arg(long, value_delimiter = ',', default_value = "1,4")]
+    #[arg(long, value_delimiter = ',', default_value = "1,4,8")]
     clients: Vec<usize>,
     /// Measured seconds per run (after 0.5 s of warm-up).
     #[arg(long, default_value_t = 3.0)]
     seconds: f64,
     /// iceoryx2 wait modes to run: `MODE` for both sides, or `SERVER/CLIENT` (for example
-    /// `hybrid/block`); the best p99 is reported as "iceoryx2".
-    #[arg(
-        long,
-        value_delimiter = ',',
-        default_value = "spin,hybrid,block,hybrid/block"
-    )]
+    /// `hybrid/block`). Each is compared with the socket in the same discipline: spin with
+    /// UDS busy-polling non-blocking `recv`, every other mode with UDS blocking `recv`
+    /// (`"pairs"` in the JSON).
+    #[arg(long, value_delimiter = ',', default_value = "spin,block,hybrid")]
     modes: Vec<ModePair>,
     /// Hybrid clients spin this long for a reply before blocking (µs).
     #[arg(long)]
@@ -51,8 +51,11 @@ pub struct QueryArgs {
     /// during a reload apart from the others (`"reload"` in the JSON).
     #[arg(long)]
     reload_every: Option<f64>,
-    /// Print JSON: `{"iceoryx2": {...}, "uds": {...}, ...}` (an array of those for several
-    /// client counts).
+    /// Print JSON: `{"clients", "iceoryx2": {...}, "uds": {...}, "iceoryx2_MODE": {...},
+    /// "uds_busy_poll": {...}, "uds_blocking": {...}, "pairs": [{"iceoryx2", "uds", "ratio_p50",
+    /// "ratio_p99", "faster"}], ...}` (an array of those for several client counts).
+    /// `"iceoryx2"` / `"uds"` are the best iceoryx2 mode by p99 and the socket in its
+    /// discipline.
     #[arg(long)]
     json: bool,
 }
@@ -158,9 +161,31 @@ pub fn run(cmd: BenchCommand) -> anyhow::Result<ExitCode> {
             )?;
             runs.push((mode, r));
         }
-        // The socket blocks in the kernel (its best and only mode).
-        let socket = std::env::temp_dir().join(format!("graspdb-bench-{pid}-{i}.sock"));
-        let uds = bench::run_uds(index.clone(), &socket, &requests, window(clients))?;
+        // The socket in both disciplines: busy-polling non-blocking recv (spin's counterpart)
+        // and blocking recv (block's and hybrid's).
+        let socket =
+            |tag: &str| std::env::temp_dir().join(format!("graspdb-bench-{pid}-{i}-{tag}.sock"));
+        let uds_poll = bench::run_uds_with(
+            index.clone(),
+            &socket("poll"),
+            &requests,
+            UdsWait::BusyPoll,
+            window(clients),
+        )?;
+        let uds_block = bench::run_uds_with(
+            index.clone(),
+            &socket("block"),
+            &requests,
+            UdsWait::Blocking,
+            window(clients),
+        )?;
+        let counterpart = |mode: ModePair| {
+            if mode.0 == WaitMode::Spin && mode.1 == WaitMode::Spin {
+                (UdsWait::BusyPoll, &uds_poll)
+            } else {
+                (UdsWait::Blocking, &uds_block)
+            }
+        };
         let Some((best_mode, best)) = runs
             .iter()
             .min_by(|a, b| a.1.all.p99_us.total_cmp(&b.1.all.p99_us))
@@ -168,24 +193,41 @@ pub fn run(cmd: BenchCommand) -> anyhow::Result<ExitCode> {
         else {
             anyhow::bail!("no iceoryx2 run");
         };
+        let (best_uds_wait, best_uds) = counterpart(best_mode);
         if args.json {
             let mut o = serde_json::Map::new();
             o.insert("clients".into(), json!(clients));
             o.insert("iceoryx2".into(), stats_json(&best, &best_mode.to_string()));
-            o.insert("uds".into(), stats_json(&uds, "blocking"));
-            o.insert("ratio_p50".into(), json!(uds.p50_us / best.p50_us));
-            o.insert("ratio_p99".into(), json!(uds.p99_us / best.p99_us));
+            o.insert(
+                "uds".into(),
+                stats_json(best_uds, &best_uds_wait.to_string()),
+            );
+            o.insert("ratio_p50".into(), json!(best_uds.p50_us / best.p50_us));
+            o.insert("ratio_p99".into(), json!(best_uds.p99_us / best.p99_us));
+            o.insert("uds_busy_poll".into(), stats_json(&uds_poll, "busy-poll"));
+            o.insert("uds_blocking".into(), stats_json(&uds_block, "blocking"));
+            let mut pairs = Vec::new();
             for (mode, r) in &runs {
+                let (uw, u) = counterpart(*mode);
                 let mut v = stats_json(&r.all, &mode.to_string());
                 if let Some(m) = v.as_object_mut() {
-                    m.insert("ratio_p50".into(), json!(uds.p50_us / r.all.p50_us));
-                    m.insert("ratio_p99".into(), json!(uds.p99_us / r.all.p99_us));
+                    m.insert("ratio_p50".into(), json!(u.p50_us / r.all.p50_us));
+                    m.insert("ratio_p99".into(), json!(u.p99_us / r.all.p99_us));
+                    m.insert("compared_with".into(), json!(format!("uds {uw}")));
                     if let (Some(rs), Some(every)) = (&r.reload, args.reload_every) {
                         m.insert("reload".into(), reload_json(rs, every));
                     }
                 }
                 o.insert(format!("iceoryx2_{mode}"), v);
+                pairs.push(json!({
+                    "iceoryx2": mode.to_string(),
+                    "uds": uw.to_string(),
+                    "ratio_p50": u.p50_us / r.all.p50_us,
+                    "ratio_p99": u.p99_us / r.all.p99_us,
+                    "faster": r.all.p50_us < u.p50_us && r.all.p99_us < u.p99_us,
+                }));
             }
+            o.insert("pairs".into(), json!(pairs));
             o.insert(
                 "tuning".into(),
                 json!({"client_spin_us": tuning.client_spin.as_secs_f64() * 1e6,
@@ -220,12 +262,21 @@ pub fn run(cmd: BenchCommand) -> anyhow::Result<ExitCode> {
                     );
                 }
             }
-            line("uds (bincode)", &uds);
-            println!(
-                "  uds / iceoryx2 ({best_mode}): p50 × {:.1}, p99 × {:.1}",
-                uds.p50_us / best.p50_us,
-                uds.p99_us / best.p99_us
-            );
+            line("uds busy-poll", &uds_poll);
+            line("uds blocking", &uds_block);
+            for (mode, r) in &runs {
+                let (uw, u) = counterpart(*mode);
+                println!(
+                    "  uds {uw} / iceoryx2 {mode}: p50 × {:.2}, p99 × {:.2}{}",
+                    u.p50_us / r.all.p50_us,
+                    u.p99_us / r.all.p99_us,
+                    if r.all.p50_us < u.p50_us && r.all.p99_us < u.p99_us {
+                        ""
+                    } else {
+                        "  (iceoryx2 not faster at both)"
+                    }
+                );
+            }
         }
     }
     if args.json {

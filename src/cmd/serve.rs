@@ -20,9 +20,14 @@ pub struct Args {
     /// iceoryx2 service name of the endpoint.
     #[arg(long, default_value = graspdb_client::service::DEFAULT_SERVICE)]
     service: String,
-    /// How the server waits for requests: `spin` (lowest latency, one core busy), `block`
-    /// (sleeps until a block/hybrid client wakes it), `hybrid` (spins briefly, then blocks).
-    #[arg(long, default_value = "spin")]
+    /// How the server waits for requests. `hybrid` (the default): spins for 0.5 ms after
+    /// each request, then sleeps until a client wakes it; spin latency (a few µs) while a
+    /// robot is asking, no CPU while it is not, and the first request after a pause pays one
+    /// wake-up (tens of µs). `spin`: always polls, the lowest latency, but one core is busy for
+    /// as long as the server runs (it yields between polls when idle, so other work still
+    /// runs). `block`: always sleeps between requests, no CPU while idle, every request pays
+    /// a wake-up on each side (tens of µs).
+    #[arg(long, default_value = "hybrid")]
     wait: WaitMode,
     /// How often the store's CURRENT pointer is polled for a new generation (ms).
     #[arg(long, default_value_t = 200)]
