@@ -29,3 +29,13 @@ if command -v rustup >/dev/null 2>&1; then
   rustup component list --installed 2>/dev/null | grep -q '^rustfmt' || rustup component add rustfmt
   rustup component list --installed 2>/dev/null | grep -q '^clippy' || rustup component add clippy
 fi
+# The single-node Slurm test (tests/slurm_array.rs) is opt-in: with GRASPDB_SLURM_TEST=1 it
+# needs Debian's slurm-wlm and munge (and root, for SlurmUser=root).
+if [ "${GRASPDB_SLURM_TEST:-0}" = 1 ]; then
+  if ! command -v slurmctld >/dev/null 2>&1 || ! command -v munged >/dev/null 2>&1; then
+    echo "setup: installing slurm-wlm and munge (GRASPDB_SLURM_TEST=1)"
+    if [ "$(id -u)" = 0 ]; then SUDO=""; else SUDO="sudo"; fi
+    DEBIAN_FRONTEND=noninteractive $SUDO apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq slurm-wlm munge
+  fi
+fi
