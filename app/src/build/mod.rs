@@ -529,12 +529,42 @@ pub fn run_build_reporting(
             reason: reason.clone(),
         });
     }
+    // Shards balanced by cost (vertices × preshapes), the same assignment in every shard.
+    let assignment = match opts.shard {
+        Some(s) => {
+            let preshapes: usize = hands.iter().map(|h| h.preshapes.len()).sum();
+            let mut first = BTreeMap::new();
+            for file in &found.files {
+                first
+                    .entry(inputs::object_name(file))
+                    .or_insert_with(|| file.clone());
+            }
+            let costs: Vec<(String, u64)> = first
+                .into_par_iter()
+                .map(|(name, file)| {
+                    let cost = shard::object_cost(shard::vertex_count(&file), preshapes);
+                    (name, cost)
+                })
+                .collect();
+            shard::assign(&costs, s.count)
+        }
+        None => BTreeMap::new(),
+    };
+    if let Some(s) = opts.shard {
+        // An object the assignment now gives another shard (the batch changed) leaves this
+        // shard's store, so that the merge sees each object once.
+        for name in writer.object_names()? {
+            if assignment.get(&name).is_some_and(|&i| i != s.index) {
+                writer.remove_object(&name)?;
+            }
+        }
+    }
     let mut seen = BTreeMap::new();
     let mut work = Vec::new();
     for file in &found.files {
         let name = inputs::object_name(file);
         if let Some(s) = opts.shard {
-            if !s.owns(&name) {
+            if !s.owns_in(&assignment, &name) {
                 continue;
             }
         }
