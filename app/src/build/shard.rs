@@ -38,7 +38,7 @@ pub fn object_cost(vertices: usize, preshapes: usize) -> u64 {
 /// Welded vertex count of a mesh file, for [`object_cost`]; 0 when it cannot be loaded (the
 /// owning shard then records the failure).
 pub fn vertex_count(path: &Path) -> usize {
-    crate::mesh::io::load_mesh(path).map_or(0, |m| m.mesh.positions.len())
+    graspdb_builder::mesh::io::load_mesh(path).map_or(0, |m| m.mesh.positions.len())
 }
 
 /// The shard of every object, from `(name, cost)` pairs, into `count` shards (see the module
