@@ -120,10 +120,11 @@ mod tests {
     /// every object in exactly one shard.
     #[test]
     fn assignment_balances_cost_and_ignores_input_order() {
-        let objects: Vec<(String, u64)> = [("a", 5), ("b", 9), ("c", 3), ("d", 7), ("e", 6), ("f", 4)]
-            .iter()
-            .map(|(n, c)| (n.to_string(), *c))
-            .collect();
+        let objects: Vec<(String, u64)> =
+            [("a", 5), ("b", 9), ("c", 3), ("d", 7), ("e", 6), ("f", 4)]
+                .iter()
+                .map(|(n, c)| (n.to_string(), *c))
+                .collect();
         let a = assign(&objects, 2);
         let mut rev = objects.clone();
         rev.reverse();
