@@ -115,7 +115,7 @@ mod tests {
         assert!("x".parse::<Shard>().is_err());
     }
 
-    /// Costs 9, 7, 6, 5, 4, 3 into 2 shards: LPT gives {9, 5, 4} = 18 and {7, 6, 3} = 16 (the
+    /// Costs 9, 7, 6, 5, 4, 3 into 2 shards: LPT gives {9, 5, 3} = 17 and {7, 6, 4} = 17 (the
     /// name hash would put any split at all); the same assignment from any input order, and
     /// every object in exactly one shard.
     #[test]
@@ -136,7 +136,8 @@ mod tests {
                 .map(|(_, c)| c)
                 .sum()
         };
-        assert_eq!((total(0), total(1)), (18, 16));
+        assert_eq!((total(0), total(1)), (17, 17));
+        assert_eq!((a["a"], a["c"], a["e"], a["f"]), (0, 0, 1, 1));
         assert_eq!(a["b"], 0);
         assert_eq!(a["d"], 1);
         for n in 1..5 {
