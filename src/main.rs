@@ -32,6 +32,8 @@ enum Command {
     Serve(cmd::serve::Args),
     /// Write the closed hand mesh of one preshape.
     HandMesh(cmd::hand_mesh::Args),
+    /// Make a hand file from a URDF or MJCF robot description (fitted superellipsoids).
+    HandImport(cmd::hand_import::Args),
     /// Describe one surface patch: geodesic circles, shape index, symmetry distance.
     Inspect(cmd::inspect::Args),
     /// Ranked hand placements for one object, before the final configuration (paper Fig. 6).
@@ -65,6 +67,7 @@ fn main() -> ExitCode {
         Command::Query(a) => cmd::query::run(a),
         Command::Serve(a) => cmd::serve::run(a),
         Command::HandMesh(a) => cmd::hand_mesh::run(a),
+        Command::HandImport(a) => cmd::hand_import::run(a),
         Command::Inspect(a) => cmd::inspect::run(a),
         Command::Match(a) => cmd::matching::run(a),
         Command::Plan(a) => cmd::plan::run(a),

@@ -3,6 +3,7 @@
 pub mod bench;
 pub mod build;
 pub mod export;
+pub mod hand_import;
 pub mod hand_mesh;
 pub mod inspect;
 pub mod list;

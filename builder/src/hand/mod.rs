@@ -12,6 +12,7 @@
 pub mod contact_zone;
 pub mod fitting;
 pub mod hand_mesh;
+pub mod import;
 pub mod kinematics;
 pub mod marching;
 pub mod self_penetration;
