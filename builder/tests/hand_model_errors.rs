@@ -26,7 +26,14 @@ fn replace_once(text: &str, from: &str, to: &str) -> String {
 
 #[test]
 fn shipped_hands_are_valid() {
-    for f in ["sah.toml", "barrett_bh8.toml"] {
+    for f in [
+        "sah.toml",
+        "barrett_bh8.toml",
+        "barrett_bh8_urdf.toml",
+        "allegro.toml",
+        "shadow.toml",
+        "franka_hand.toml",
+    ] {
         let path = format!("{}/../data/hands/{f}", env!("CARGO_MANIFEST_DIR"));
         let text = std::fs::read_to_string(&path).unwrap();
         HandModel::from_toml_str(&text, f).unwrap();

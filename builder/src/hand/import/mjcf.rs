@@ -599,12 +599,14 @@ impl<'a, 'input> Reader<'a, 'input> {
                 load_mesh_part(file, *scale)?
             }
             "plane" | "hfield" => return Ok(None),
-            other => return Err(self.cx.invalid(
-                g,
-                &format!(
+            other => {
+                return Err(self.cx.invalid(
+                    g,
+                    &format!(
                     "geom type \"{other}\" is not supported (sphere, capsule, cylinder, box, mesh)"
                 ),
-            )),
+                ))
+            }
         };
         Ok(Some(CollisionPart { shape, pose }))
     }

@@ -332,6 +332,7 @@ pub fn import_description(
         fingers,
         preshapes,
         contact_zone,
+        self_collision: Default::default(),
     };
     model.validate()?;
     let mut model = model;
