@@ -2,11 +2,15 @@
 //!
 //! This binary is thin: each subcommand parses its flags and calls the library crates.
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 use std::process::ExitCode;
 
 mod cmd;
+mod grammar;
+mod out;
 mod progress;
+mod selection;
+mod table;
 
 /// A database of enveloping grasps for multi-fingered robot hands (Li, Saut et al. 2011),
 /// built offline and served over iceoryx2 shared memory.
@@ -53,8 +57,21 @@ enum Command {
     Render(cmd::render::Args),
 }
 
+/// Appends the shared grammar ([`grammar::GRAMMAR_HELP`]) to the `--help` of every command.
+fn with_grammar(cmd: clap::Command) -> clap::Command {
+    let text = match cmd.get_after_help() {
+        Some(h) => format!("{h}\n\n{}", grammar::GRAMMAR_HELP),
+        None => grammar::GRAMMAR_HELP.to_string(),
+    };
+    cmd.after_help(text).mut_subcommands(with_grammar)
+}
+
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let command = Cli::command().mut_subcommands(with_grammar);
+    let cli = match Cli::from_arg_matches(&command.get_matches()) {
+        Ok(cli) => cli,
+        Err(e) => e.exit(),
+    };
     let filter = tracing_subscriber::EnvFilter::try_new(&cli.log)
         .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("warn"));
     tracing_subscriber::fmt()
@@ -79,6 +96,8 @@ fn main() -> ExitCode {
     };
     match result {
         Ok(code) => code,
+        // The reader of stdout went away (`| head`): nothing more to say, and no one to say it to.
+        Err(e) if out::is_broken_pipe(&e) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("graspdb: error: {e:#}");
             ExitCode::FAILURE

@@ -158,7 +158,7 @@ pub const NOT_FORCE_CLOSURE: &str = "penetration-free but ε = 0: contacts not f
 /// The final configurations of many candidates.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Finalized {
-    /// Penetration-free grasps, stable first, then by Ds.
+    /// Penetration-free grasps in rank order (`graspdb_schema::grasp::quality_order`).
     pub grasps: Vec<Grasp>,
     /// Candidates tried.
     pub tried: usize,
@@ -194,11 +194,8 @@ pub fn finalize_placements<H: ArticulatedHand + Sync>(
         .iter()
         .filter(|g| !g.stable && g.contacts.is_empty())
         .count();
-    grasps.sort_by(|a, b| {
-        b.stable
-            .cmp(&a.stable)
-            .then(a.dissimilarity.total_cmp(&b.dissimilarity))
-    });
+    // The one rank order (stable, ε, Ds), so `plan`'s ranks are `query`'s.
+    graspdb_schema::grasp::rank_grasps(&mut grasps);
     if no_contacts > 0 {
         *tally.entry(NO_CONTACTS.to_string()).or_default() += no_contacts;
     }
@@ -238,7 +235,7 @@ pub fn finalize_placements<H: ArticulatedHand + Sync>(
 pub struct PlanResult {
     /// Ranked placements from matching (all survivors of both filters, by Ds).
     pub placements: Vec<HandPlacement>,
-    /// Penetration-free grasps of the top candidates, stable first then by Ds.
+    /// Penetration-free grasps of the top candidates, in rank order (stable, ε, Ds).
     pub grasps: Vec<Grasp>,
     /// Why there is no stable grasp (first line) and how each candidate ended.
     pub reasons: Vec<String>,

@@ -246,13 +246,14 @@ impl<'i> Selection<'i> {
     }
 }
 
-/// Quality order: stable first, ε descending, Ds ascending, then store order.
+/// Quality order ([`graspdb_schema::grasp::quality_order`], the one ranking every command
+/// uses: stable first, ε descending, Ds ascending), then store order.
 fn quality_order(a: &Entry, b: &Entry) -> std::cmp::Ordering {
-    b.stable
-        .cmp(&a.stable)
-        .then(b.epsilon.total_cmp(&a.epsilon))
-        .then(a.dissimilarity.total_cmp(&b.dissimilarity))
-        .then(a.source.cmp(&b.source))
+    graspdb_schema::grasp::quality_order(
+        (a.stable, a.epsilon, a.dissimilarity),
+        (b.stable, b.epsilon, b.dissimilarity),
+    )
+    .then(a.source.cmp(&b.source))
 }
 
 /// (joint index, joint origin rotation, unit rotation axis or `None` when the joint does not

@@ -69,3 +69,24 @@ pub struct BodyPose {
     /// ε1, ε2.
     pub exponents: [f64; 2],
 }
+
+/// The one grasp ranking of graspdb: "rank" in `query`, `plan`, `export`, `render` and the
+/// query index means this order. Stable grasps first, then ε descending, then Ds (eq. 5)
+/// ascending. Equal keys keep their stored order (sort stably).
+pub fn quality_order(a: (bool, f64, f64), b: (bool, f64, f64)) -> std::cmp::Ordering {
+    b.0.cmp(&a.0)
+        .then(b.1.total_cmp(&a.1))
+        .then(a.2.total_cmp(&b.2))
+}
+
+impl Grasp {
+    /// `(stable, ε, Ds)`, the key of [`quality_order`].
+    pub fn quality_key(&self) -> (bool, f64, f64) {
+        (self.stable, self.epsilon, self.dissimilarity)
+    }
+}
+
+/// Sorts grasps into rank order ([`quality_order`]), stably.
+pub fn rank_grasps(grasps: &mut [Grasp]) {
+    grasps.sort_by(|a, b| quality_order(a.quality_key(), b.quality_key()));
+}

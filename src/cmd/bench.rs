@@ -2,6 +2,7 @@
 //! the same requests and payload, in the same run, each iceoryx2 wait mode beside the socket
 //! in the same wait discipline (spin against busy-poll, block and hybrid against blocking).
 
+use crate::out::outln;
 use anyhow::Context;
 use graspdb_client::WaitMode;
 use graspdb_query::bench::{self, LatencyStats, Reload, ReloadStats, Tuning, Window};
@@ -240,33 +241,35 @@ pub fn run(cmd: BenchCommand) -> anyhow::Result<ExitCode> {
             );
             results.push(serde_json::Value::Object(o));
         } else {
-            println!(
+            outln!(
                 "{clients} client(s), {} request kinds over {} grasps, k = 10 with filters:",
                 requests.len(),
                 index.len()
-            );
+            )?;
             let line = |name: &str, s: &LatencyStats| {
-                println!(
+                outln!(
                     "  {name:<16} p50 {:>8.2} µs  p99 {:>8.2} µs  p99.9 {:>8.2} µs  max {:>9.1} µs  {:>9.0} q/s",
                     s.p50_us, s.p99_us, s.p999_us, s.max_us, s.qps
-                );
+                )
             };
             for (mode, r) in &runs {
-                line(&format!("iceoryx2 {mode}"), &r.all);
+                line(&format!("iceoryx2 {mode}"), &r.all)?;
                 if let Some(rs) = &r.reload {
-                    line("  during reload", &rs.during);
-                    line("  outside reload", &rs.outside);
-                    println!(
+                    line("  during reload", &rs.during)?;
+                    line("  outside reload", &rs.outside)?;
+                    outln!(
                         "  {} reloads ({} swaps), {:.1} ms each to load and build",
-                        rs.reloads, rs.swaps, rs.build_ms
-                    );
+                        rs.reloads,
+                        rs.swaps,
+                        rs.build_ms
+                    )?;
                 }
             }
-            line("uds busy-poll", &uds_poll);
-            line("uds blocking", &uds_block);
+            line("uds busy-poll", &uds_poll)?;
+            line("uds blocking", &uds_block)?;
             for (mode, r) in &runs {
                 let (uw, u) = counterpart(*mode);
-                println!(
+                outln!(
                     "  uds {uw} / iceoryx2 {mode}: p50 × {:.2}, p99 × {:.2}{}",
                     u.p50_us / r.all.p50_us,
                     u.p99_us / r.all.p99_us,
@@ -275,7 +278,7 @@ pub fn run(cmd: BenchCommand) -> anyhow::Result<ExitCode> {
                     } else {
                         "  (iceoryx2 not faster at both)"
                     }
-                );
+                )?;
             }
         }
     }
@@ -285,7 +288,7 @@ pub fn run(cmd: BenchCommand) -> anyhow::Result<ExitCode> {
         } else {
             serde_json::Value::Array(results)
         };
-        println!("{}", serde_json::to_string_pretty(&out)?);
+        outln!("{}", serde_json::to_string_pretty(&out)?)?;
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -1,9 +1,11 @@
 //! `graspdb build`: build or update a grasp store (see `graspdb_app::build`).
 
+use crate::out::outln;
 use crate::progress::TerminalProgress;
 use graspdb_app::build::{
     geometry::GeometryStages, run_build_reporting, shard::Shard, BuildOptions,
 };
+use graspdb_app::input::{SAH_HAND_ORIGIN, SAH_HAND_TOML};
 use graspdb_schema::BuildParameters;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -29,11 +31,13 @@ pub struct Args {
     /// Mesh files (obj, off, ply, stl), folders of them, and objects.toml manifests.
     #[arg(long, num_args = 1.., required = true)]
     objects: Vec<PathBuf>,
-    /// Hand model files (TOML). Default: the hands already in the store, else the SAH hand
-    /// built into this binary (a copy of the repository's data/hands/sah.toml), so the
-    /// default does not depend on the working directory.
-    #[arg(long)]
-    hand: Vec<PathBuf>,
+    /// Hands to build for: a hand file (TOML), the name of a hand already in the store, a
+    /// built-in hand (`sah`) or NAME for data/hands/NAME.toml. Repeat for several. Default:
+    /// the hands already in the store, else the SAH hand built into this binary (a copy of the
+    /// repository's data/hands/sah.toml), so the default does not depend on the working
+    /// directory.
+    #[arg(long, value_name = "FILE|NAME")]
+    hand: Vec<String>,
     /// Preshapes to build (default: all of each hand).
     #[arg(long)]
     preshape: Vec<String>,
@@ -63,14 +67,11 @@ pub struct Args {
     /// Store generations to keep.
     #[arg(long, default_value_t = graspdb_store::DEFAULT_KEEP)]
     keep: usize,
+    /// Print the summary as JSON: {"generation", "objects", "objects_skipped", "units_built",
+    /// "units_skipped", "grasps", "stable", "failed": [{"file", "reason"}], "wall_seconds"}.
+    #[arg(long)]
+    json: bool,
 }
-
-/// The SAH hand file, embedded so the default hand works from any directory.
-pub const SAH_HAND_TOML: &str =
-    include_str!(concat!(env!("CARGO_MANIFEST_DIR"), "/data/hands/sah.toml"));
-
-/// Origin shown in messages about the embedded hand.
-pub const SAH_HAND_ORIGIN: &str = "<built-in data/hands/sah.toml>";
 
 pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     // A local pool (not `build_global`, which fails when called a second time in a process).
@@ -117,18 +118,22 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         Some(pool) => pool.install(build)?,
         None => build()?,
     };
-    println!(
-        "generation {}: {} objects ({} unchanged), {} units built, {} skipped, {} grasps ({} stable), {} failed, {:.2} s",
-        s.generation,
-        s.objects,
-        s.objects_skipped,
-        s.units_built,
-        s.units_skipped,
-        s.grasps,
-        s.stable,
-        s.failed.len(),
-        s.wall_seconds
-    );
+    if a.json {
+        crate::out::print_json(&s)?;
+    } else {
+        outln!(
+            "generation {}: {} objects ({} unchanged), {} units built, {} skipped, {} grasps ({} stable), {} failed, {:.2} s",
+            s.generation,
+            s.objects,
+            s.objects_skipped,
+            s.units_built,
+            s.units_skipped,
+            s.grasps,
+            s.stable,
+            s.failed.len(),
+            s.wall_seconds
+        )?;
+    }
     for f in &s.failed {
         eprintln!("failed: {}: {}", f.file, f.reason);
     }

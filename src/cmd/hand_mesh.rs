@@ -1,19 +1,19 @@
 //! `graspdb hand-mesh`: the closed hand mesh of one preshape, written as PLY with vertex
 //! normals, and a one-line summary (or JSON with `--json`).
 
+use crate::out::outln;
 use anyhow::Context;
 use graspdb_builder::hand::hand_mesh::is_closed;
 use graspdb_builder::hand::{hand_mesh, HandKinematics, HandMesh, DEFAULT_SPACING};
-use graspdb_schema::HandModel;
 use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[derive(clap::Args)]
 pub struct Args {
-    /// Hand model file (TOML), e.g. data/hands/sah.toml.
-    #[arg(long)]
-    hand: PathBuf,
+    /// A hand file (TOML) or a built-in hand name, e.g. sah.
+    #[arg(long, value_name = "FILE|NAME")]
+    hand: String,
     /// Preshape name; an unknown name lists the ones the hand defines.
     #[arg(long)]
     preshape: String,
@@ -32,9 +32,8 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    let text = std::fs::read_to_string(&args.hand)
-        .with_context(|| format!("reading hand file {}", args.hand.display()))?;
-    let model = HandModel::from_toml_str(&text, &args.hand.display().to_string())?;
+    let model = graspdb_app::input::load_hand(&args.hand)?.model;
+    graspdb_app::input::check_preshape(&model, &args.preshape)?;
     let kin = HandKinematics::new(&model)?;
     let joints = kin.preshape(&args.preshape)?;
     let hm = hand_mesh(&kin, &joints, args.grid_spacing)?;
@@ -61,9 +60,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             "contact_point": cp,
             "contact_normal": [n.x, n.y, n.z],
         });
-        println!("{j}");
+        outln!("{j}")?;
     } else {
-        println!(
+        outln!(
             "{} {}: {} vertices, {} faces, {}, volume {:.4e} m³, contact vertex {} -> {}",
             model.name,
             args.preshape,
@@ -73,7 +72,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             volume,
             hm.contact_vertex,
             args.out.display()
-        );
+        )?;
     }
     Ok(if closed {
         ExitCode::SUCCESS

@@ -1,16 +1,16 @@
 //! `graspdb inspect`: the descriptor of one patch (its geodesic circles, QSD and Sd), and
 //! optionally the whole truncated geodesic distance field.
 
+use crate::out::outln;
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::Context;
+use graspdb_app::input::ScaleSpec;
 use graspdb_builder::descriptor::{describe_patch, DescriptorParams};
 use graspdb_builder::geodesic::{FastMarching, MeshTopology};
-use graspdb_builder::mesh::io::load_mesh;
-use graspdb_builder::mesh::scale::scale_to_longest_side;
 use graspdb_schema::params::GeodesicParams;
 use serde_json::json;
 
@@ -40,21 +40,12 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    let loaded = load_mesh(&args.mesh)?;
-    for w in &loaded.report.warnings {
+    let load = ScaleSpec::longest_side_or_as_given(args.longest_side).into();
+    let loaded = graspdb_app::input::load_object(&args.mesh, &load)?.prepared;
+    for w in &loaded.warnings {
         tracing::warn!("{}: {w}", args.mesh.display());
     }
-    let mut mesh = loaded.mesh;
-    let object_scale = match args.longest_side {
-        Some(m) => {
-            anyhow::ensure!(
-                m.is_finite() && m > 0.0,
-                "--longest-side must be a positive length in metres, got {m}"
-            );
-            scale_to_longest_side(&mut mesh, m)
-        }
-        None => 1.0,
-    };
+    let (mesh, object_scale) = (loaded.mesh, loaded.object_scale);
     let defaults = GeodesicParams::default();
     let params = DescriptorParams {
         radius: args.radius.unwrap_or(defaults.radius),
@@ -107,30 +98,34 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             "circles": circles,
             "object_scale": object_scale,
         });
-        println!("{}", serde_json::to_string_pretty(&value)?);
+        outln!("{}", serde_json::to_string_pretty(&value)?)?;
     } else {
-        println!("{} vertex {}", args.mesh.display(), d.vertex);
-        println!(
+        outln!("{} vertex {}", args.mesh.display(), d.vertex)?;
+        outln!(
             "  position   {:.6} {:.6} {:.6} (object scale {object_scale})",
-            d.position[0], d.position[1], d.position[2]
-        );
-        println!(
+            d.position[0],
+            d.position[1],
+            d.position[2]
+        )?;
+        outln!(
             "  normal     {:.4} {:.4} {:.4}",
-            d.frame[2][0], d.frame[2][1], d.frame[2][2]
-        );
-        println!(
+            d.frame[2][0],
+            d.frame[2][1],
+            d.frame[2][2]
+        )?;
+        outln!(
             "  κmin {:.3} 1/m  κmax {:.3} 1/m  shape index {:.3}  curvedness {:.3} 1/m{}",
             d.kappa_min,
             d.kappa_max,
             d.shape_index,
             d.curvedness,
             if d.umbilic { "  (umbilic)" } else { "" }
-        );
-        println!("  symmetry distance {:.6} m", d.symmetry_distance);
+        )?;
+        outln!("  symmetry distance {:.6} m", d.symmetry_distance)?;
         for m in 0..d.circles as usize {
             let nv = d.circle(m);
             let mean = nv.iter().map(|&x| x as f64).sum::<f64>() / nv.len().max(1) as f64;
-            println!(
+            outln!(
                 "  circle {m}: r = {:.4} m, {} points, mean n·n0 = {mean:.4}{}",
                 patch.circles.radii[m],
                 nv.len(),
@@ -139,7 +134,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 } else {
                     "  (incomplete)"
                 }
-            );
+            )?;
         }
     }
     Ok(ExitCode::SUCCESS)

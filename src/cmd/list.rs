@@ -1,5 +1,6 @@
 //! `graspdb list`: hands, preshapes, objects, counts and build parameters of a store.
 
+use crate::out::outln;
 use graspdb_store::Store;
 use serde_json::json;
 use std::path::PathBuf;
@@ -59,38 +60,46 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
                 "stages": serde_json::to_value(&meta.stages)?,
             }),
         });
-        println!("{}", serde_json::to_string_pretty(&v)?);
+        outln!("{}", serde_json::to_string_pretty(&v)?)?;
         return Ok(ExitCode::SUCCESS);
     }
-    println!(
+    outln!(
         "store {} generation {} (schema {}, graspdb {})",
         a.store.display(),
         store.generation(),
         meta.schema_version,
         meta.builder_version
-    );
+    )?;
     for h in &hands {
         let ps: Vec<&str> = h.preshapes.iter().map(|p| p.name.as_str()).collect();
-        println!("hand {}: preshapes {}", h.name, ps.join(", "));
+        outln!("hand {}: preshapes {}", h.name, ps.join(", "))?;
     }
     for (o, g, s) in &objects {
-        println!(
+        outln!(
             "object {}: scale {}, {} vertices, {} grasps ({} stable)",
-            o.name, o.object_scale, o.vertex_count, g, s
-        );
+            o.name,
+            o.object_scale,
+            o.vertex_count,
+            g,
+            s
+        )?;
     }
     for f in &meta.failed {
-        println!("failed {}: {}", f.file, f.reason);
+        outln!("failed {}: {}", f.file, f.reason)?;
     }
-    println!(
+    outln!(
         "last build: {:.2} s, {} units built, {} skipped",
-        meta.wall_seconds, meta.units_built, meta.units_skipped
-    );
+        meta.wall_seconds,
+        meta.units_built,
+        meta.units_skipped
+    )?;
     for st in &meta.stages {
-        println!(
+        outln!(
             "  stage {}: {:.3} s thread time, {} items",
-            st.stage, st.seconds, st.items
-        );
+            st.stage,
+            st.seconds,
+            st.items
+        )?;
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -1,15 +1,9 @@
 //! `graspdb match`: ranked hand placements for one object, before the final configuration
 //! (the paper's Fig. 6 candidates).
 
-use anyhow::Context;
-use graspdb_builder::descriptor::patch::describe_samples;
-use graspdb_builder::hand::kinematics::HandKinematics;
-use graspdb_builder::matching::hand_patch::{descriptor_params, hand_patch};
-use graspdb_builder::matching::match_object;
-use graspdb_builder::mesh::io::load_mesh;
-use graspdb_builder::mesh::sampling::sample_vertices;
-use graspdb_builder::mesh::scale::scale_to_longest_side;
-use graspdb_schema::{BuildParameters, HandModel, PatchDescriptor};
+use crate::out::outln;
+use graspdb_app::input::ScaleSpec;
+use graspdb_schema::BuildParameters;
 use serde_json::json;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -22,26 +16,28 @@ pub struct Args {
     /// Scale the object so that its longest bounding-box side is this long (m), e.g. 0.30.
     #[arg(long)]
     pub longest_side: Option<f64>,
-    /// Hand model (TOML), e.g. data/hands/sah.toml.
-    #[arg(long)]
-    pub hand: PathBuf,
-    /// Preshape name in the hand file.
+    /// A hand file (TOML) or a built-in hand name (default: sah).
+    #[arg(long, value_name = "FILE|NAME", default_value = graspdb_app::input::DEFAULT_HAND)]
+    pub hand: String,
+    /// Preshape name in the hand file; an unknown name lists the hand's preshapes.
     #[arg(long)]
     pub preshape: String,
-    /// How many placements to print.
-    #[arg(short = 'k', default_value_t = 10)]
+    /// The N best placements (by Ds, before the final configuration).
+    #[arg(short = 'k', long = "top", value_name = "N", default_value_t = 10)]
     pub k: usize,
-    /// Print JSON instead of a table.
+    /// Print JSON: {"object", "object_scale", "hand", "preshape", "placements": [{"rank",
+    /// "sample", "vertex", "position", "pose", "dissimilarity", "shape_index",
+    /// "symmetry_distance"}]}.
     #[arg(long)]
     pub json: bool,
     /// Number of object samples m.
-    #[arg(long, default_value_t = 1000)]
+    #[arg(long, default_value_t = BuildParameters::default().sampling.samples)]
     pub samples: u32,
     /// ΔS of the QSD filter.
-    #[arg(long, default_value_t = 0.3)]
+    #[arg(long, default_value_t = BuildParameters::default().matching.shape_index_tolerance)]
     pub shape_index_tolerance: f64,
     /// Fraction of the QSD survivors kept by the symmetry filter.
-    #[arg(long, default_value_t = 1.0 / 3.0)]
+    #[arg(long, default_value_t = BuildParameters::default().matching.symmetry_keep)]
     pub symmetry_keep: f64,
 }
 
@@ -51,55 +47,25 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     params.matching.shape_index_tolerance = args.shape_index_tolerance;
     params.matching.symmetry_keep = args.symmetry_keep;
 
-    let loaded = load_mesh(&args.mesh)?;
-    let mut mesh = loaded.mesh;
-    let object_scale = match args.longest_side {
-        Some(side) => {
-            anyhow::ensure!(
-                side.is_finite() && side > 0.0,
-                "--longest-side {side}: must be a positive length in metres"
-            );
-            scale_to_longest_side(&mut mesh, side)
-        }
-        None => 1.0,
-    };
-    let object = args
-        .mesh
-        .file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_default();
-
-    let text = std::fs::read_to_string(&args.hand)
-        .with_context(|| format!("reading hand file {}", args.hand.display()))?;
-    let model = HandModel::from_toml_str(&text, &args.hand.display().to_string())?;
-    let kin = HandKinematics::new(&model)?;
-    let hand = hand_patch(&kin, &args.preshape, &params.hand_mesh, &params.geodesic)?;
-
-    let samples = sample_vertices(
-        &mesh,
-        params.sampling.samples as usize,
-        params.sampling.seed,
+    let load = ScaleSpec::longest_side_or_as_given(args.longest_side).into();
+    let report = graspdb_app::plan::match_placements(
+        &args.mesh,
+        &load,
+        &args.hand,
+        &args.preshape,
+        &params,
+    )?;
+    let (object, object_scale) = (
+        &report.inputs.object.name,
+        report.inputs.object.prepared.object_scale,
     );
-    let mut descriptors: Vec<PatchDescriptor> = Vec::with_capacity(samples.len());
-    let mut failed = 0usize;
-    for (vertex, d) in samples.iter().zip(describe_samples(
-        &mesh,
-        &samples,
-        &descriptor_params(&params.geodesic),
-    )) {
-        match d {
-            Ok(d) => descriptors.push(d),
-            Err(e) => {
-                failed += 1;
-                tracing::warn!("{}: vertex {vertex}: {e}", args.mesh.display());
-            }
-        }
-    }
-    let outcome = match_object(&hand.descriptor, &descriptors, &params.matching)?;
+    let model = &report.inputs.hand.model;
+    let (descriptors, outcome) = (&report.descriptors, &report.outcome);
     eprintln!(
-        "{object}: {} samples ({failed} not describable), pruned by shape index {}, \
+        "{object}: {} samples ({} not describable), pruned by shape index {}, \
          pruned by symmetry {}, scored {}, invalid {}",
         descriptors.len(),
+        report.undescribed,
         outcome.pruned_by_shape_index,
         outcome.pruned_by_symmetry,
         outcome.scored,
@@ -130,25 +96,36 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             "preshape": args.preshape,
             "placements": placements,
         });
-        println!("{}", serde_json::to_string_pretty(&out)?);
+        crate::out::print_json(&out)?;
     } else {
-        println!(
+        outln!(
             "{object} (scale {object_scale:.6}), hand {}, preshape {}",
-            model.name, args.preshape
-        );
-        println!(
+            model.name,
+            args.preshape
+        )?;
+        outln!(
             "{:>4} {:>6} {:>10} {:>7} {:>9}  patch centre (m)",
-            "rank", "sample", "Ds", "Si", "Sd"
-        );
+            "rank",
+            "sample",
+            "Ds",
+            "Si",
+            "Sd"
+        )?;
         for (rank, p) in top {
             let c = descriptors
                 .get(p.sample as usize)
                 .map(|d| d.position)
                 .unwrap_or([f64::NAN; 3]);
-            println!(
+            outln!(
                 "{rank:>4} {:>6} {:>10.4} {:>7.3} {:>9.4}  {:.4} {:.4} {:.4}",
-                p.sample, p.dissimilarity, p.shape_index, p.symmetry_distance, c[0], c[1], c[2]
-            );
+                p.sample,
+                p.dissimilarity,
+                p.shape_index,
+                p.symmetry_distance,
+                c[0],
+                c[1],
+                c[2]
+            )?;
         }
     }
     Ok(ExitCode::SUCCESS)

@@ -7,12 +7,9 @@
 //! says so and why, then one line per outcome with how many candidates ended that way. The
 //! exit status is 0 either way: "no stable grasp" is an answer, not a failure.
 
-use anyhow::Context;
-use graspdb_builder::hand::kinematics::HandKinematics;
-use graspdb_builder::pipeline::plan_object;
+use graspdb_app::input::ScaleSpec;
 use graspdb_schema::json::{GraspJson, GraspsJson};
 use graspdb_schema::params::BuildParameters;
-use graspdb_schema::HandModel;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -24,14 +21,14 @@ pub struct Args {
     /// Scale the object so its longest bounding-box side is M metres (about the file origin).
     #[arg(long)]
     longest_side: Option<f64>,
-    /// Hand model (TOML).
-    #[arg(long)]
-    hand: PathBuf,
-    /// Preshape name, as in the hand file.
+    /// A hand file (TOML) or a built-in hand name (default: sah).
+    #[arg(long, value_name = "FILE|NAME", default_value = graspdb_app::input::DEFAULT_HAND)]
+    hand: String,
+    /// Preshape name, as in the hand file; an unknown name lists the hand's preshapes.
     #[arg(long)]
     preshape: String,
-    /// How many grasps to print (stable first, then by dissimilarity).
-    #[arg(short = 'k', default_value_t = 10)]
+    /// The N best grasps, in rank order (stable first, then ε, then Ds).
+    #[arg(short = 'k', long = "top", value_name = "N", default_value_t = 10)]
     k: usize,
     /// Print `{"object", "object_scale", "hand", "grasps": [...]}` as `query --json` does, plus
     /// `"placements"` (how many matching ranked), `"candidates"` (how many were finished) and
@@ -121,94 +118,47 @@ impl Args {
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let params = args.parameters()?;
-    let started = std::time::Instant::now();
-    let mut loaded = graspdb_builder::mesh::io::load_mesh(&args.mesh)?;
-    let object_scale = match args.longest_side {
-        Some(m) => {
-            anyhow::ensure!(
-                m.is_finite() && m > 0.0,
-                "--longest-side {m}: must be a positive length"
-            );
-            graspdb_builder::mesh::scale::scale_to_longest_side(&mut loaded.mesh, m)
-        }
-        None => 1.0,
-    };
-    let load = started.elapsed().as_secs_f64();
-    let text = std::fs::read_to_string(&args.hand)
-        .with_context(|| format!("cannot read {}", args.hand.display()))?;
-    let model = HandModel::from_toml_str(&text, &args.hand.display().to_string())?;
-    let kin = HandKinematics::new(&model)?;
-    let mut plan = plan_object(&loaded.mesh, &kin, &args.preshape, &params)
-        .with_context(|| format!("{}", args.mesh.display()))?;
-    plan.timings.load = load;
-    let object = args
-        .mesh
-        .file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_default();
+    let load = ScaleSpec::longest_side_or_as_given(args.longest_side).into();
+    let report = graspdb_app::plan::plan(&args.mesh, &load, &args.hand, &args.preshape, &params)?;
+    let (object, plan) = (&report.inputs.object, &report.result);
+    let model = &report.inputs.hand.model;
     for r in &plan.reasons {
         eprintln!("{r}");
     }
     let stable = plan.grasps.iter().filter(|g| g.stable).count();
     eprintln!(
-        "{object}: {} placements, {} penetration-free grasps, {stable} stable",
+        "{}: {} placements, {} penetration-free grasps, {stable} stable",
+        object.name,
         plan.placements.len(),
         plan.grasps.len()
     );
-    let grasps: Vec<GraspJson> = plan
-        .grasps
-        .iter()
-        .take(args.k)
-        .enumerate()
-        .map(|(i, g)| GraspJson::from_grasp(i, g, &model))
-        .collect();
+    let out = GraspsJson {
+        object: object.name.clone(),
+        object_scale: object.prepared.object_scale,
+        hand: model.name.clone(),
+        generation: None,
+        store_id: None,
+        frame_id: object.name.clone(),
+        hand_base_link: model.root.clone(),
+        grasps: plan
+            .grasps
+            .iter()
+            .take(args.k)
+            .enumerate()
+            .map(|(i, g)| GraspJson::from_grasp(i, g, model))
+            .collect(),
+    };
     if args.json {
-        let frame_id = object.clone();
-        let out = GraspsJson {
-            object,
-            object_scale,
-            hand: model.name.clone(),
-            generation: None,
-            store_id: None,
-            frame_id,
-            hand_base_link: model.root.clone(),
-            grasps,
-        };
         let mut v = serde_json::to_value(&out)?;
         if let Some(map) = v.as_object_mut() {
             map.insert("placements".into(), plan.placements.len().into());
-            map.insert(
-                "candidates".into(),
-                plan.placements
-                    .len()
-                    .min(params.matching.top_candidates as usize)
-                    .into(),
-            );
+            map.insert("candidates".into(), report.candidates.into());
             map.insert("reasons".into(), plan.reasons.clone().into());
             map.insert("timings".into(), serde_json::to_value(plan.timings)?);
         }
-        println!("{}", serde_json::to_string(&v)?);
+        crate::out::print_json_line(&v)?;
     } else {
-        if stable == 0 {
-            // Say so on stdout too, not only among the diagnostics.
-            match plan.reasons.first() {
-                Some(r) => println!("{r}"),
-                None => println!("no stable grasp"),
-            }
-        }
-        for g in &grasps {
-            println!(
-                "#{:<3} {}  eps {:.5}  Ds {:.4}  contacts {}  t [{:.4}, {:.4}, {:.4}]",
-                g.rank,
-                if g.stable { "stable  " } else { "unstable" },
-                g.epsilon,
-                g.dissimilarity,
-                g.contacts.len(),
-                g.pose.translation[0],
-                g.pose.translation[1],
-                g.pose.translation[2]
-            );
-        }
+        crate::table::print_grasps(&out, &plan.reasons)?;
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -7,6 +7,7 @@
 //! vertex distance from it instead, as GraspIt does; pass `--centre` and `--torque-scale` to
 //! reproduce those).
 
+use crate::out::outln;
 use anyhow::{bail, Context};
 use graspdb_builder::stability::{grasp_quality, grasp_quality_linf, FrictionModel};
 use nalgebra::{Point3, Vector3};
@@ -145,9 +146,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         centre: [centre.x, centre.y, centre.z],
     };
     if args.json {
-        println!("{}", serde_json::to_string(&out)?);
+        outln!("{}", serde_json::to_string(&out)?)?;
     } else {
-        println!(
+        outln!(
             "epsilon ({}) {:.6}  {}  ({} contacts, mu {}, {} edges, torque scale {} m, centre [{}, {}, {}])",
             out.metric,
             out.epsilon,
@@ -159,7 +160,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             out.centre[0],
             out.centre[1],
             out.centre[2]
-        );
+        )?;
     }
     Ok(ExitCode::SUCCESS)
 }

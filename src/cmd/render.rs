@@ -2,7 +2,7 @@
 //! one picture, or with `--top N` a grid of the best N grasps (or placements) with rank, Ds
 //! and ε under each tile, like the paper's Fig. 6.
 
-use super::export::{select, Selection};
+use crate::selection::Selection;
 use anyhow::{bail, Context};
 use graspdb_builder::scene::font::{draw_text, text_height};
 use graspdb_builder::scene::grid::{render_grid, GridOptions, Tile};
@@ -59,7 +59,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     if !is_png {
         bail!("--out {}: render writes a .png file", args.out.display());
     }
-    let selected = select(&args.selection)?;
+    let selected = args.selection.select()?;
     let scenes = selected.scenes();
     let perspective = !args.orthographic;
     let image = if args.selection.top.is_some() {

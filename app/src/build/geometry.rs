@@ -1,14 +1,13 @@
 //! [`GeometryStages`]: the real pipeline (`graspdb-builder`) behind the build driver.
 //!
-//! Mesh input goes through `mesh::io` (every format, clean-up) and `mesh::scale`; object
+//! Mesh and hand input go through [`crate::input`] (the one loader every command uses); object
 //! descriptors through `pipeline::describe_object`; the hand patch through
 //! `pipeline::describe_hand_patch`; matching, the final configuration and stability through
 //! `pipeline::plan_with_descriptors`, so that stored descriptors and hand patches are reused.
 
 use super::stages::{PlanOutput, PreparedObject, ScaleSpec, Stages};
+use crate::input;
 use graspdb_builder::hand::kinematics::HandKinematics;
-use graspdb_builder::mesh::io::{load_mesh_bytes, MeshFormat};
-use graspdb_builder::mesh::scale::scale_to_longest_side;
 use graspdb_builder::pipeline;
 use graspdb_schema::store_records::HandPatchRecord;
 use graspdb_schema::{BuildParameters, HandModel, PatchDescriptor};
@@ -20,8 +19,7 @@ pub struct GeometryStages;
 
 impl Stages for GeometryStages {
     fn load_hand(&self, path: &Path, text: &str) -> Result<HandModel, String> {
-        let origin = path.display().to_string();
-        HandModel::from_toml_str(text, &origin).map_err(|e| e.to_string())
+        input::parse_hand(text, &path.display().to_string()).map_err(|e| e.to_string())
     }
 
     fn load_object(
@@ -30,30 +28,7 @@ impl Stages for GeometryStages {
         bytes: &[u8],
         scale: ScaleSpec,
     ) -> Result<PreparedObject, String> {
-        let origin = path.display().to_string();
-        let format = MeshFormat::from_path(path).ok_or_else(|| {
-            format!("{origin}: unknown mesh extension (expected obj, off, ply or stl)")
-        })?;
-        let loaded = load_mesh_bytes(bytes, format, &origin).map_err(|e| e.to_string())?;
-        let mut mesh = loaded.mesh;
-        let object_scale = match scale {
-            ScaleSpec::Factor(f) => {
-                if f != 1.0 {
-                    mesh.map_positions(|p| p * f);
-                }
-                f
-            }
-            ScaleSpec::LongestSide(l) => scale_to_longest_side(&mut mesh, l),
-        };
-        if !(object_scale.is_finite() && object_scale > 0.0) {
-            return Err(format!("{origin}: cannot scale (factor {object_scale})"));
-        }
-        Ok(PreparedObject {
-            mesh,
-            object_scale,
-            closed: loaded.report.closed,
-            warnings: loaded.report.warnings,
-        })
+        input::load_object_bytes(path, bytes, &scale.into()).map_err(|e| e.to_string())
     }
 
     fn describe_object(

@@ -53,12 +53,7 @@ fn is_mesh(path: &Path) -> bool {
         .is_some_and(|e| MESH_EXTENSIONS.contains(&e.to_ascii_lowercase().as_str()))
 }
 
-/// The object name of a mesh file: its stem.
-pub fn object_name(path: &Path) -> String {
-    path.file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_default()
-}
+pub use crate::input::object_name;
 
 fn walk(dir: &Path, out: &mut Inputs) {
     let entries = match std::fs::read_dir(dir) {

@@ -35,6 +35,7 @@ pub mod progress;
 pub mod shard;
 pub mod stages;
 
+use crate::input;
 use graspdb_builder::mesh::SurfaceMesh;
 use graspdb_schema::store_records::{GraspSet, StageTiming};
 use graspdb_schema::{
@@ -60,8 +61,9 @@ pub struct BuildOptions {
     pub store: PathBuf,
     /// Mesh files, folders and manifests.
     pub objects: Vec<PathBuf>,
-    /// Hand files.
-    pub hands: Vec<PathBuf>,
+    /// Hands: files, or names of hands already in the store, built-in hands or
+    /// `data/hands/NAME.toml` ([`crate::input::hand_text`]).
+    pub hands: Vec<String>,
     /// A hand given as text, `(origin for messages, TOML)`, used only when `hands` is empty
     /// and the store holds no hands yet (the CLI passes the SAH hand embedded in the binary).
     pub default_hand: Option<(String, String)>,
@@ -79,8 +81,8 @@ pub struct BuildOptions {
     pub checkpoint_every: Option<usize>,
 }
 
-/// What a build did.
-#[derive(Debug, Clone, PartialEq)]
+/// What a build did (`build --json` prints it).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct BuildSummary {
     pub generation: u64,
     pub objects: usize,
@@ -98,7 +100,7 @@ pub struct BuildSummary {
 pub enum BuildError {
     #[error(transparent)]
     Store(#[from] StoreError),
-    #[error("hand file {path}: {reason}")]
+    #[error("--hand {path}: {reason}")]
     Hand { path: PathBuf, reason: String },
     #[error("no hand given and none stored")]
     NoHand,
@@ -387,24 +389,35 @@ fn build_object(
     })
 }
 
-/// Loads the hands: the given files, else the hands already in the store.
+/// Loads the hands: the given specs (a file, a hand already in the store, a built-in hand or
+/// `data/hands/NAME.toml`; see [`crate::input`]), else the hands already in the store, else
+/// the default hand.
 fn load_hands(
     opts: &BuildOptions,
     stages: &dyn Stages,
     writer: &StoreWriter,
 ) -> Result<Vec<HandJob>, BuildError> {
     let mut models = Vec::new();
-    for path in &opts.hands {
-        let text = std::fs::read_to_string(path).map_err(|e| BuildError::Hand {
-            path: path.clone(),
-            reason: e.to_string(),
-        })?;
+    let stored: Vec<&str> = writer
+        .previous_metadata()
+        .map(|m| m.hands.iter().map(|(h, _)| h.as_str()).collect())
+        .unwrap_or_default();
+    for spec in &opts.hands {
+        let hand_err = |reason: String| BuildError::Hand {
+            path: PathBuf::from(spec),
+            reason,
+        };
+        if !Path::new(spec).is_file() && stored.contains(&spec.as_str()) {
+            if let Some(m) = writer.hand(spec)? {
+                models.push(m);
+                continue;
+            }
+        }
+        let (origin, text) =
+            input::hand_text(spec, &stored).map_err(|e| hand_err(e.to_string()))?;
         let model = stages
-            .load_hand(path, &text)
-            .map_err(|reason| BuildError::Hand {
-                path: path.clone(),
-                reason,
-            })?;
+            .load_hand(Path::new(&origin), &text)
+            .map_err(hand_err)?;
         models.push(model);
     }
     if models.is_empty() {

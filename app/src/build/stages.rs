@@ -6,32 +6,11 @@
 //! logic plug in small deterministic stages. Every method returns a plain `String` reason on
 //! failure: the driver records it against the input file and carries on.
 
-use graspdb_builder::mesh::SurfaceMesh;
 use graspdb_schema::store_records::HandPatchRecord;
 use graspdb_schema::{BuildParameters, Grasp, HandModel, HandPlacement, PatchDescriptor};
 use std::path::Path;
 
-/// How an object's file coordinates are scaled into the object frame.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
-pub enum ScaleSpec {
-    /// Multiply by this factor (1.0: as given).
-    Factor(f64),
-    /// Scale uniformly about the file origin so the bounding box's longest side is this (m).
-    LongestSide(f64),
-}
-
-/// A loaded, cleaned and scaled object mesh.
-#[derive(Debug, Clone)]
-pub struct PreparedObject {
-    /// Welded, oriented mesh in the object frame.
-    pub mesh: SurfaceMesh,
-    /// Factor applied to the file's coordinates.
-    pub object_scale: f64,
-    /// No boundary edges.
-    pub closed: bool,
-    /// Clean-up warnings (components, boundary edges, ...).
-    pub warnings: Vec<String>,
-}
+pub use crate::input::{PreparedObject, ScaleSpec};
 
 /// What planning one (object, hand, preshape) gave.
 #[derive(Debug, Clone, Default)]

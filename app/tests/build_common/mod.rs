@@ -260,7 +260,7 @@ pub fn options(store: &Path, objects: &Path, hand: &Path) -> graspdb_app::build:
     graspdb_app::build::BuildOptions {
         store: store.to_path_buf(),
         objects: vec![objects.to_path_buf()],
-        hands: vec![hand.to_path_buf()],
+        hands: vec![hand.display().to_string()],
         default_hand: None,
         preshapes: vec![],
         params: BuildParameters::default(),
