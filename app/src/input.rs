@@ -10,7 +10,7 @@
 //! directory. Commands that read a store also accept a stored hand's name
 //! ([`crate::lookup::stored_hand`]).
 
-use graspdb_builder::mesh::io::{load_mesh, load_mesh_bytes, LoadedMesh, MeshError, MeshFormat};
+use graspdb_builder::mesh::io::{format_of, load_mesh, load_mesh_bytes, LoadedMesh, MeshError};
 use graspdb_builder::mesh::scale::scale_to_longest_side;
 use graspdb_builder::mesh::SurfaceMesh;
 use graspdb_schema::HandModel;
@@ -119,15 +119,7 @@ pub fn load_object_bytes(
     opts: &LoadOptions,
 ) -> Result<PreparedObject, InputError> {
     check_scale(path, opts.scale)?;
-    let file = path.display().to_string();
-    let format = MeshFormat::from_path(path).ok_or_else(|| MeshError::UnknownExtension {
-        file: file.clone(),
-        extension: path
-            .extension()
-            .map(|e| e.to_string_lossy().into_owned())
-            .unwrap_or_default(),
-    })?;
-    let loaded = load_mesh_bytes(bytes, format, &file)?;
+    let loaded = load_mesh_bytes(bytes, format_of(path)?, &path.display().to_string())?;
     prepare(path, loaded, opts)
 }
 

@@ -156,13 +156,13 @@ pub struct ObjectGrasps {
     pub grasps: Vec<Grasp>,
     /// Why there are no (stable) grasps, per preshape, as the build recorded it.
     pub reasons: Vec<String>,
-    /// Other hands of this object whose stored grasps are damaged (not served).
+    /// Other (object, hand) pairs whose stored grasps are damaged (not served).
     pub damaged_elsewhere: Vec<DamagedPair>,
 }
 
 /// One object's grasps for one hand: `hand` is a spec ([`stored_hand`]); `None` is the default
 /// hand, the first stored hand by name (as the index and the server do). A damaged record of
-/// the chosen pair is an error; damaged records of other hands are reported, not fatal.
+/// the chosen pair is an error; damaged records of other pairs are reported, not fatal.
 pub fn object_grasps(
     store: &Store,
     object_name: &str,
@@ -175,33 +175,16 @@ pub fn object_grasps(
         None => hands.first().ok_or(LookupFailure::NoHand)?,
     }
     .clone();
-    let mut damaged_elsewhere = Vec::new();
-    let mut chosen = None;
-    for h in &hands {
-        match store.grasp_sets(object_name, &h.name) {
-            Ok(sets) => {
-                if h.name == hand.name {
-                    chosen = Some(sets);
-                }
-            }
-            Err(e) => {
-                let d = DamagedPair {
-                    object: object_name.to_string(),
-                    hand: h.name.clone(),
-                    reason: e.to_string(),
-                };
-                if h.name == hand.name {
-                    return Err(LookupFailure::Damaged {
-                        object: d.object,
-                        hand: d.hand,
-                        reason: d.reason,
-                    });
-                }
-                damaged_elsewhere.push(d);
-            }
+    let sets = match store.grasp_sets(object_name, &hand.name) {
+        Ok(sets) => sets,
+        Err(e) => {
+            return Err(LookupFailure::Damaged {
+                object: object_name.to_string(),
+                hand: hand.name.clone(),
+                reason: e.to_string(),
+            })
         }
-    }
-    let sets = chosen.unwrap_or_default();
+    };
     let reasons = sets
         .iter()
         .flat_map(|s| {
@@ -210,6 +193,7 @@ pub fn object_grasps(
                 .map(move |r| format!("{}: {r}", s.preshape))
         })
         .collect();
+    let damaged_elsewhere = damaged_elsewhere(store, object_name, &hand.name);
     Ok(ObjectGrasps {
         generation: store.generation(),
         object,
@@ -218,6 +202,27 @@ pub fn object_grasps(
         reasons,
         damaged_elsewhere,
     })
+}
+
+/// Damaged grasp records of other (object, hand) pairs, so that a reader can warn about them.
+/// Checksums only (cheap) unless one fails; then the grasp records are decoded to name them.
+fn damaged_elsewhere(store: &Store, object: &str, hand: &str) -> Vec<DamagedPair> {
+    if store.verify().is_ok() {
+        return Vec::new();
+    }
+    let mut pairs: Vec<DamagedPair> = store
+        .grasp_sets_checked()
+        .1
+        .into_iter()
+        .map(|d| DamagedPair {
+            object: d.object.unwrap_or_else(|| "<unreadable key>".into()),
+            hand: d.hand.unwrap_or_else(|| "<unreadable key>".into()),
+            reason: d.reason,
+        })
+        .filter(|d| !(d.object == object && d.hand == hand))
+        .collect();
+    pairs.dedup_by(|a, b| a.object == b.object && a.hand == b.hand);
+    pairs
 }
 
 /// Which grasps to rank, in the index's terms.

@@ -183,13 +183,7 @@ pub struct RawMesh {
 /// (case-insensitive).
 pub fn load_mesh(path: &Path) -> Result<LoadedMesh, MeshError> {
     let file = path.display().to_string();
-    let format = MeshFormat::from_path(path).ok_or_else(|| MeshError::UnknownExtension {
-        file: file.clone(),
-        extension: path
-            .extension()
-            .map(|e| e.to_string_lossy().into_owned())
-            .unwrap_or_default(),
-    })?;
+    let format = format_of(path)?;
     let io_err = |source| MeshError::Io {
         file: file.clone(),
         source,
@@ -204,6 +198,17 @@ pub fn load_mesh(path: &Path) -> Result<LoadedMesh, MeshError> {
     }
     let data = std::fs::read(path).map_err(io_err)?;
     load_mesh_bytes(&data, format, &file)
+}
+
+/// The format of `path` by its extension, or the error naming the file.
+pub fn format_of(path: &Path) -> Result<MeshFormat, MeshError> {
+    MeshFormat::from_path(path).ok_or_else(|| MeshError::UnknownExtension {
+        file: path.display().to_string(),
+        extension: path
+            .extension()
+            .map(|e| e.to_string_lossy().into_owned())
+            .unwrap_or_default(),
+    })
 }
 
 /// Parses `bytes` as `format` and cleans the result; `origin` names the input in errors and
