@@ -15,7 +15,7 @@ use std::time::Instant;
 use graspdb_builder::descriptor::{
     describe_patch_in, describe_samples_with, DescriptorParams, PatchScratch,
 };
-use graspdb_builder::geodesic::circles::{contour_levels_into, ContourLevel};
+use graspdb_builder::geodesic::circles::{contour_levels_into, ContourLevel, ContourScratch};
 use graspdb_builder::geodesic::{FastMarching, MeshTopology};
 use graspdb_builder::mesh::io::load_mesh;
 use graspdb_builder::mesh::primitives::torus;
@@ -85,6 +85,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
 
     let mut fm = FastMarching::new(mesh.vertex_count());
     let mut levels: Vec<ContourLevel> = Vec::new();
+    let mut contour = ContourScratch::default();
     let mut scratch = PatchScratch::default();
     let per_1000 = 1000.0 / samples.len().max(1) as f64 / repeats as f64;
     let stage = |f: &mut dyn FnMut()| -> Option<f64> {
@@ -103,8 +104,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     });
     let contours = stage(&mut || {
         for &v in &samples {
-            fm.run(&mesh, &topo, v, params.radius);
-            contour_levels_into(&mesh, &topo, &mut fm, &radii, &mut levels);
+            let field = fm.run(&mesh, &topo, v, params.radius);
+            contour_levels_into(&mesh, &topo, &field, &radii, &mut contour, &mut levels);
         }
     });
     let mut failures = 0usize;

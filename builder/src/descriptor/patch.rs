@@ -16,7 +16,8 @@ use super::quadric::{Curvatures, Quadric};
 use super::shape_index::{curvedness, shape_index};
 use super::symmetry::{symmetry_distance_circles, SymmetryScratch};
 use crate::geodesic::circles::{
-    contour_levels_into, resample_levels_flat, ContourLevel, FlatCircles, GeodesicCircles,
+    contour_levels_into, resample_levels_flat, ContourLevel, ContourScratch, FlatCircles,
+    GeodesicCircles,
 };
 use crate::geodesic::{FastMarching, MeshTopology};
 use crate::mesh::SurfaceMesh;
@@ -87,6 +88,7 @@ pub struct PatchScratch {
     circles: FlatCircles,
     frame_coords: Vec<[f64; 3]>,
     symmetry: SymmetryScratch,
+    contour: ContourScratch,
 }
 
 /// Describes the patch around `vertex` (paper §IV-A to §IV-C).
@@ -156,11 +158,12 @@ pub fn describe_patch_in(
         circles,
         frame_coords,
         symmetry,
+        contour,
     } = scratch;
-    fm.run(mesh, topo, vertex, radius);
+    let field = fm.run(mesh, topo, vertex, radius);
     radii.clear();
     radii.extend((1..=m).map(|i| radius * i as f64 / m as f64));
-    contour_levels_into(mesh, topo, fm, radii, levels);
+    contour_levels_into(mesh, topo, &field, radii, contour, levels);
     if negate_normals {
         for poly in levels.iter_mut().filter_map(|l| l.polyline.as_mut()) {
             poly.reverse();

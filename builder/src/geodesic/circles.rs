@@ -189,7 +189,7 @@ struct Segment {
     n1: Vector3<f64>,
 }
 
-/// Reusable buffers for contour tracing, held by the [`FastMarching`] workspace.
+/// Reusable buffers for contour tracing; keep one per worker beside its [`FastMarching`].
 #[derive(Debug, Clone, Default)]
 pub struct ContourScratch {
     face_seen: Vec<u32>,
@@ -221,15 +221,16 @@ impl ContourScratch {
     }
 }
 
-/// Traces the iso-contours at `radii` of the field of the last `fm.run`.
+/// Traces the iso-contours at `radii` of a fast-marching field.
 pub fn contour_levels(
     mesh: &SurfaceMesh,
     topo: &MeshTopology,
-    fm: &mut FastMarching,
+    field: &GeodesicField<'_>,
     radii: &[f64],
 ) -> Vec<ContourLevel> {
     let mut out = Vec::new();
-    contour_levels_into(mesh, topo, fm, radii, &mut out);
+    let mut scratch = ContourScratch::default();
+    contour_levels_into(mesh, topo, field, radii, &mut scratch, &mut out);
     out
 }
 
@@ -239,12 +240,12 @@ pub fn contour_levels(
 pub fn contour_levels_into(
     mesh: &SurfaceMesh,
     topo: &MeshTopology,
-    fm: &mut FastMarching,
+    field: &GeodesicField<'_>,
     radii: &[f64],
+    scratch: &mut ContourScratch,
     out: &mut Vec<ContourLevel>,
 ) {
-    let (field, scratch) = fm.field_and_scratch();
-    collect_segments(mesh, topo, &field, scratch, radii);
+    collect_segments(mesh, topo, field, scratch, radii);
     out.truncate(radii.len());
     out.resize_with(radii.len(), ContourLevel::default);
     for (m, (&r, level)) in radii.iter().zip(out.iter_mut()).enumerate() {
@@ -579,11 +580,11 @@ pub fn geodesic_circles(
 ) -> Option<GeodesicCircles> {
     let centre = *mesh.positions.get(source as usize)?;
     let normal = *mesh.normals.get(source as usize)?;
-    fm.run(mesh, topo, source, radius);
+    let field = fm.run(mesh, topo, source, radius);
     let radii: Vec<f64> = (1..=circles)
         .map(|m| radius * m as f64 / circles as f64)
         .collect();
-    let levels = contour_levels(mesh, topo, fm, &radii);
+    let levels = contour_levels(mesh, topo, &field, &radii);
     resample_levels(&levels, &centre, &normal, start_direction, points)
 }
 

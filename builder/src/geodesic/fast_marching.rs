@@ -62,7 +62,6 @@ pub struct FastMarching {
     touched: Vec<u32>,
     source: u32,
     radius: f64,
-    pub(crate) contour: super::circles::ContourScratch,
 }
 
 /// The distance field of the last [`FastMarching::run`].
@@ -120,7 +119,6 @@ impl FastMarching {
             touched: Vec::new(),
             source: 0,
             radius: 0.0,
-            contour: Default::default(),
         }
     }
 
@@ -147,22 +145,6 @@ impl FastMarching {
             source: self.source,
             radius: self.radius,
         }
-    }
-
-    /// The field and the contour scratch, borrowed together.
-    pub(crate) fn field_and_scratch(
-        &mut self,
-    ) -> (GeodesicField<'_>, &mut super::circles::ContourScratch) {
-        (
-            GeodesicField {
-                distance: &self.distance,
-                state: &self.state,
-                touched: &self.touched,
-                source: self.source,
-                radius: self.radius,
-            },
-            &mut self.contour,
-        )
     }
 
     fn reset(&mut self, vertex_count: usize) {

@@ -14,8 +14,42 @@ use std::collections::{HashMap, HashSet};
 
 use nalgebra::{Point3, Vector3};
 
-use super::io::{LoadedMesh, MeshError, MeshReport, RawMesh};
+use super::raw::{MeshError, RawMesh};
 use super::SurfaceMesh;
+
+/// A cleaned mesh and what the clean-up found and did.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LoadedMesh {
+    /// The welded, consistently oriented mesh with area-weighted normals.
+    pub mesh: SurfaceMesh,
+    /// Counts and warnings from parsing and clean-up.
+    pub report: MeshReport,
+}
+
+/// What clean-up found in, and did to, one input mesh.
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub struct MeshReport {
+    /// Vertices as stored in the file (for STL: distinct positions as `stl_io` indexes them).
+    pub input_vertices: usize,
+    /// Triangles after triangulating the file's polygons.
+    pub input_faces: usize,
+    /// Vertices removed by welding coincident positions (exact, then within tolerance).
+    pub welded_vertices: usize,
+    /// Faces dropped because they repeat an index or have zero area.
+    pub dropped_degenerate: usize,
+    /// Faces whose winding the clean-up reversed relative to the file.
+    pub flipped_faces: usize,
+    /// Connected components (faces connected through shared edges).
+    pub components: usize,
+    /// Edges used by exactly one face.
+    pub boundary_edges: usize,
+    /// Edges used by more than two faces.
+    pub non_manifold_edges: usize,
+    /// Every edge is shared by exactly two faces and the winding is consistent.
+    pub closed: bool,
+    /// Human-readable notes on anything unusual (open, non-manifold, several parts, ...).
+    pub warnings: Vec<String>,
+}
 
 /// Relative weld tolerance: vertices closer than this fraction of the bounding-box diagonal
 /// are merged (after exact merging). Small enough never to merge distinct vertices of a real

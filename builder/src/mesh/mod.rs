@@ -5,6 +5,7 @@ pub mod demo_objects;
 pub mod io;
 pub mod ply_write;
 pub mod primitives;
+pub mod raw;
 pub mod sampling;
 pub mod scale;
 
