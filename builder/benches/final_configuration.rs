@@ -26,7 +26,7 @@ use graspdb_builder::hand::kinematics::HandKinematics;
 use graspdb_builder::mesh::SurfaceMesh;
 use graspdb_builder::pipeline::{contact_pairs, friction_model};
 use graspdb_builder::pipeline::{
-    describe_hand_patch, describe_object, final_configuration, isometry_of, Candidate,
+    describe_hand_patch, describe_object, final_configuration, Candidate,
 };
 use graspdb_builder::stability::{
     epsilon_l1, epsilon_l1_full_hull, grasp_quality, primitive_wrenches, FrictionModel,
@@ -248,7 +248,7 @@ fn per_candidate(c: &mut Criterion) {
                 for (pl, pivot, retreat) in &p.placements {
                     let hood = palm_neighbourhood(&params.adjustment, retreat);
                     let start = PalmStart {
-                        pose: isometry_of(&pl.pose).unwrap(),
+                        pose: pl.pose.to_isometry().unwrap(),
                         pivot: *pivot,
                         joints: &joints,
                     };

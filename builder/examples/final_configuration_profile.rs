@@ -15,7 +15,7 @@ use graspdb_builder::collision::ObjectModel;
 use graspdb_builder::hand::kinematics::HandKinematics;
 use graspdb_builder::mesh::SurfaceMesh;
 use graspdb_builder::pipeline::{
-    contact_pairs, describe_hand_patch, describe_object, friction_model, isometry_of,
+    contact_pairs, describe_hand_patch, describe_object, friction_model,
 };
 use graspdb_builder::stability::contacts::hand_contacts;
 use graspdb_builder::stability::grasp_quality;
@@ -53,7 +53,7 @@ fn run(name: &str, mesh: &SurfaceMesh, kin: &HandKinematics, params: &BuildParam
             let s = Instant::now();
             let hood = palm_neighbourhood(adj, &Vector3::from(d.frame[2]));
             let start = PalmStart {
-                pose: isometry_of(&p.pose).unwrap(),
+                pose: p.pose.to_isometry().unwrap(),
                 pivot: Point3::from(d.position),
                 joints: &joints,
             };

@@ -16,7 +16,7 @@ use crate::stability::{grasp_quality, FrictionModel};
 use graspdb_schema::grasp::{BodyPose, Contact, Grasp, HandPlacement};
 use graspdb_schema::params::BuildParameters;
 use graspdb_schema::{Pose, StageTimings};
-use nalgebra::{Isometry3, Point3, Quaternion, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Point3, Vector3};
 use rayon::prelude::*;
 use std::time::Instant;
 
@@ -42,28 +42,6 @@ pub struct Candidate<'a> {
     pub rank: u32,
     pub pivot: Point3<f64>,
     pub retreat: Vector3<f64>,
-}
-
-/// schema pose → nalgebra isometry; `None` when not finite or the quaternion is not unit.
-pub fn isometry_of(p: &Pose) -> Option<Isometry3<f64>> {
-    if !p.is_valid(1e-6) {
-        return None;
-    }
-    let [x, y, z, w] = p.rotation;
-    let q = UnitQuaternion::from_quaternion(Quaternion::new(w, x, y, z));
-    Some(Isometry3::from_parts(
-        Translation3::from(Vector3::from(p.translation)),
-        q,
-    ))
-}
-
-/// nalgebra isometry → schema pose (`[x, y, z, w]`).
-pub fn pose_of(iso: &Isometry3<f64>) -> Pose {
-    let q = iso.rotation.quaternion();
-    Pose {
-        translation: iso.translation.vector.into(),
-        rotation: [q.i, q.j, q.k, q.w],
-    }
 }
 
 /// The friction model of the build parameters for `object`: μ and cone edges from
@@ -96,7 +74,11 @@ pub fn final_configuration(
     params: &BuildParameters,
 ) -> Result<Grasp, Rejection> {
     let adj = &params.adjustment;
-    let pose = isometry_of(&candidate.placement.pose).ok_or(Rejection::InvalidPose)?;
+    let pose = candidate
+        .placement
+        .pose
+        .to_isometry()
+        .ok_or(Rejection::InvalidPose)?;
     let hood = palm_neighbourhood(adj, &candidate.retreat);
     let start = PalmStart {
         pose,
@@ -131,7 +113,7 @@ pub fn final_configuration(
         preshape: preshape.0.to_string(),
         placement_rank: candidate.rank,
         sample: candidate.placement.sample,
-        pose: pose_of(&palm.pose),
+        pose: Pose::from_isometry(&palm.pose),
         joints: fingers.joints,
         dissimilarity: candidate.placement.dissimilarity,
         epsilon: q.epsilon,
@@ -141,7 +123,7 @@ pub fn final_configuration(
             .iter()
             .map(|b| BodyPose {
                 link: b.link,
-                pose: pose_of(&b.pose),
+                pose: Pose::from_isometry(&b.pose),
                 semi_axes: b.shape.semi_axes,
                 exponents: b.shape.exponents,
             })

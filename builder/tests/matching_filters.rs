@@ -101,7 +101,7 @@ fn match_object_reports_the_filter_counts_and_sorts_by_ds() {
         let offset = (0.5f32 + 0.01f32 * v as f32) as f64 - 0.5;
         let expected = (M * K) as f64 * offset * offset;
         assert!((p.dissimilarity - expected).abs() < 1e-12);
-        assert!(p.pose.is_valid(1e-12));
+        assert!((p.pose.quaternion_norm() - 1.0).abs() < 1e-12);
         assert_eq!(p.shape_index, objects[p.sample as usize].shape_index);
     }
     // ΔS = 2 keeps all 12, 1/3 keeps 4.

@@ -13,7 +13,7 @@ use graspdb_builder::mesh::sampling::sample_vertices;
 use graspdb_builder::mesh::SurfaceMesh;
 use graspdb_schema::params::{GeodesicParams, HandMeshParams, MatchingParams};
 use graspdb_schema::HandModel;
-use nalgebra::{Point3, UnitQuaternion, Vector3};
+use nalgebra::{Point3, Vector3};
 use std::collections::HashMap;
 
 fn sah() -> HandKinematics {
@@ -101,8 +101,7 @@ fn top_placement_lands_on_the_hand_imprint() {
     let out = match_object(&hand.descriptor, &descriptors, &MatchingParams::default()).unwrap();
     let top = out.placements.first().expect("at least one placement");
     let t = Vector3::from(top.pose.translation);
-    let [x, y, z, w] = top.pose.rotation;
-    let q = UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(w, x, y, z));
+    let q = top.pose.to_isometry().unwrap().rotation;
     eprintln!(
         "top: sample {} vertex {} Ds {:.3e}, |t| = {:.2} mm, angle {:.2}°; counts {} {} {}",
         top.sample,

@@ -4,7 +4,7 @@
 
 use graspdb_builder::hand::kinematics::HandKinematics;
 use graspdb_builder::mesh::SurfaceMesh;
-use graspdb_builder::pipeline::{isometry_of, plan_object};
+use graspdb_builder::pipeline::plan_object;
 use graspdb_builder::stability::{grasp_quality, FrictionModel};
 use graspdb_schema::params::BuildParameters;
 use graspdb_schema::HandModel;
@@ -65,7 +65,7 @@ fn params() -> BuildParameters {
 fn deepest_penetration(mesh: &SurfaceMesh, g: &graspdb_schema::Grasp) -> f64 {
     let mut worst: f64 = 0.0;
     for b in &g.bodies {
-        let iso = isometry_of(&b.pose).unwrap();
+        let iso = b.pose.to_isometry().unwrap();
         let inv = iso.inverse();
         let [a1, a2, a3] = b.semi_axes;
         let [e1, e2] = b.exponents;

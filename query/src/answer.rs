@@ -3,10 +3,11 @@
 
 use crate::index::{GraspIndex, HandEntry, LookupError, Query};
 use graspdb_schema::ipc::{
-    self, HandDescription, QueryReply, QueryRequest, ReplyGrasp, RequestKind, Status, ValidKind,
-    ValidRequest, MAX_JOINTS, MAX_LINKS, MAX_PRESHAPES, PROTOCOL_VERSION,
+    self, HandDescription, QueryReply, QueryRequest, ReplyGrasp, RequestError, RequestKind, Status,
+    ValidKind, ValidRequest, MAX_JOINTS, MAX_LINKS, MAX_PRESHAPES, PROTOCOL_VERSION,
 };
-use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion, Vector3};
+use graspdb_schema::Pose;
+use nalgebra::Vector3;
 
 /// Fills `out` (which the caller has zeroed: every entry past `count` stays zero) with the answer
 /// to `req`. Never panics, whatever the request bytes: a malformed request gets `BadRequest` with
@@ -48,12 +49,16 @@ pub fn answer(index: Option<&GraspIndex>, req: &QueryRequest, out: &mut QueryRep
 }
 
 fn answer_grasps(index: &GraspIndex, v: &ValidRequest<'_>, out: &mut QueryReply) {
-    let f = |a: [f32; 3]| Vector3::new(a[0] as f64, a[1] as f64, a[2] as f64);
-    let [qx, qy, qz, qw] = v.object_rotation.map(|c| c as f64);
-    let object_pose = Isometry3::from_parts(
-        Translation3::from(f(v.object_translation)),
-        UnitQuaternion::from_quaternion(Quaternion::new(qw, qx, qy, qz)),
-    );
+    let object_pose = Pose {
+        translation: v.object_translation.map(f64::from),
+        rotation: v.object_rotation.map(f64::from),
+    };
+    // `validate` has normalised the quaternion, so this only guards the f32 → f64 step.
+    let Some(object_pose) = object_pose.to_isometry() else {
+        out.status = Status::BadRequest as u32;
+        out.detail = RequestError::Rotation.code();
+        return;
+    };
     let query = Query {
         object: v.object,
         hand: v.hand,
@@ -61,7 +66,9 @@ fn answer_grasps(index: &GraspIndex, v: &ValidRequest<'_>, out: &mut QueryReply)
         stable_only: v.stable_only,
         min_epsilon: v.min_epsilon as f64,
         object_pose,
-        approach: v.approach.map(|(axis, angle)| (f(axis), angle as f64)),
+        approach: v
+            .approach
+            .map(|(axis, angle)| (Vector3::from(axis.map(f64::from)), angle as f64)),
     };
     let sel = match index.select(&query) {
         Ok(s) => s,

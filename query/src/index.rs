@@ -15,7 +15,7 @@
 
 use graspdb_schema::hand::HandModel;
 use graspdb_schema::Grasp;
-use nalgebra::{Isometry3, Quaternion, Translation3, Unit, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Unit, UnitQuaternion, Vector3};
 use std::ops::Range;
 
 /// An object as the index needs it.
@@ -302,8 +302,11 @@ impl PalmarChain {
                     hand.root
                 )));
             };
-            let r = joint.origin.rotation;
-            let q = UnitQuaternion::from_quaternion(Quaternion::new(r[3], r[0], r[1], r[2]));
+            let q = joint
+                .origin
+                .to_isometry()
+                .ok_or_else(|| err(format!("joints.{}.origin: not a valid pose", joint.name)))?
+                .rotation;
             let a = Vector3::new(joint.axis[0], joint.axis[1], joint.axis[2]);
             let axis = Unit::try_new(a, 1e-12)
                 .ok_or_else(|| err(format!("joints.{}.axis: zero", joint.name)))?;
@@ -327,19 +330,6 @@ impl PalmarChain {
         }
         Some(r * self.palmar)
     }
-}
-
-/// Converts a stored pose (`[x, y, z, w]`) to an isometry; `None` when not finite or not unit.
-fn isometry(pose: &graspdb_schema::Pose) -> Option<Isometry3<f64>> {
-    if !pose.is_valid(1e-6) {
-        return None;
-    }
-    let [x, y, z, w] = pose.rotation;
-    let t = pose.translation;
-    Some(Isometry3::from_parts(
-        Translation3::new(t[0], t[1], t[2]),
-        UnitQuaternion::from_quaternion(Quaternion::new(w, x, y, z)),
-    ))
 }
 
 impl GraspIndex {
@@ -452,7 +442,9 @@ impl GraspIndex {
                 if !g.epsilon.is_finite() || !g.dissimilarity.is_finite() {
                     return Err(bad("ε or Ds not finite".into()));
                 }
-                let pose = isometry(&g.pose)
+                let pose = g
+                    .pose
+                    .to_isometry()
                     .ok_or_else(|| bad("pose not finite or not a unit quaternion".into()))?;
                 let palmar = chain
                     .direction(&g.joints)

@@ -202,8 +202,6 @@ pub enum HandModelError {
     Invalid { field: String, reason: String },
 }
 
-/// Tolerance on a quaternion's norm before it is normalised.
-const QUAT_TOL: f64 = 1e-3;
 /// Slack on joint limits when checking preshape values (rad or m).
 const LIMIT_TOL: f64 = 1e-9;
 
@@ -225,7 +223,7 @@ fn check_finite(field: &str, values: &[f64]) -> Result<(), HandModelError> {
 fn check_pose(field: &str, pose: &Pose) -> Result<(), HandModelError> {
     check_finite(&format!("{field}.translation"), &pose.translation)?;
     check_finite(&format!("{field}.rotation"), &pose.rotation)?;
-    if !pose.is_valid(QUAT_TOL) {
+    if !pose.is_valid() {
         return Err(invalid(
             format!("{field}.rotation {:?}", pose.rotation),
             "not a unit quaternion [x, y, z, w]",

@@ -38,7 +38,7 @@ pub const KNOWN_FLAGS: u32 = FLAG_STABLE_ONLY | FLAG_APPROACH_CONE | FLAG_NOTIFY
 
 /// Largest tolerated deviation of |q| from 1 for the object pose quaternion (it is normalised
 /// after the check, since f32 round trips drift a little).
-pub const QUATERNION_NORM_TOLERANCE: f32 = 1e-3;
+pub const QUATERNION_NORM_TOLERANCE: f32 = crate::pose::Pose::QUATERNION_TOLERANCE as f32;
 /// Shortest approach axis accepted (its length is computed in f64, so no finite axis
 /// overflows).
 pub const MIN_APPROACH_AXIS_LEN: f64 = 1e-6;

@@ -2,8 +2,8 @@
 //!
 //! This crate does no I/O and has no heavy dependencies: it holds the hand model and its
 //! validation, patch descriptors, placements and grasps, build parameters, store keys and the
-//! shared-memory request/reply types. Geometry here is plain `f64` arrays; the geometry crates
-//! convert to `nalgebra` at their boundary.
+//! shared-memory request/reply types. Geometry here is plain `f64` arrays; [`Pose`] holds the
+//! one conversion to and from `nalgebra` (with the one quaternion tolerance).
 
 pub mod descriptor;
 pub mod grasp;

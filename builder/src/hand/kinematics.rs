@@ -10,27 +10,7 @@
 use super::HandError;
 use graspdb_schema::hand::{HandModel, JointType, Superellipsoid};
 use graspdb_schema::{HandModelError, Pose};
-use nalgebra::{Isometry3, Quaternion, Translation3, Unit, UnitQuaternion, Vector3};
-
-/// The isometry of a schema pose (quaternion `[x, y, z, w]`, normalised here).
-pub fn isometry(pose: &Pose) -> Isometry3<f64> {
-    let [x, y, z, w] = pose.rotation;
-    let [tx, ty, tz] = pose.translation;
-    Isometry3::from_parts(
-        Translation3::new(tx, ty, tz),
-        UnitQuaternion::from_quaternion(Quaternion::new(w, x, y, z)),
-    )
-}
-
-/// The schema pose of an isometry.
-pub fn pose_of(iso: &Isometry3<f64>) -> Pose {
-    let q = iso.rotation.quaternion();
-    let t = iso.translation.vector;
-    Pose {
-        translation: [t.x, t.y, t.z],
-        rotation: [q.i, q.j, q.k, q.w],
-    }
-}
+use nalgebra::{Isometry3, Unit, UnitQuaternion, Vector3};
 
 /// The motion of a joint by `value` in its joint frame: a rotation of `value` rad about
 /// `axis`, a translation of `value` m along it, or nothing.
@@ -98,6 +78,13 @@ impl HandKinematics {
             field: format!("{what} \"{name}\""),
             reason: "no link or joint has this name".into(),
         };
+        // `validate` has checked every pose; this only keeps a bad one an error, not a panic.
+        let isometry = |field: String, pose: &Pose| {
+            pose.to_isometry().ok_or(HandModelError::Invalid {
+                field,
+                reason: "not a finite pose with a unit quaternion [x, y, z, w]".into(),
+            })
+        };
         let root = model
             .link_index(&model.root)
             .ok_or_else(|| missing("root", &model.root))?;
@@ -124,7 +111,7 @@ impl HandKinematics {
                 kind: j.kind,
                 parent,
                 child,
-                origin: isometry(&j.origin),
+                origin: isometry(format!("joints.{}.origin", j.name), &j.origin)?,
                 axis: Unit::new_normalize(Vector3::new(x, y, z)),
                 limits: j.limits,
                 mimic,
@@ -147,10 +134,14 @@ impl HandKinematics {
             .map(|l| {
                 l.bodies
                     .iter()
-                    .map(|b| (isometry(&b.pose), b.clone()))
-                    .collect()
+                    .enumerate()
+                    .map(|(i, b)| {
+                        let field = format!("links.{}.bodies[{i}].pose", l.name);
+                        Ok((isometry(field, &b.pose)?, b.clone()))
+                    })
+                    .collect::<Result<Vec<_>, HandModelError>>()
             })
-            .collect();
+            .collect::<Result<Vec<_>, HandModelError>>()?;
         Ok(HandKinematics {
             model,
             root,

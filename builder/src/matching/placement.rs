@@ -23,7 +23,7 @@
 //!   of a patch with a two-fold pattern (a cylinder) jump between i and i + K/2, and their
 //!   circular mean is then meaningless.
 
-use graspdb_schema::{PatchDescriptor, Pose};
+use graspdb_schema::PatchDescriptor;
 use nalgebra::{Isometry3, Matrix3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
 use std::f64::consts::{PI, TAU};
 
@@ -127,15 +127,6 @@ pub fn place_hand(
     Some(Isometry3::from_parts(Translation3::from(t), q))
 }
 
-/// A pose as the schema's plain arrays, quaternion `[x, y, z, w]`.
-pub fn to_pose(iso: &Isometry3<f64>) -> Pose {
-    let q = iso.rotation.quaternion();
-    Pose {
-        translation: [iso.translation.x, iso.translation.y, iso.translation.z],
-        rotation: [q.i, q.j, q.k, q.w],
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -183,7 +174,7 @@ mod tests {
         assert!((l + Vector3::y()).norm() < 1e-12);
         let n = flipped.rotation * Vector3::from(hand.frame[2]);
         assert!((n - Vector3::x()).norm() < 1e-12);
-        assert!(to_pose(&pose).is_valid(1e-12));
+        assert!((pose.rotation.quaternion().norm() - 1.0).abs() < 1e-12);
     }
 
     #[test]

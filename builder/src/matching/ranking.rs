@@ -1,12 +1,12 @@
 //! The whole matching chain for one hand patch against one object: filters, Ds, placements.
 
 use super::dissimilarity::HandCircles;
-use super::placement::{choose_roll, patch_rotation, place_hand, to_pose, Roll};
+use super::placement::{choose_roll, patch_rotation, place_hand, Roll};
 use super::shape_index_filter::filter_by_shape_index;
 use super::symmetry_filter::filter_by_symmetry;
 use super::MatchError;
 use graspdb_schema::params::MatchingParams;
-use graspdb_schema::{HandPlacement, PatchDescriptor};
+use graspdb_schema::{HandPlacement, PatchDescriptor, Pose};
 use std::cmp::Ordering;
 
 /// The ranked placements of one hand patch on one object, with what each stage removed.
@@ -118,7 +118,7 @@ pub fn match_object(
         scored.push((
             HandPlacement {
                 sample,
-                pose: to_pose(&pose),
+                pose: Pose::from_isometry(&pose),
                 dissimilarity: ds,
                 shape_index: object.shape_index,
                 symmetry_distance: object.symmetry_distance,

@@ -3,7 +3,6 @@
 //! collision surface to the fitted surface.
 
 use super::link_geometry::{aabb_of, PreparedLink, SplitMix};
-use crate::hand::kinematics::isometry;
 use crate::hand::superellipsoid::PosedSuperellipsoid;
 use graspdb_schema::hand::Superellipsoid;
 use nalgebra::Point3;
@@ -37,7 +36,8 @@ pub(crate) fn volume_iou(
 ) -> f64 {
     let posed: Vec<PosedSuperellipsoid> = bodies
         .iter()
-        .map(|b| PosedSuperellipsoid::new(b, &isometry(&b.pose)))
+        // Fitted bodies always carry valid poses; one that did not would simply not count.
+        .filter_map(|b| Some(PosedSuperellipsoid::new(b, &b.pose.to_isometry()?)))
         .collect();
     let mut corners: Vec<Point3<f64>> = Vec::new();
     if let Some((lo, hi)) = link.aabb() {
@@ -81,7 +81,8 @@ pub(crate) fn max_surface_distance(
 ) -> f64 {
     let posed: Vec<PosedSuperellipsoid> = bodies
         .iter()
-        .map(|b| PosedSuperellipsoid::new(b, &isometry(&b.pose)))
+        // Fitted bodies always carry valid poses; one that did not would simply not count.
+        .filter_map(|b| Some(PosedSuperellipsoid::new(b, &b.pose.to_isometry()?)))
         .collect();
     let mut worst: f64 = 0.0;
     for (part, p) in link.surface_samples(n, rng) {

@@ -120,7 +120,8 @@ pub(crate) fn fit_mesh_part(
 fn iou_on(samples: &[(Point3<f64>, bool)], bodies: &[Superellipsoid]) -> f64 {
     let posed: Vec<PosedSuperellipsoid> = bodies
         .iter()
-        .map(|b| PosedSuperellipsoid::new(b, &crate::hand::kinematics::isometry(&b.pose)))
+        // Fitted bodies always carry valid poses; one that did not would simply not count.
+        .filter_map(|b| Some(PosedSuperellipsoid::new(b, &b.pose.to_isometry()?)))
         .collect();
     let (mut both, mut either) = (0usize, 0usize);
     for (p, inside) in samples {

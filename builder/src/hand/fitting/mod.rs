@@ -26,8 +26,8 @@ pub use fit_report::FitReport;
 pub use link_geometry::{CollisionPart, CollisionShape, LinkGeometry};
 pub use superellipsoid_fit::LsqOptions;
 
-use crate::hand::kinematics::{isometry, pose_of};
 use graspdb_schema::hand::Superellipsoid;
+use graspdb_schema::Pose;
 use link_geometry::{PreparedLink, SplitMix};
 
 /// Settings of [`fit_link`].
@@ -114,7 +114,11 @@ pub fn fit_link(
         };
         match local {
             Some((method, mut body)) => {
-                body.pose = pose_of(&(part.pose * isometry(&body.pose)));
+                let local = body.pose.to_isometry().ok_or_else(|| FitError::BadPart {
+                    part: k,
+                    reason: format!("fitted pose {:?} is not a valid pose", body.pose),
+                })?;
+                body.pose = Pose::from_isometry(&(part.pose * local));
                 bodies.push(body);
                 methods.push(method.to_string());
             }

@@ -58,7 +58,7 @@ impl FittedSuperellipsoid {
         Superellipsoid {
             semi_axes: self.semi_axes,
             exponents: self.exponents,
-            pose: crate::hand::kinematics::pose_of(&self.pose),
+            pose: graspdb_schema::Pose::from_isometry(&self.pose),
         }
     }
 }
