@@ -15,7 +15,7 @@ use graspdb_schema::hand::HandModel;
 use graspdb_schema::params::BuildParameters;
 use graspdb_schema::pose::Pose;
 use graspdb_schema::{Grasp, HandPlacement};
-use nalgebra::{Isometry3, Point3, Quaternion, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Point3, Vector3};
 use std::path::{Path, PathBuf};
 
 /// Where the object comes from.
@@ -512,17 +512,8 @@ fn select_from_store(req: &ShowRequest, dir: &Path, object: &str) -> Result<Sele
 
 /// Object ← hand root from a stored pose; an invalid pose is an error, never a panic.
 pub fn isometry(pose: &Pose) -> Result<Isometry3<f64>, String> {
-    if !pose.is_valid(1e-3) {
-        return Err(format!(
-            "invalid pose {pose:?} (non-finite or non-unit quaternion)"
-        ));
-    }
-    let [x, y, z, w] = pose.rotation;
-    let [tx, ty, tz] = pose.translation;
-    Ok(Isometry3::from_parts(
-        Translation3::new(tx, ty, tz),
-        UnitQuaternion::from_quaternion(Quaternion::new(w, x, y, z)),
-    ))
+    pose.to_isometry()
+        .ok_or_else(|| format!("invalid pose {pose:?} (non-finite or non-unit quaternion)"))
 }
 
 /// The hand's superellipsoids posed by its forward kinematics (`HandKinematics::bodies`) at

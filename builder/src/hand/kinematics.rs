@@ -10,7 +10,7 @@
 use super::HandError;
 use graspdb_schema::hand::{HandModel, JointType, Superellipsoid};
 use graspdb_schema::{HandModelError, Pose};
-use nalgebra::{Isometry3, Unit, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Translation3, Unit, UnitQuaternion, Vector3};
 
 /// The motion of a joint by `value` in its joint frame: a rotation of `value` rad about
 /// `axis`, a translation of `value` m along it, or nothing.

@@ -22,7 +22,6 @@ pub use overlay::Overlay;
 pub use robot::{RobotDescription, RobotJoint, RobotLink};
 
 use crate::hand::fitting::{fit_link, CollisionShape, FitError, FitOptions, FitReport};
-use crate::hand::kinematics::pose_of;
 use graspdb_schema::hand::{
     Closing, ContactZone, Finger, HandModel, Joint, JointType, Link, Mimic, Preshape,
 };
@@ -274,7 +273,7 @@ pub fn import_description(
             kind: j.kind,
             parent: j.parent.clone(),
             child: j.child.clone(),
-            origin: pose_of(&j.origin),
+            origin: graspdb_schema::Pose::from_isometry(&j.origin),
             axis: [j.axis.x, j.axis.y, j.axis.z],
             limits: j.limits,
             mimic: j.mimic.clone(),
@@ -442,11 +441,12 @@ fn palmar_face_centre(
 ) -> [f64; 3] {
     let posed: Vec<crate::hand::superellipsoid::PosedSuperellipsoid> = bodies
         .iter()
-        .map(|b| {
-            crate::hand::superellipsoid::PosedSuperellipsoid::new(
+        // Fitted bodies always carry valid poses; one that did not would simply not count.
+        .filter_map(|b| {
+            Some(crate::hand::superellipsoid::PosedSuperellipsoid::new(
                 b,
-                &crate::hand::kinematics::isometry(&b.pose),
-            )
+                &b.pose.to_isometry()?,
+            ))
         })
         .collect();
     let Some((lo, hi)) = posed
