@@ -55,6 +55,8 @@ enum Command {
     Export(cmd::export::Args),
     /// Render grasps or placements to a PNG picture.
     Render(cmd::render::Args),
+    /// Check every generation and record of a store; say what is intact.
+    Verify(cmd::verify::Args),
 }
 
 /// Appends the shared grammar ([`grammar::GRAMMAR_HELP`]) to the `--help` of every command.
@@ -77,6 +79,7 @@ fn main() -> ExitCode {
     tracing_subscriber::fmt()
         .with_env_filter(filter)
         .with_writer(std::io::stderr)
+        .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()))
         .init();
     let result = match cli.command {
         Command::Build(a) => cmd::build::run(a),
@@ -93,6 +96,7 @@ fn main() -> ExitCode {
         Command::Merge(a) => cmd::merge::run(a),
         Command::Export(a) => cmd::export::run(a),
         Command::Render(a) => cmd::render::run(a),
+        Command::Verify(a) => cmd::verify::run(a),
     };
     match result {
         Ok(code) => code,

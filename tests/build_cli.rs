@@ -87,14 +87,13 @@ fn flipped_byte_in_built_store_is_detected_reported_and_rebuilt() {
         .unwrap()
         .unwrap();
     {
-        let db = sled::open(graspdb_store::generation::generation_dir(&store, g)).unwrap();
-        let tree = db.open_tree("grasps").unwrap();
+        let path = graspdb_store::gen_file::file_path(&store, g);
+        let f = graspdb_store::gen_file::GenFile::read(&path).unwrap();
         let key = graspdb_schema::keys::object_hand_preshape("demo_bottle", "sah", PRESHAPE);
-        let mut v = tree.get(&key).unwrap().unwrap().to_vec();
-        let i = v.len() / 2;
-        v[i] ^= 0x04;
-        tree.insert(&key, v).unwrap();
-        db.flush().unwrap();
+        let span = f.record_span("grasps", &key).unwrap();
+        let mut bytes = std::fs::read(&path).unwrap();
+        bytes[span.start + span.len() / 2] ^= 0x04;
+        std::fs::write(&path, bytes).unwrap();
     }
     let s = store.to_str().unwrap();
     let q = graspdb(&["query", "--store", s, "--object", "demo_bottle", "--json"]);
@@ -114,7 +113,8 @@ fn flipped_byte_in_built_store_is_detected_reported_and_rebuilt() {
     let reader = graspdb_store::Store::open(&store).unwrap();
     assert!(reader.grasps("demo_bottle", "sah").is_err());
     reader.grasps("demo_box", "sah").unwrap();
-    // The next build drops the damaged record and rebuilds only that unit.
+    // The next build drops the damaged object (no intact generation holds it) and rebuilds
+    // only its unit.
     let out = build(&store, &objects, &[]);
     assert!(out.status.success(), "{}", stderr(&out));
     assert!(

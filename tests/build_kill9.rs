@@ -164,15 +164,10 @@ fn sigkill_of_real_build_at_random_moments_leaves_complete_generations() {
         "store content (every key and payload) equals the clean build's"
     );
     // Directories of killed builds are cleaned up and old generations pruned (keep 2).
-    let gens = std::fs::read_dir(&store)
-        .unwrap()
-        .filter(|e| {
-            e.as_ref()
-                .unwrap()
-                .file_name()
-                .to_string_lossy()
-                .starts_with("gen-")
-        })
-        .count();
-    assert!(gens <= 2, "{gens} generation directories left");
+    let gens = graspdb_store::generation::list_generations(&store).unwrap();
+    assert!(gens.len() <= 2, "generations left: {gens:?}");
+    assert!(
+        !graspdb_store::generation::work_dir(&store).exists(),
+        "the working database of killed builds is removed"
+    );
 }

@@ -278,6 +278,7 @@ fn serve_refuses_a_missing_store_and_a_wrong_schema() {
         graspdb_store::generation::Pointer {
             generation: g,
             schema: SCHEMA_VERSION + 1,
+            store_id: graspdb_store::StoreId::new_random(),
         },
     )
     .unwrap();

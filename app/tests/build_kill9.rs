@@ -11,7 +11,7 @@ mod build_common;
 use build_common::*;
 use graspdb_app::build::run_build;
 use graspdb_store::Store;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 use std::time::Duration;
 
@@ -139,10 +139,6 @@ fn sigkill_at_random_moments_never_breaks_the_store() {
         Store::open_all(&store).unwrap().content().unwrap(),
         Store::open_all(&clean).unwrap().content().unwrap()
     );
-    let leftovers: Vec<PathBuf> = std::fs::read_dir(&store)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.file_name().unwrap().to_string_lossy().starts_with("gen-"))
-        .collect();
+    let leftovers = graspdb_store::generation::list_generations(&store).unwrap();
     assert!(leftovers.len() <= 2, "pruned: {leftovers:?}");
 }

@@ -12,13 +12,29 @@ pub struct Args {
     /// Shard store directories.
     #[arg(required = true, num_args = 1..)]
     shards: Vec<PathBuf>,
-    /// Print JSON: {"into", "generation", "shards", "objects", "records"}.
+    /// Print JSON: {"into", "generation", "shards", "objects", "records", "missing"}.
     #[arg(long)]
     json: bool,
+    /// Merge even when shards of `0..N` are missing (they are named).
+    #[arg(long)]
+    allow_partial: bool,
 }
 
 pub fn run(a: Args) -> anyhow::Result<ExitCode> {
-    let r = graspdb_store::merge(&a.into, &a.shards)?;
+    let r = graspdb_store::merge_with(
+        &a.into,
+        &a.shards,
+        graspdb_store::MergeOptions {
+            allow_partial: a.allow_partial,
+        },
+    )?;
+    if !r.missing.is_empty() {
+        let names: Vec<String> = r.missing.iter().map(u32::to_string).collect();
+        eprintln!(
+            "graspdb merge: warning: partial merge, shard index(es) {} missing",
+            names.join(", ")
+        );
+    }
     if a.json {
         crate::out::print_json(&serde_json::json!({
             "into": a.into.display().to_string(),
@@ -26,6 +42,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
             "shards": r.shards,
             "objects": r.objects,
             "records": r.records,
+            "missing": r.missing,
         }))?;
         return Ok(ExitCode::SUCCESS);
     }

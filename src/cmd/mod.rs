@@ -14,3 +14,4 @@ pub mod quality;
 pub mod query;
 pub mod render;
 pub mod serve;
+pub mod verify;

@@ -21,9 +21,22 @@ pub enum StoreError {
         found: u32,
         expected: u32,
     },
-    /// The generation named by CURRENT lacks its completion marker.
-    #[error("store generation {path} is incomplete (no completion marker)")]
-    Incomplete { path: PathBuf },
+    /// A generation file whose structure is damaged (both header or both index copies) or
+    /// that is truncated: none of its records can be located.
+    #[error("generation file {path} is damaged: {reason}")]
+    Unreadable { path: PathBuf, reason: String },
+    /// No generation of the store can be read at all.
+    #[error("{path} holds no readable generation: {reason} (run `graspdb verify --store {path}` for details; `graspdb build` with every input rebuilds it)")]
+    NoReadableGeneration { path: PathBuf, reason: String },
+    /// Damaged records that no intact generation holds and this build did not rebuild.
+    #[error("{path}: damaged records that no intact generation holds and this build did not rebuild: {what}; add those inputs to the build so they are rebuilt (`graspdb verify --store {path}` lists the damage); nothing was published")]
+    Unrecovered { path: PathBuf, what: String },
+    /// A store of the earlier layout (one sled folder per generation).
+    #[error("{path} is a store of an earlier graspdb layout (sled folders gen-<N>/): build it again into a new directory")]
+    OldLayout { path: PathBuf },
+    /// The device holding the store is full.
+    #[error("no space left on the device holding {path}: this build published nothing and readers still see the previous generation; free some space and build again")]
+    NoSpace { path: PathBuf },
     /// A record failed its checksum or does not decode: it is reported, never served.
     #[error("corrupt record in tree `{tree}` at key {key}: {reason}")]
     Corrupt {
@@ -60,17 +73,23 @@ pub enum StoreError {
     Merge { path: PathBuf, reason: String },
 }
 
+fn is_enospc(e: &std::io::Error) -> bool {
+    e.kind() == std::io::ErrorKind::StorageFull || e.raw_os_error() == Some(28)
+}
+
 impl StoreError {
     pub(crate) fn io(path: impl Into<PathBuf>, source: std::io::Error) -> StoreError {
-        StoreError::Io {
-            path: path.into(),
-            source,
+        let path = path.into();
+        if is_enospc(&source) {
+            return StoreError::NoSpace { path };
         }
+        StoreError::Io { path, source }
     }
     pub(crate) fn sled(path: impl Into<PathBuf>, source: sled::Error) -> StoreError {
-        StoreError::Sled {
-            path: path.into(),
-            source,
+        let path = path.into();
+        match &source {
+            sled::Error::Io(io) if is_enospc(io) => StoreError::NoSpace { path },
+            _ => StoreError::Sled { path, source },
         }
     }
 }

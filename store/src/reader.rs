@@ -1,13 +1,16 @@
-//! [`Store`]: a read-only snapshot of the current generation.
+//! [`Store`]: a read-only view of a published generation.
 //!
-//! sled locks a database exclusively, so a reader that kept it open would lock out every other
-//! reader (the query server and `graspdb list` at once). [`Store::open`] therefore opens the
-//! generation named by `CURRENT`, checks its schema version and completion marker, copies the
-//! raw records of the trees it serves into memory, and closes it again. Records stay encoded
-//! in memory and each is checksum-verified when decoded, so a damaged record is reported as
-//! [`StoreError::Corrupt`] and never served.
+//! [`Store::open`] reads the generation file that `CURRENT` names
+//! ([`crate::gen_file`]) with plain reads and checks every record's checksum; it never
+//! creates, renames or changes a file, so it works on a read-only mount and beside a running
+//! build. When `CURRENT` is missing or damaged, or names a missing or damaged generation, it
+//! falls back to the newest intact generation and says so (a warning, and
+//! [`Store::fallback_note`]). Only when no generation is intact does it serve a damaged one,
+//! whose damaged records are reported as [`StoreError::Corrupt`] and never served.
 
-use crate::generation::{self, generation_dir};
+use crate::gen_file::{self, GenFile};
+use crate::generation;
+use crate::identity::StoreId;
 use crate::record;
 use crate::trees::{self, build_key};
 use crate::StoreError;
@@ -19,9 +22,7 @@ use graspdb_schema::{
 use serde::de::DeserializeOwned;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-
-/// Raw records of one tree: key bytes → framed record bytes.
-pub type RawTree = BTreeMap<Vec<u8>, Vec<u8>>;
+use std::sync::Arc;
 
 /// Verified payloads by tree name, then key (see [`Store::content`]).
 pub type Content = BTreeMap<String, BTreeMap<Vec<u8>, Vec<u8>>>;
@@ -37,129 +38,209 @@ pub struct DamagedGraspSet {
     pub reason: String,
 }
 
-/// A read-only, in-memory view of a store's current generation.
+/// A read-only, in-memory view of one published generation.
 #[derive(Debug, Clone)]
 pub struct Store {
     dir: PathBuf,
-    generation_path: PathBuf,
-    generation: u64,
-    trees: BTreeMap<&'static str, RawTree>,
+    file: Arc<GenFile>,
+    note: Option<String>,
 }
 
-/// Which trees a [`Store`] loads.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Load {
-    /// Everything the read API serves (not the patch descriptors).
-    Serving,
-    /// Every tree.
-    All,
+/// The generation readers serve: the one `CURRENT` names when it is intact, else the newest
+/// intact one, else (nothing intact) the first readable one with its damage. The note says
+/// why, when it is not simply the one `CURRENT` names.
+pub(crate) fn choose(dir: &Path) -> Result<(GenFile, Option<String>), StoreError> {
+    choose_by(dir, true)
+}
+
+/// What a writer starts from: the same order as [`choose`], but the first generation whose
+/// structure is readable, damaged records and all (the writer repairs them record by record;
+/// an older intact generation may lack what the newest one added).
+pub(crate) fn choose_newest_readable(
+    dir: &Path,
+) -> Result<(GenFile, Option<String>), StoreError> {
+    choose_by(dir, false)
+}
+
+fn choose_by(dir: &Path, intact_only: bool) -> Result<(GenFile, Option<String>), StoreError> {
+    // A writer may publish and prune between our reading CURRENT and the file it names (it
+    // keeps the newest few, so this takes two commits within our open): when the pointer
+    // moved meanwhile, read again rather than report a fallback.
+    let mut attempt = 0;
+    loop {
+        let before = generation::read_pointer(dir).ok().flatten();
+        let r = choose_once(dir, intact_only);
+        let moved = generation::read_pointer(dir).ok().flatten() != before;
+        attempt += 1;
+        let fell_back = match &r {
+            Ok((_, note)) => note.is_some(),
+            Err(_) => true,
+        };
+        if !(moved && fell_back && attempt < 4) {
+            return r;
+        }
+    }
+}
+
+fn choose_once(dir: &Path, intact_only: bool) -> Result<(GenFile, Option<String>), StoreError> {
+    let pointer = match generation::read_pointer(dir) {
+        Ok(p) => p,
+        Err(e @ StoreError::BadPointer { .. }) => {
+            return choose_from(dir, None, vec![e.to_string()], intact_only);
+        }
+        Err(e) => return Err(e),
+    };
+    if let Some(p) = pointer {
+        if p.schema != SCHEMA_VERSION {
+            return Err(StoreError::SchemaVersion {
+                path: dir.to_path_buf(),
+                found: p.schema,
+                expected: SCHEMA_VERSION,
+            });
+        }
+    }
+    let problems = if pointer.is_none() && !generation::list_generations(dir)?.is_empty() {
+        vec![format!("{} is missing", dir.join(generation::CURRENT).display())]
+    } else {
+        Vec::new()
+    };
+    choose_from(dir, pointer.map(|p| p.generation), problems, intact_only)
+}
+
+fn choose_from(
+    dir: &Path,
+    current: Option<u64>,
+    mut problems: Vec<String>,
+    intact_only: bool,
+) -> Result<(GenFile, Option<String>), StoreError> {
+    let gens = generation::list_generations(dir)?;
+    if gens.is_empty() && current.is_none() {
+        if generation::has_old_layout(dir) {
+            return Err(StoreError::OldLayout {
+                path: dir.to_path_buf(),
+            });
+        }
+        if problems.is_empty() {
+            return Err(StoreError::NoGeneration {
+                path: dir.to_path_buf(),
+            });
+        }
+    }
+    // CURRENT's generation first, then older ones newest first, then unpublished newer ones.
+    let mut order: Vec<u64> = current.into_iter().collect();
+    order.extend(gens.iter().rev().filter(|&&g| current.is_none_or(|c| g < c)));
+    order.extend(gens.iter().rev().filter(|&&g| current.is_some_and(|c| g > c)));
+    let mut damaged: Option<GenFile> = None;
+    for g in order {
+        let path = gen_file::file_path(dir, g);
+        if !path.exists() {
+            problems.push(format!("generation {g} (named by CURRENT) has no file {}", path.display()));
+            continue;
+        }
+        match GenFile::read(&path) {
+            Ok(f) if f.intact() => {
+                let note = (!problems.is_empty()).then(|| {
+                    format!(
+                        "{}; serving generation {g}, the newest intact one (`graspdb build` repairs the store, `graspdb verify` shows the damage)",
+                        problems.join("; ")
+                    )
+                });
+                return Ok((f, note));
+            }
+            Ok(f) if !intact_only => {
+                let note = (!problems.is_empty()).then(|| problems.join("; "));
+                return Ok((f, note));
+            }
+            Ok(f) => {
+                problems.push(format!("generation {g} is damaged: {}", f.damage_summary()));
+                if damaged.is_none() {
+                    damaged = Some(f);
+                }
+            }
+            Err(e @ StoreError::SchemaVersion { .. }) => return Err(e),
+            Err(e) => problems.push(e.to_string()),
+        }
+    }
+    match damaged {
+        Some(f) => {
+            let note = format!(
+                "{}; no generation is intact: serving generation {} without its damaged records",
+                problems.join("; "),
+                f.generation()
+            );
+            Ok((f, Some(note)))
+        }
+        None => Err(StoreError::NoReadableGeneration {
+            path: dir.to_path_buf(),
+            reason: problems.join("; "),
+        }),
+    }
 }
 
 impl Store {
-    /// Opens the generation named by `dir/CURRENT`.
+    /// Opens the generation readers serve (see the module doc): the one named by
+    /// `dir/CURRENT`, or the newest intact one when that is missing or damaged (with a warning).
     ///
     /// Errors: [`StoreError::NotFound`] when `dir` does not exist, [`StoreError::NoGeneration`]
     /// when no build has completed there, [`StoreError::SchemaVersion`] for a store of another
-    /// schema version, [`StoreError::Incomplete`] when the generation lacks its marker.
+    /// schema version, [`StoreError::NoReadableGeneration`] when no generation can be read.
     pub fn open(dir: &Path) -> Result<Store, StoreError> {
-        Store::open_with(dir, Load::Serving)
-    }
-
-    /// Like [`Store::open`], and also loads the hand and object patch descriptors.
-    pub fn open_all(dir: &Path) -> Result<Store, StoreError> {
-        Store::open_with(dir, Load::All)
-    }
-
-    fn open_with(dir: &Path, load: Load) -> Result<Store, StoreError> {
-        // A writer may prune the generation we just read the pointer for (it keeps the newest
-        // few, so this needs two commits within our open): read the pointer again and retry.
-        let mut last = None;
-        for _ in 0..3 {
-            let Some(ptr) = generation::read_pointer(dir)? else {
-                return Err(StoreError::NoGeneration {
-                    path: dir.to_path_buf(),
-                });
-            };
-            if ptr.schema != SCHEMA_VERSION {
-                return Err(StoreError::SchemaVersion {
-                    path: dir.to_path_buf(),
-                    found: ptr.schema,
-                    expected: SCHEMA_VERSION,
-                });
-            }
-            match Store::load(dir, ptr.generation, load) {
-                Err(StoreError::BadPointer { path, reason }) => {
-                    last = Some(StoreError::BadPointer { path, reason });
-                }
-                other => return other,
-            }
+        let (file, note) = choose(dir)?;
+        if let Some(n) = &note {
+            tracing::warn!("{}: {n}", dir.display());
         }
-        Err(last.unwrap_or_else(|| StoreError::NoGeneration {
-            path: dir.to_path_buf(),
-        }))
-    }
-
-    fn load(dir: &Path, generation: u64, load: Load) -> Result<Store, StoreError> {
-        let gpath = generation_dir(dir, generation);
-        let db = crate::db::open(&gpath, false)?;
-        let build = db
-            .open_tree(trees::BUILD)
-            .map_err(|e| StoreError::sled(&gpath, e))?;
-        check_schema(&build, &gpath)?;
-        let complete = build
-            .get(build_key(trees::KEY_COMPLETE))
-            .map_err(|e| StoreError::sled(&gpath, e))?;
-        match complete {
-            None => return Err(StoreError::Incomplete { path: gpath }),
-            Some(bytes) => {
-                let key = build_key(trees::KEY_COMPLETE);
-                let marked: u64 = record::decode(trees::BUILD, &key, &bytes, &gpath)?;
-                if marked != generation {
-                    return Err(StoreError::Corrupt {
-                        tree: trees::BUILD.to_string(),
-                        key: keys::display(&key),
-                        reason: format!(
-                            "completion marker says generation {marked}, directory is {generation}"
-                        ),
-                    });
-                }
-            }
-        }
-        let mut map = BTreeMap::new();
-        for name in trees::ALL {
-            if load == Load::Serving
-                && (name == trees::OBJECT_PATCHES || name == trees::HAND_PATCHES)
-            {
-                continue;
-            }
-            let tree = db
-                .open_tree(name)
-                .map_err(|e| StoreError::sled(&gpath, e))?;
-            let mut raw = RawTree::new();
-            for kv in tree.iter() {
-                let (k, v) = kv.map_err(|e| StoreError::sled(&gpath, e))?;
-                raw.insert(k.to_vec(), v.to_vec());
-            }
-            map.insert(name, raw);
-        }
-        drop(db);
         Ok(Store {
             dir: dir.to_path_buf(),
-            generation_path: gpath,
-            generation,
-            trees: map,
+            file: Arc::new(file),
+            note,
         })
     }
 
+    /// The same as [`Store::open`] (every tree is in the generation file, the patch
+    /// descriptors included).
+    pub fn open_all(dir: &Path) -> Result<Store, StoreError> {
+        Store::open(dir)
+    }
+
+    /// Opens one generation file, whatever `CURRENT` says (used by `verify` and tests).
+    pub fn open_generation(dir: &Path, generation: u64) -> Result<Store, StoreError> {
+        let file = GenFile::read(&gen_file::file_path(dir, generation))?;
+        Ok(Store {
+            dir: dir.to_path_buf(),
+            file: Arc::new(file),
+            note: None,
+        })
+    }
+
+    /// Why this view is not simply the generation `CURRENT` names (a fallback), if it is not.
+    pub fn fallback_note(&self) -> Option<&str> {
+        self.note.as_deref()
+    }
+
     /// The generation `dir/CURRENT` names, reading only the pointer file (cheap enough to
-    /// poll). `Ok(None)` when no generation was completed yet.
+    /// poll). `Ok(None)` when there is no pointer.
     pub fn current_generation_id(dir: &Path) -> Result<Option<u64>, StoreError> {
         Ok(generation::read_pointer(dir)?.map(|p| p.generation))
     }
 
+    /// The store identity and generation `dir/CURRENT` names (only the pointer is read).
+    pub fn current_identity(dir: &Path) -> Result<Option<(StoreId, u64)>, StoreError> {
+        Ok(generation::read_pointer(dir)?.map(|p| (p.store_id, p.generation)))
+    }
+
+    /// The store's identity (a UUID made when its first generation was written).
+    pub fn store_id(&self) -> StoreId {
+        self.file.header.store_id
+    }
+
+    /// The generation file this view was read from.
+    pub fn generation_path(&self) -> &Path {
+        &self.file.path
+    }
+
     /// The generation this view was loaded from.
     pub fn generation(&self) -> u64 {
-        self.generation
+        self.file.generation()
     }
 
     /// The store directory.
@@ -167,18 +248,11 @@ impl Store {
         &self.dir
     }
 
-    fn tree(&self, name: &str) -> Option<&RawTree> {
-        self.trees.get(name)
-    }
-
     fn decode_all<T: DeserializeOwned>(&self, name: &'static str) -> Result<Vec<T>, StoreError> {
-        let mut out = Vec::new();
-        if let Some(t) = self.tree(name) {
-            for (k, v) in t {
-                out.push(record::decode(name, k, v, &self.generation_path)?);
-            }
-        }
-        Ok(out)
+        self.file
+            .records(name)
+            .map(|(k, v)| record::decode(name, k, v, &self.file.path))
+            .collect()
     }
 
     fn decode_prefix<T: DeserializeOwned>(
@@ -187,12 +261,13 @@ impl Store {
         prefix: &[u8],
     ) -> Result<Vec<T>, StoreError> {
         let mut out = Vec::new();
-        if let Some(t) = self.tree(name) {
-            for (k, v) in t.range(prefix.to_vec()..) {
+        if let Some(t) = self.file.trees.get(name) {
+            for (k, _) in t.range(prefix.to_vec()..) {
                 if !k.starts_with(prefix) {
                     break;
                 }
-                out.push(record::decode(name, k, v, &self.generation_path)?);
+                let v = self.file.raw(name, k).unwrap_or_default();
+                out.push(record::decode(name, k, v, &self.file.path)?);
             }
         }
         Ok(out)
@@ -203,9 +278,9 @@ impl Store {
         name: &'static str,
         key: &[u8],
     ) -> Result<Option<T>, StoreError> {
-        match self.tree(name).and_then(|t| t.get(key)) {
+        match self.file.raw(name, key) {
             None => Ok(None),
-            Some(v) => record::decode(name, key, v, &self.generation_path).map(Some),
+            Some(v) => record::decode(name, key, v, &self.file.path).map(Some),
         }
     }
 
@@ -255,11 +330,8 @@ impl Store {
     /// damaged record come from its key, which is stored outside the damaged bytes.
     pub fn grasp_sets_checked(&self) -> (Vec<GraspSet>, Vec<DamagedGraspSet>) {
         let (mut good, mut damaged) = (Vec::new(), Vec::new());
-        let Some(t) = self.tree(trees::GRASPS) else {
-            return (good, damaged);
-        };
-        for (k, v) in t {
-            match record::decode::<GraspSet>(trees::GRASPS, k, v, &self.generation_path) {
+        for (k, v) in self.file.records(trees::GRASPS) {
+            match record::decode::<GraspSet>(trees::GRASPS, k, v, &self.file.path) {
                 Ok(set) => good.push(set),
                 Err(error) => {
                     let names: Vec<String> = match keys::decode(k) {
@@ -325,69 +397,37 @@ impl Store {
             })
     }
 
-    /// Verifies every loaded record's checksum; returns the first damaged one.
+    /// Verifies every record's checksum; returns the number of records, or the first damaged
+    /// one as [`StoreError::Corrupt`].
     pub fn verify(&self) -> Result<usize, StoreError> {
-        let mut n = 0;
-        for (name, t) in &self.trees {
-            for (k, v) in t {
-                if *name == trees::BUILD && k.as_slice() == build_key(trees::KEY_SCHEMA).as_ref() {
-                    continue;
-                }
-                record::verify(name, k, v, &self.generation_path)?;
-                n += 1;
-            }
+        if let Some(d) = self.file.damaged.first() {
+            return Err(StoreError::Corrupt {
+                tree: d.tree.clone(),
+                key: d.key.clone(),
+                reason: d.reason.clone(),
+            });
         }
-        Ok(n)
+        Ok(self.file.trees.values().map(|t| t.len()).sum())
     }
 
-    /// The verified payloads of every loaded tree except `build`: what two stores must share
-    /// to hold the same data (used to compare a resumed, merged or sharded build with a clean
-    /// one). Keys and payload bytes, by tree.
+    /// The verified payloads of every tree except `build`: what two stores must share to hold
+    /// the same data (used to compare a resumed, merged or sharded build with a clean one).
+    /// Keys and payload bytes, by tree.
     pub fn content(&self) -> Result<Content, StoreError> {
         let mut out = BTreeMap::new();
-        for (name, t) in &self.trees {
-            if *name == trees::BUILD {
+        for name in trees::ALL {
+            if name == trees::BUILD {
                 continue;
             }
             let mut m = BTreeMap::new();
-            for (k, v) in t {
+            for (k, v) in self.file.records(name) {
                 m.insert(
-                    k.clone(),
-                    record::verify(name, k, v, &self.generation_path)?.to_vec(),
+                    k.to_vec(),
+                    record::verify(name, k, v, &self.file.path)?.to_vec(),
                 );
             }
             out.insert(name.to_string(), m);
         }
         Ok(out)
     }
-}
-
-/// Checks the raw schema record of a generation's `build` tree.
-pub(crate) fn check_schema(build: &sled::Tree, gpath: &Path) -> Result<(), StoreError> {
-    let raw = build
-        .get(build_key(trees::KEY_SCHEMA))
-        .map_err(|e| StoreError::sled(gpath, e))?;
-    let found = match raw.as_deref() {
-        Some(&[a, b, c, d]) => u32::from_le_bytes([a, b, c, d]),
-        Some(_) => {
-            return Err(StoreError::Corrupt {
-                tree: trees::BUILD.to_string(),
-                key: keys::display(&build_key(trees::KEY_SCHEMA)),
-                reason: "schema version record is not 4 bytes".to_string(),
-            })
-        }
-        None => {
-            return Err(StoreError::Incomplete {
-                path: gpath.to_path_buf(),
-            })
-        }
-    };
-    if found != SCHEMA_VERSION {
-        return Err(StoreError::SchemaVersion {
-            path: gpath.to_path_buf(),
-            found,
-            expected: SCHEMA_VERSION,
-        });
-    }
-    Ok(())
 }

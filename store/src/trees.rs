@@ -10,10 +10,10 @@
 //! | `placements` | `(object, hand, preshape)` | [`PlacementList`](graspdb_schema::store_records::PlacementList) |
 //! | `grasps` | `(object, hand, preshape)` | [`GraspSet`](graspdb_schema::store_records::GraspSet) |
 //! | `build` | `("metadata")` | [`BuildMetadata`](graspdb_schema::BuildMetadata) |
-//! | `build` | `("complete")` | generation number (u64), written last |
-//! | `build` | `("schema")` | raw u32 LE schema version (unframed, readable by any version) |
 //!
-//! Every value except `("schema")` is a checksummed record ([`crate::record`]).
+//! Every value is a checksummed record ([`crate::record`]). The generation number, schema
+//! version and store identity are in the generation file's header ([`crate::gen_file`]).
+//! The order of [`ALL`] is part of the file format (a tree's id is its position).
 
 use sled::IVec;
 
@@ -42,8 +42,6 @@ pub const ALL: [&str; 8] = [
 pub const PER_OBJECT: [&str; 5] = [OBJECTS, OBJECT_MESHES, OBJECT_PATCHES, PLACEMENTS, GRASPS];
 
 pub(crate) const KEY_METADATA: &str = "metadata";
-pub(crate) const KEY_COMPLETE: &str = "complete";
-pub(crate) const KEY_SCHEMA: &str = "schema";
 
 pub(crate) fn build_key(name: &str) -> IVec {
     IVec::from(graspdb_schema::keys::name(name))

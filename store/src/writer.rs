@@ -1,17 +1,21 @@
 //! [`StoreWriter`]: builds the next generation and publishes it.
 //!
-//! [`StoreWriter::begin`] takes the store's writer lock, removes leftovers of killed builds,
-//! creates `gen-<N+1>/` and seeds it with every record of the current generation (re-inserted
-//! one by one after its checksum is verified, which also compacts away sled's space
-//! amplification; a damaged record is dropped, logged, and so rebuilt). The builder then
-//! overwrites what changed and calls [`StoreWriter::commit`], which writes the build metadata,
-//! then the completion marker, flushes (sled fsyncs), and only then switches `CURRENT`.
-//! A build killed at any moment before the switch leaves `CURRENT` on the previous complete
-//! generation; one killed after it has published a complete one.
+//! [`StoreWriter::begin`] takes the store's writer lock, removes leftovers of killed builds
+//! (the working sled database, unpublished generation files), creates a fresh working sled
+//! database `work/` and seeds it from the published generations ([`crate::seed`]): the newest
+//! one readers would serve, checked record by record; a damaged record is taken from an older
+//! intact generation where that object is provably unchanged, else it is left for this build
+//! to rebuild, and [`StoreWriter::commit`] refuses to publish while one is missing. The
+//! builder then overwrites what changed and calls [`StoreWriter::commit`], which writes the
+//! generation file (temp, fsync, rename, fsync dir), reads it back and verifies it, and only
+//! then switches `CURRENT` and prunes. A build killed or failing at any moment before the
+//! switch leaves `CURRENT` and every published file as they were.
 
-use crate::generation::{self, generation_dir, Pointer, WriterLock};
-use crate::reader::check_schema;
+use crate::gen_file::{self, GenFile};
+use crate::generation::{self, Pointer, WriterLock};
+use crate::identity::StoreId;
 use crate::record;
+use crate::seed::{self, Unit};
 use crate::trees::{self, build_key};
 use crate::StoreError;
 use graspdb_schema::store_records::{GraspSet, HandPatchRecord, PlacementList};
@@ -24,8 +28,7 @@ use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-/// Generations kept by default when pruning (the new one and the one before it, which a reader
-/// may still be loading).
+/// Generations kept by default when pruning (the new one and the newest intact one before it).
 pub const DEFAULT_KEEP: usize = 2;
 
 /// Writes one new generation of a store.
@@ -36,6 +39,8 @@ pub struct StoreWriter {
     previous: Option<u64>,
     previous_metadata: Option<BuildMetadata>,
     dropped_corrupt: usize,
+    unrecovered: Vec<Unit>,
+    store_id: StoreId,
     keep: usize,
     db: sled::Db,
     trees: BTreeMap<&'static str, sled::Tree>,
@@ -52,13 +57,12 @@ impl std::fmt::Debug for StoreWriter {
 }
 
 impl StoreWriter {
-    /// Starts a new generation in `dir` (created if missing), seeded from the current one.
+    /// Starts a new generation in `dir` (created if missing), seeded from the published ones.
     pub fn begin(dir: &Path) -> Result<StoreWriter, StoreError> {
         StoreWriter::begin_with(dir, true)
     }
 
-    /// Starts a new, empty generation in `dir` (used by merge: the result is exactly the union
-    /// of the shards).
+    /// Starts a new, empty generation in `dir` (the store keeps its identity, if it has one).
     pub fn begin_empty(dir: &Path) -> Result<StoreWriter, StoreError> {
         StoreWriter::begin_with(dir, false)
     }
@@ -66,7 +70,19 @@ impl StoreWriter {
     fn begin_with(dir: &Path, seed: bool) -> Result<StoreWriter, StoreError> {
         std::fs::create_dir_all(dir).map_err(|e| StoreError::io(dir, e))?;
         let lock = WriterLock::acquire(dir)?;
-        let pointer = generation::read_pointer(dir)?;
+        if generation::has_old_layout(dir) && generation::list_generations(dir)?.is_empty() {
+            return Err(StoreError::OldLayout {
+                path: dir.to_path_buf(),
+            });
+        }
+        let pointer = match generation::read_pointer(dir) {
+            Ok(p) => p,
+            Err(StoreError::BadPointer { path, reason }) => {
+                tracing::warn!("ignoring a damaged pointer {}: {reason}", path.display());
+                None
+            }
+            Err(e) => return Err(e),
+        };
         if let Some(p) = pointer {
             if p.schema != SCHEMA_VERSION {
                 return Err(StoreError::SchemaVersion {
@@ -76,19 +92,21 @@ impl StoreWriter {
                 });
             }
         }
-        let previous = pointer.map(|p| p.generation);
-        let existing = generation::list_generations(dir)?;
-        let generation = existing
-            .iter()
-            .copied()
-            .chain(previous)
+        let removed = generation::remove_unfinished(dir, pointer.map(|p| p.generation))?;
+        if !removed.is_empty() {
+            tracing::info!(?removed, "removed generations that were never published");
+        }
+        let plan = seed::plan(dir, seed)?;
+        let store_id = pointer
+            .map(|p| p.store_id)
+            .or(plan.store_id)
+            .unwrap_or_else(StoreId::new_random);
+        let generation = generation::list_generations(dir)?
+            .into_iter()
+            .chain(pointer.map(|p| p.generation))
             .max()
             .map_or(1, |g| g + 1);
-        let removed = generation::remove_unfinished(dir, previous)?;
-        if !removed.is_empty() {
-            tracing::info!(?removed, "removed unfinished generations of killed builds");
-        }
-        let path = generation_dir(dir, generation);
+        let path = generation::work_dir(dir);
         let db = crate::db::open(&path, true)?;
         let mut trees = BTreeMap::new();
         for name in trees::ALL {
@@ -101,64 +119,36 @@ impl StoreWriter {
             dir: dir.to_path_buf(),
             path,
             generation,
-            previous,
+            previous: plan.source,
             previous_metadata: None,
-            dropped_corrupt: 0,
+            dropped_corrupt: plan.dropped,
+            unrecovered: plan.unrecovered.clone(),
+            store_id,
             keep: DEFAULT_KEEP,
             db,
             trees,
             _lock: lock,
         };
-        w.tree(trees::BUILD)?
-            .insert(
-                build_key(trees::KEY_SCHEMA),
-                &SCHEMA_VERSION.to_le_bytes()[..],
-            )
-            .map_err(|e| StoreError::sled(&w.path, e))?;
-        if let (true, Some(prev)) = (seed, previous) {
-            w.seed_from(prev)?;
+        for note in &plan.notes {
+            tracing::warn!("{}: {note}", dir.display());
+        }
+        if let Some(m) = &plan.metadata {
+            let key = build_key(trees::KEY_METADATA);
+            match record::decode::<BuildMetadata>(trees::BUILD, &key, m, &w.path) {
+                Ok(m) => w.previous_metadata = Some(m),
+                Err(e) => tracing::warn!("previous build metadata unreadable: {e}"),
+            }
+        }
+        let mut batches: BTreeMap<&'static str, sled::Batch> = BTreeMap::new();
+        for (tree, k, v) in plan.records {
+            batches.entry(tree).or_default().insert(k, v);
+        }
+        for (tree, batch) in batches {
+            w.tree(tree)?
+                .apply_batch(batch)
+                .map_err(|e| StoreError::sled(&w.path, e))?;
         }
         Ok(w)
-    }
-
-    fn seed_from(&mut self, prev: u64) -> Result<(), StoreError> {
-        let ppath = generation_dir(&self.dir, prev);
-        let pdb = crate::db::open(&ppath, false)?;
-        check_schema(
-            &pdb.open_tree(trees::BUILD)
-                .map_err(|e| StoreError::sled(&ppath, e))?,
-            &ppath,
-        )?;
-        for name in trees::ALL {
-            let src = pdb
-                .open_tree(name)
-                .map_err(|e| StoreError::sled(&ppath, e))?;
-            let dst = self.tree(name)?.clone();
-            let mut batch = sled::Batch::default();
-            for kv in src.iter() {
-                let (k, v) = kv.map_err(|e| StoreError::sled(&ppath, e))?;
-                if name == trees::BUILD {
-                    if k == build_key(trees::KEY_METADATA) {
-                        match record::decode::<BuildMetadata>(name, &k, &v, &ppath) {
-                            Ok(m) => self.previous_metadata = Some(m),
-                            Err(e) => tracing::warn!("previous build metadata unreadable: {e}"),
-                        }
-                    }
-                    // The schema and completion records belong to each generation.
-                    continue;
-                }
-                match record::verify(name, &k, &v, &ppath) {
-                    Ok(_) => batch.insert(k, v),
-                    Err(e) => {
-                        tracing::warn!("dropping a damaged record (it will be rebuilt): {e}");
-                        self.dropped_corrupt += 1;
-                    }
-                }
-            }
-            dst.apply_batch(batch)
-                .map_err(|e| StoreError::sled(&self.path, e))?;
-        }
-        Ok(())
     }
 
     /// Number of generations [`commit`](StoreWriter::commit) keeps (at least 1).
@@ -403,24 +393,48 @@ impl StoreWriter {
             .map_err(|e| StoreError::sled(&self.path, e))
     }
 
-    /// Writes `metadata`, marks the generation complete, flushes it to disk and switches
-    /// `CURRENT` to it; then prunes old generations. Returns the new generation number.
+    /// Damaged objects and hands this build must rebuild before [`commit`](Self::commit)
+    /// publishes (no intact generation holds them).
+    pub fn unrecovered(&self) -> &[Unit] {
+        &self.unrecovered
+    }
+
+    /// The store's identity.
+    pub fn store_id(&self) -> StoreId {
+        self.store_id
+    }
+
+    fn check_unrecovered(&self) -> Result<(), StoreError> {
+        let mut missing = Vec::new();
+        for u in &self.unrecovered {
+            let present = match u {
+                Unit::Object(n) => self.get_raw(trees::OBJECTS, &keys::name(n))?.is_some(),
+                Unit::Hand(n) => self.get_raw(trees::HANDS, &keys::name(n))?.is_some(),
+                Unit::Build => true,
+            };
+            if !present {
+                missing.push(u.to_string());
+            }
+        }
+        if missing.is_empty() {
+            Ok(())
+        } else {
+            Err(StoreError::Unrecovered {
+                path: self.dir.clone(),
+                what: missing.join(", "),
+            })
+        }
+    }
+
+    /// Writes `metadata` and publishes the generation: writes its file (temp, fsync, rename,
+    /// fsync dir), reads it back and verifies every record, switches `CURRENT` to it, and
+    /// prunes old generations (never the newest intact one before this one is verified).
+    /// On any error nothing readers see has changed. Returns the new generation number.
     pub fn commit(self, metadata: &BuildMetadata) -> Result<u64, StoreError> {
-        self.put(trees::BUILD, &build_key(trees::KEY_METADATA), metadata)?;
-        self.db
-            .flush()
-            .map_err(|e| StoreError::sled(&self.path, e))?;
-        // The marker goes in only after everything else is durable.
-        self.put(
-            trees::BUILD,
-            &build_key(trees::KEY_COMPLETE),
-            &self.generation,
-        )?;
-        self.db
-            .flush()
-            .map_err(|e| StoreError::sled(&self.path, e))?;
+        let result = self.publish(metadata);
         let StoreWriter {
             dir,
+            path,
             generation,
             keep,
             db,
@@ -430,13 +444,8 @@ impl StoreWriter {
         } = self;
         drop(trees);
         drop(db);
-        generation::write_pointer(
-            &dir,
-            Pointer {
-                generation,
-                schema: SCHEMA_VERSION,
-            },
-        )?;
+        let _ = std::fs::remove_dir_all(&path);
+        result?;
         let pruned = generation::prune(&dir, generation, keep)?;
         if !pruned.is_empty() {
             tracing::info!(?pruned, "pruned old generations");
@@ -445,7 +454,62 @@ impl StoreWriter {
         Ok(generation)
     }
 
-    /// Abandons the generation: removes its directory. `CURRENT` is untouched.
+    fn publish(&self, metadata: &BuildMetadata) -> Result<(), StoreError> {
+        self.check_unrecovered()?;
+        self.put(trees::BUILD, &build_key(trees::KEY_METADATA), metadata)?;
+        let mut count = 0u64;
+        let records = trees::ALL.iter().flat_map(|&name| {
+            let tree = self.trees.get(name).cloned();
+            tree.into_iter().flat_map(move |t| {
+                t.iter().map(move |kv| {
+                    kv.map(|(k, v)| (name, k.to_vec(), v.to_vec()))
+                        .map_err(|e| StoreError::sled(&self.path, e))
+                })
+            })
+        });
+        let records = records.inspect(|_| count += 1);
+        let file = gen_file::write(&self.dir, self.generation, self.store_id, records)?;
+        let remove_file = || {
+            let _ = std::fs::remove_file(&file);
+        };
+        match GenFile::read(&file) {
+            Ok(f) if f.intact() && f.generation() == self.generation && f.header.records == count => {}
+            Ok(f) => {
+                remove_file();
+                return Err(StoreError::Unreadable {
+                    path: file.clone(),
+                    reason: format!(
+                        "read back after writing: {} damaged of {} records (expected {count})",
+                        f.damaged.len(),
+                        f.header.records
+                    ),
+                });
+            }
+            Err(e) => {
+                remove_file();
+                return Err(e);
+            }
+        }
+        let pointer = Pointer {
+            generation: self.generation,
+            schema: SCHEMA_VERSION,
+            store_id: self.store_id,
+        };
+        if let Err(e) = generation::write_pointer(&self.dir, pointer) {
+            // Unpublished: remove the file unless the rename went through.
+            if generation::read_pointer(&self.dir)
+                .ok()
+                .flatten()
+                .is_none_or(|p| p.generation != self.generation)
+            {
+                remove_file();
+            }
+            return Err(e);
+        }
+        Ok(())
+    }
+
+    /// Abandons the generation: removes the working database. `CURRENT` is untouched.
     pub fn abort(self) -> Result<(), StoreError> {
         let StoreWriter {
             path,

@@ -1,19 +1,11 @@
-//! Generations: only complete ones are visible, leftovers are cleaned, old ones are pruned,
-//! and the pointer switch is atomic.
+//! Generations: only published ones are visible, leftovers are cleaned, old ones are pruned,
+//! the pointer switch is atomic, and a missing pointer or generation falls back.
 
 mod common;
 use common::*;
 use graspdb_store::{generation, Store, StoreWriter};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
-
-/// The text of a CURRENT pointer to generation `g` at this build's schema version.
-fn pointer(g: u64) -> String {
-    format!(
-        "generation {g}\nschema {}\n",
-        graspdb_schema::SCHEMA_VERSION
-    )
-}
 
 #[test]
 fn uncommitted_generation_is_invisible_and_cleaned_up() {
@@ -25,17 +17,12 @@ fn uncommitted_generation_is_invisible_and_cleaned_up() {
         w.remove_object("mug").unwrap();
         // Dropped without commit: a killed build.
     }
-    assert!(generation::generation_dir(dir.path(), 2).is_dir());
+    assert!(generation::work_dir(dir.path()).is_dir());
     let s = Store::open(dir.path()).unwrap();
     assert_eq!(s.generation(), 1);
     assert_eq!(s.objects().unwrap().len(), 2);
     let w = StoreWriter::begin(dir.path()).unwrap();
-    assert_eq!(
-        w.generation(),
-        3,
-        "a fresh number, never the killed build's"
-    );
-    assert!(!generation::generation_dir(dir.path(), 2).exists());
+    assert_eq!(w.generation(), 2, "nothing of the killed build was published");
     assert_eq!(w.object_names().unwrap(), vec!["box", "mug"]);
     w.abort().unwrap();
     assert_eq!(generation::list_generations(dir.path()).unwrap(), vec![1]);
@@ -77,29 +64,47 @@ fn stale_temp_pointer_is_ignored() {
 }
 
 #[test]
-fn pointer_to_missing_or_incomplete_generation_is_an_error_not_an_empty_store() {
+fn pointer_to_a_missing_generation_falls_back_to_the_newest_intact_one() {
     let dir = tempfile::tempdir().unwrap();
     build_sample(dir.path());
-    std::fs::write(dir.path().join("CURRENT"), pointer(8)).unwrap();
-    assert!(matches!(
-        Store::open(dir.path()),
-        Err(graspdb_store::StoreError::BadPointer { .. })
-    ));
-    assert!(
-        !generation::generation_dir(dir.path(), 8).exists(),
-        "sled must not create it"
-    );
-    // A generation without its completion marker (pointer forced to an unfinished one).
-    std::fs::write(dir.path().join("CURRENT"), pointer(1)).unwrap();
-    {
-        let w = StoreWriter::begin(dir.path()).unwrap();
-        assert_eq!(w.generation(), 2);
-    }
-    std::fs::write(dir.path().join("CURRENT"), pointer(2)).unwrap();
-    assert!(matches!(
-        Store::open(dir.path()),
-        Err(graspdb_store::StoreError::Incomplete { .. })
-    ));
+    let text = pointer_text(dir.path(), 8, graspdb_schema::SCHEMA_VERSION);
+    std::fs::write(dir.path().join("CURRENT"), text).unwrap();
+    let s = Store::open(dir.path()).unwrap();
+    assert_eq!(s.generation(), 1);
+    assert!(s.fallback_note().unwrap().contains("generation 8"));
+    // A missing CURRENT, or one that does not parse: the same.
+    std::fs::remove_file(dir.path().join("CURRENT")).unwrap();
+    let s = Store::open(dir.path()).unwrap();
+    assert_eq!(s.generation(), 1);
+    assert!(s.fallback_note().unwrap().contains("CURRENT is missing"));
+    std::fs::write(dir.path().join("CURRENT"), "generation 1\nsch").unwrap();
+    assert_eq!(Store::open(dir.path()).unwrap().generation(), 1);
+    // The next build publishes generation 2 and keeps 1.
+    assert_eq!(build_sample(dir.path()), 2);
+    assert_eq!(generation::list_generations(dir.path()).unwrap(), vec![1, 2]);
+}
+
+#[test]
+fn truncated_generation_file_is_damage_not_an_empty_store() {
+    let dir = tempfile::tempdir().unwrap();
+    build_sample(dir.path());
+    let g = build_sample(dir.path());
+    let path = graspdb_store::gen_file::file_path(dir.path(), g);
+    let len = std::fs::metadata(&path).unwrap().len();
+    std::fs::OpenOptions::new()
+        .write(true)
+        .open(&path)
+        .unwrap()
+        .set_len(len / 2)
+        .unwrap();
+    let e = graspdb_store::gen_file::GenFile::read(&path).unwrap_err();
+    assert!(matches!(e, graspdb_store::StoreError::Unreadable { .. }), "{e}");
+    let s = Store::open(dir.path()).unwrap();
+    assert_eq!(s.generation(), 1);
+    assert_eq!(s.objects().unwrap().len(), 2);
+    // The writer starts from generation 1 and publishes 3; the unreadable 2 is pruned.
+    assert_eq!(build_sample(dir.path()), 3);
+    assert_eq!(generation::list_generations(dir.path()).unwrap(), vec![1, 3]);
 }
 
 #[test]
@@ -120,10 +125,8 @@ fn readers_racing_commits_always_see_a_complete_generation() {
                 assert!(s.generation() >= g);
                 assert_eq!(s.objects().unwrap().len(), 2);
                 s.metadata().unwrap();
+                assert!(s.fallback_note().is_none(), "{:?}", s.fallback_note());
                 opens += 1;
-                // A real reader (the query server) reopens only when the pointer changes;
-                // pause so this one does not hold the generation's lock continuously.
-                std::thread::sleep(std::time::Duration::from_millis(5));
             }
             opens
         })

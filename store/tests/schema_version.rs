@@ -3,13 +3,14 @@
 mod common;
 use common::*;
 use graspdb_schema::{keys, SCHEMA_VERSION};
-use graspdb_store::{generation, Store, StoreError, StoreWriter};
+use graspdb_store::{Store, StoreError, StoreWriter};
 
 #[test]
 fn pointer_of_another_version_is_refused_by_readers_and_writers() {
     let dir = tempfile::tempdir().unwrap();
     build_sample(dir.path());
-    std::fs::write(dir.path().join("CURRENT"), "generation 1\nschema 999\n").unwrap();
+    let text = pointer_text(dir.path(), 1, 999);
+    std::fs::write(dir.path().join("CURRENT"), text).unwrap();
     let e = Store::open(dir.path()).unwrap_err();
     match &e {
         StoreError::SchemaVersion {
@@ -30,13 +31,16 @@ fn pointer_of_another_version_is_refused_by_readers_and_writers() {
 fn generation_of_another_version_is_refused() {
     let dir = tempfile::tempdir().unwrap();
     let g = build_sample(dir.path());
-    {
-        let db = sled::open(generation::generation_dir(dir.path(), g)).unwrap();
-        let t = db.open_tree("build").unwrap();
-        t.insert(keys::name("schema"), &7u32.to_le_bytes()[..])
-            .unwrap();
-        db.flush().unwrap();
+    // Both header copies say schema 7, with valid checksums.
+    let path = graspdb_store::gen_file::file_path(dir.path(), g);
+    let mut b = std::fs::read(&path).unwrap();
+    let n = b.len();
+    for at in [0, n - 72] {
+        b[at + 12..at + 16].copy_from_slice(&7u32.to_le_bytes());
+        let crc = crc32fast::hash(&b[at..at + 68]);
+        b[at + 68..at + 72].copy_from_slice(&crc.to_le_bytes());
     }
+    std::fs::write(&path, b).unwrap();
     assert!(matches!(
         Store::open(dir.path()),
         Err(StoreError::SchemaVersion { found: 7, .. })

@@ -328,7 +328,31 @@ fn sample_surface(mesh: &SurfaceMesh, spacing: f64) -> Result<SurfaceSamples, Co
             "more than {MAX_SURFACE_POINTS} surface points at spacing {spacing} m"
         ))
     };
+    // Count first, allocate after: a mesh in the wrong unit (a 100 mm cube written in
+    // millimetres reads as 100 m) asks for billions of points from one triangle, so the cap
+    // must hold before any point is pushed, not once per triangle.
     let mut edges = std::collections::HashSet::new();
+    let mut total = pos.len() as f64;
+    for t in &mesh.triangles {
+        let p3 = [pos[t[0] as usize], pos[t[1] as usize], pos[t[2] as usize]];
+        let mut longest: f64 = 0.0;
+        for e in 0..3 {
+            let (i, j) = (t[e], t[(e + 1) % 3]);
+            let len = (p3[(e + 1) % 3] - p3[e]).norm();
+            longest = longest.max(len);
+            if edges.insert((i.min(j), i.max(j))) {
+                total += ((len / spacing).ceil() - 1.0).max(0.0);
+            }
+        }
+        let n = (longest / spacing).ceil();
+        total += ((n - 1.0) * (n - 2.0) / 2.0).max(0.0);
+        if !total.is_finite() || total > MAX_SURFACE_POINTS as f64 {
+            return Err(too_many());
+        }
+    }
+    points.reserve(total as usize - pos.len());
+    normals.reserve(total as usize - pos.len());
+    edges.clear();
     for (f, t) in mesh.triangles.iter().enumerate() {
         let fnormal = unit_or(mesh.face_normal(f), Vector3::z());
         for e in 0..3 {
@@ -369,9 +393,6 @@ fn sample_surface(mesh: &SurfaceMesh, spacing: f64) -> Result<SurfaceSamples, Co
                     fnormal,
                 ));
             }
-        }
-        if points.len() > MAX_SURFACE_POINTS {
-            return Err(too_many());
         }
     }
     Ok((points, normals))

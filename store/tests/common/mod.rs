@@ -166,3 +166,28 @@ pub fn build_sample(dir: &std::path::Path) -> u64 {
     }
     w.commit(&metadata()).unwrap()
 }
+
+/// Flips one byte of the record at `key` in `tree` of generation `g`, in its file.
+pub fn flip(dir: &std::path::Path, g: u64, tree: &str, key: &[u8], at: usize) {
+    let path = graspdb_store::gen_file::file_path(dir, g);
+    let f = graspdb_store::gen_file::GenFile::read(&path).unwrap();
+    let span = f.record_span(tree, key).expect("record exists");
+    flip_at(dir, g, span.start + at % span.len());
+}
+
+/// Flips one byte of generation `g`'s file at `offset`.
+pub fn flip_at(dir: &std::path::Path, g: u64, offset: usize) {
+    let path = graspdb_store::gen_file::file_path(dir, g);
+    let mut bytes = std::fs::read(&path).unwrap();
+    bytes[offset] ^= 0x10;
+    std::fs::write(&path, bytes).unwrap();
+}
+
+/// The text of a pointer file.
+pub fn pointer_text(dir: &std::path::Path, generation: u64, schema: u32) -> String {
+    let id = graspdb_store::Store::current_identity(dir)
+        .unwrap()
+        .map(|(id, _)| id)
+        .unwrap_or_else(graspdb_store::StoreId::new_random);
+    format!("generation {generation}\nschema {schema}\nstore {id}\n")
+}
