@@ -111,15 +111,25 @@ fn byte_flip_then_one_object_build_never_loses_grasps() {
             );
             // A build with every input repairs it.
             let out = build(&store, &objects, &[]);
-            assert!(out.status.success(), "seed {seed}: full build: {}", stderr(&out));
+            assert!(
+                out.status.success(),
+                "seed {seed}: full build: {}",
+                stderr(&out)
+            );
             assert_eq!(grasps_by_object(&list_json(&store)), before, "seed {seed}");
             refused += 1;
         }
         let v = graspdb(&["verify", "--store", store.to_str().unwrap()]);
-        assert!(v.status.success(), "seed {seed}: verify after the build: {}", String::from_utf8_lossy(&v.stdout));
+        assert!(
+            v.status.success(),
+            "seed {seed}: verify after the build: {}",
+            String::from_utf8_lossy(&v.stdout)
+        );
         std::fs::remove_dir_all(&store).unwrap();
     }
-    eprintln!("50 flips: {repaired} repaired by the one-object build, {refused} refused then repaired");
+    eprintln!(
+        "50 flips: {repaired} repaired by the one-object build, {refused} refused then repaired"
+    );
 }
 
 /// Guarantee: deleting `CURRENT`, or the generation file it names, loses no intact
@@ -136,9 +146,17 @@ fn deleted_current_or_current_generation_falls_back_to_the_newest_intact() {
     assert!(out.status.success(), "{}", stderr(&out));
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["generation"], 2);
-    assert!(stderr(&out).contains("CURRENT is missing"), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("CURRENT is missing"),
+        "{}",
+        stderr(&out)
+    );
     let out = graspdb(&["verify", "--store", s]);
-    assert_eq!(out.status.code(), Some(1), "verify reports the missing pointer");
+    assert_eq!(
+        out.status.code(),
+        Some(1),
+        "verify reports the missing pointer"
+    );
 
     std::fs::remove_file(graspdb_store::gen_file::file_path(&store, 2)).unwrap();
     let out = graspdb(&["list", "--store", s, "--json"]);
@@ -212,9 +230,21 @@ fn run_readers(store: &Path, service: &str) {
     assert!(out.status.success(), "list: {}", stderr(&out));
     query_json(store, "demo_box");
     let out = graspdb(&["verify", "--store", s]);
-    assert!(out.status.success(), "verify: {}", String::from_utf8_lossy(&out.stdout));
+    assert!(
+        out.status.success(),
+        "verify: {}",
+        String::from_utf8_lossy(&out.stdout)
+    );
     let server = Command::new(env!("CARGO_BIN_EXE_graspdb"))
-        .args(["serve", "--store", s, "--service", service, "--wait", "hybrid"])
+        .args([
+            "serve",
+            "--store",
+            s,
+            "--service",
+            service,
+            "--wait",
+            "hybrid",
+        ])
         .stdout(std::process::Stdio::null())
         .stderr(std::process::Stdio::null())
         .spawn()
@@ -230,13 +260,26 @@ fn run_readers(store: &Path, service: &str) {
     let start = std::time::Instant::now();
     loop {
         let out = graspdb(&[
-            "query", "--store", s, "--object", "demo_box", "--via-service", "--service", service,
-            "--timeout-ms", "500", "--json",
+            "query",
+            "--store",
+            s,
+            "--object",
+            "demo_box",
+            "--via-service",
+            "--service",
+            service,
+            "--timeout-ms",
+            "500",
+            "--json",
         ]);
         if out.status.success() {
             break;
         }
-        assert!(server.0.try_wait().unwrap().is_none(), "serve exited: {}", stderr(&out));
+        assert!(
+            server.0.try_wait().unwrap().is_none(),
+            "serve exited: {}",
+            stderr(&out)
+        );
         assert!(
             start.elapsed().as_secs() < 60,
             "the server never answered: {}",
@@ -318,7 +361,11 @@ fn full_disk_fails_the_build_and_the_store_works_after_space_is_freed() {
 
     std::fs::remove_file(&filler).unwrap();
     let out = build(&store, &objects, &[]);
-    assert!(out.status.success(), "after freeing space: {}", stderr(&out));
+    assert!(
+        out.status.success(),
+        "after freeing space: {}",
+        stderr(&out)
+    );
     assert!(graspdb(&["verify", "--store", store.to_str().unwrap()])
         .status
         .success());

@@ -113,6 +113,9 @@ pub fn parse_file_name(name: &str) -> Option<u64> {
         .ok()
 }
 
+/// tree → key → byte range of the framed record in the file.
+pub(crate) type Index = BTreeMap<&'static str, BTreeMap<Vec<u8>, Range<usize>>>;
+
 /// A record that failed its checksum (or framing) in a generation file.
 #[derive(Debug, Clone, PartialEq, Eq, serde::Serialize)]
 pub struct DamagedRecord {
@@ -131,7 +134,7 @@ pub struct GenFile {
     pub header: Header,
     bytes: Vec<u8>,
     /// tree → key → byte range of the framed record.
-    pub(crate) trees: BTreeMap<&'static str, BTreeMap<Vec<u8>, Range<usize>>>,
+    pub(crate) trees: Index,
     /// Records that failed verification (their ranges stay in `trees`; decoding them fails).
     pub damaged: Vec<DamagedRecord>,
     /// Notes on a damaged header or index copy that the other copy replaced.
@@ -354,12 +357,15 @@ fn parse_index(
     b: &[u8],
     records_end: usize,
     count: u64,
-) -> Result<BTreeMap<&'static str, BTreeMap<Vec<u8>, Range<usize>>>, String> {
-    let mut out: BTreeMap<&'static str, BTreeMap<Vec<u8>, Range<usize>>> = BTreeMap::new();
+) -> Result<Index, String> {
+    let mut out = Index::new();
     let mut i = 0usize;
     let mut n = 0u64;
     let take = |i: &mut usize, k: usize| -> Result<&[u8], String> {
-        let end = i.checked_add(k).filter(|&e| e <= b.len()).ok_or("entry runs past the index")?;
+        let end = i
+            .checked_add(k)
+            .filter(|&e| e <= b.len())
+            .ok_or("entry runs past the index")?;
         let s = &b[*i..end];
         *i = end;
         Ok(s)
@@ -373,7 +379,10 @@ fn parse_index(
         let len = u64::from_le_bytes(take(&mut i, 8)?.try_into().map_err(|_| "length")?);
         let end = off.checked_add(len).ok_or("record range overflows")?;
         if off < HEADER_LEN as u64 || end > records_end as u64 {
-            return Err(format!("record {} lies outside the records", keys::display(&key)));
+            return Err(format!(
+                "record {} lies outside the records",
+                keys::display(&key)
+            ));
         }
         out.entry(tree)
             .or_default()

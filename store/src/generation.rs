@@ -140,7 +140,11 @@ pub fn list_generations(dir: &Path) -> Result<Vec<u64>, StoreError> {
     };
     for entry in entries {
         let entry = entry.map_err(|e| StoreError::io(&gdir, e))?;
-        if let Some(n) = entry.file_name().to_str().and_then(gen_file::parse_file_name) {
+        if let Some(n) = entry
+            .file_name()
+            .to_str()
+            .and_then(gen_file::parse_file_name)
+        {
             out.push(n);
         }
     }
@@ -177,8 +181,8 @@ pub fn prune(dir: &Path, current: u64, keep: usize) -> Result<Vec<u64>, StoreErr
         if g == current {
             continue;
         }
-        let intact = g < current
-            && GenFile::read(&gen_file::file_path(dir, g)).is_ok_and(|f| f.intact());
+        let intact =
+            g < current && GenFile::read(&gen_file::file_path(dir, g)).is_ok_and(|f| f.intact());
         if intact && kept < keep.max(1) {
             kept += 1;
             continue;

@@ -56,7 +56,8 @@ fn check_cover(
     if let Some((p, _)) = metas.iter().find(|(_, m)| m.shard.is_none()) {
         return Err(refuse(
             p,
-            "was built without --shard, the others with it: merge shards of one sharded build".into(),
+            "was built without --shard, the others with it: merge shards of one sharded build"
+                .into(),
         ));
     }
     let mut seen: std::collections::BTreeMap<u32, &Path> = Default::default();
@@ -75,7 +76,10 @@ fn check_cover(
         if let Some(first) = seen.insert(i, p) {
             return Err(refuse(
                 p,
-                format!("is shard {i}/{n}, and so is {} (a shard given twice)", first.display()),
+                format!(
+                    "is shard {i}/{n}, and so is {} (a shard given twice)",
+                    first.display()
+                ),
             ));
         }
     }
@@ -124,7 +128,10 @@ pub fn merge_with(
         Ok(None) | Err(StoreError::NotFound { .. }) => {}
         Err(e) => return Err(e),
     }
-    if !crate::generation::list_generations(into).unwrap_or_default().is_empty() {
+    if !crate::generation::list_generations(into)
+        .unwrap_or_default()
+        .is_empty()
+    {
         return Err(refuse(
             into,
             "holds generation files: merge into an empty or new directory".into(),
@@ -144,10 +151,14 @@ pub fn merge_with(
                 format!("is not intact ({note}): repair it with `graspdb build` first"),
             ));
         }
-        if let Some((first, _)) = metas.iter().find(|(p, _): &&(PathBuf, BuildMetadata)| {
-            p.canonicalize().is_ok_and(|c| c == canon)
-        }) {
-            return Err(refuse(s, format!("is given twice (as {})", first.display())));
+        if let Some((first, _)) = metas
+            .iter()
+            .find(|(p, _): &&(PathBuf, BuildMetadata)| p.canonicalize().is_ok_and(|c| c == canon))
+        {
+            return Err(refuse(
+                s,
+                format!("is given twice (as {})", first.display()),
+            ));
         }
         metas.push((s.clone(), store.metadata()?));
         stores.push(store);

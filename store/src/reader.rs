@@ -56,9 +56,7 @@ pub(crate) fn choose(dir: &Path) -> Result<(GenFile, Option<String>), StoreError
 /// What a writer starts from: the same order as [`choose`], but the first generation whose
 /// structure is readable, damaged records and all (the writer repairs them record by record;
 /// an older intact generation may lack what the newest one added).
-pub(crate) fn choose_newest_readable(
-    dir: &Path,
-) -> Result<(GenFile, Option<String>), StoreError> {
+pub(crate) fn choose_newest_readable(dir: &Path) -> Result<(GenFile, Option<String>), StoreError> {
     choose_by(dir, false)
 }
 
@@ -100,7 +98,10 @@ fn choose_once(dir: &Path, intact_only: bool) -> Result<(GenFile, Option<String>
         }
     }
     let problems = if pointer.is_none() && !generation::list_generations(dir)?.is_empty() {
-        vec![format!("{} is missing", dir.join(generation::CURRENT).display())]
+        vec![format!(
+            "{} is missing",
+            dir.join(generation::CURRENT).display()
+        )]
     } else {
         Vec::new()
     };
@@ -128,13 +129,24 @@ fn choose_from(
     }
     // CURRENT's generation first, then older ones newest first, then unpublished newer ones.
     let mut order: Vec<u64> = current.into_iter().collect();
-    order.extend(gens.iter().rev().filter(|&&g| current.is_none_or(|c| g < c)));
-    order.extend(gens.iter().rev().filter(|&&g| current.is_some_and(|c| g > c)));
+    order.extend(
+        gens.iter()
+            .rev()
+            .filter(|&&g| current.is_none_or(|c| g < c)),
+    );
+    order.extend(
+        gens.iter()
+            .rev()
+            .filter(|&&g| current.is_some_and(|c| g > c)),
+    );
     let mut damaged: Option<GenFile> = None;
     for g in order {
         let path = gen_file::file_path(dir, g);
         if !path.exists() {
-            problems.push(format!("generation {g} (named by CURRENT) has no file {}", path.display()));
+            problems.push(format!(
+                "generation {g} (named by CURRENT) has no file {}",
+                path.display()
+            ));
             continue;
         }
         match GenFile::read(&path) {

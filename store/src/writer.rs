@@ -473,7 +473,9 @@ impl StoreWriter {
             let _ = std::fs::remove_file(&file);
         };
         match GenFile::read(&file) {
-            Ok(f) if f.intact() && f.generation() == self.generation && f.header.records == count => {}
+            Ok(f)
+                if f.intact() && f.generation() == self.generation && f.header.records == count => {
+            }
             Ok(f) => {
                 remove_file();
                 return Err(StoreError::Unreadable {

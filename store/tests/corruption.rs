@@ -42,7 +42,12 @@ fn damaged_header_and_moved_record_are_detected() {
     // A valid record framed under another key fails: the checksum covers the key.
     let bytes = record::encode("hands", &keys::name("sah"), &hand("sah")).unwrap();
     assert!(matches!(
-        record::verify("hands", &keys::name("other"), &bytes, std::path::Path::new("x")),
+        record::verify(
+            "hands",
+            &keys::name("other"),
+            &bytes,
+            std::path::Path::new("x")
+        ),
         Err(StoreError::Corrupt { .. })
     ));
 }
@@ -84,9 +89,19 @@ fn damaged_object_is_taken_from_an_older_generation_where_it_is_the_same() {
     let g = build_sample(dir.path());
     assert_eq!(g, 2);
     let before = Store::open(dir.path()).unwrap().content().unwrap();
-    flip(dir.path(), g, "object_patches", &keys::object_sample("mug", 1), 20);
+    flip(
+        dir.path(),
+        g,
+        "object_patches",
+        &keys::object_sample("mug", 1),
+        20,
+    );
     let s = Store::open(dir.path()).unwrap();
-    assert_eq!(s.generation(), 1, "readers fall back to the intact generation");
+    assert_eq!(
+        s.generation(),
+        1,
+        "readers fall back to the intact generation"
+    );
     assert!(s.fallback_note().unwrap().contains("generation 2"));
     let w = StoreWriter::begin(dir.path()).unwrap();
     assert_eq!(w.dropped_corrupt(), 1);
@@ -104,7 +119,10 @@ fn one_flipped_byte_anywhere_damages_at_most_one_record() {
     let path = graspdb_store::gen_file::file_path(dir.path(), g);
     let len = std::fs::metadata(&path).unwrap().len() as usize;
     let clean = std::fs::read(&path).unwrap();
-    for off in (0..len).step_by((len / 400).max(1)).chain([0, 8, 71, len - 1, len - 72]) {
+    for off in (0..len)
+        .step_by((len / 400).max(1))
+        .chain([0, 8, 71, len - 1, len - 72])
+    {
         std::fs::write(&path, &clean).unwrap();
         flip_at(dir.path(), g, off);
         let f = graspdb_store::gen_file::GenFile::read(&path)

@@ -22,7 +22,11 @@ fn uncommitted_generation_is_invisible_and_cleaned_up() {
     assert_eq!(s.generation(), 1);
     assert_eq!(s.objects().unwrap().len(), 2);
     let w = StoreWriter::begin(dir.path()).unwrap();
-    assert_eq!(w.generation(), 2, "nothing of the killed build was published");
+    assert_eq!(
+        w.generation(),
+        2,
+        "nothing of the killed build was published"
+    );
     assert_eq!(w.object_names().unwrap(), vec!["box", "mug"]);
     w.abort().unwrap();
     assert_eq!(generation::list_generations(dir.path()).unwrap(), vec![1]);
@@ -81,7 +85,10 @@ fn pointer_to_a_missing_generation_falls_back_to_the_newest_intact_one() {
     assert_eq!(Store::open(dir.path()).unwrap().generation(), 1);
     // The next build publishes generation 2 and keeps 1.
     assert_eq!(build_sample(dir.path()), 2);
-    assert_eq!(generation::list_generations(dir.path()).unwrap(), vec![1, 2]);
+    assert_eq!(
+        generation::list_generations(dir.path()).unwrap(),
+        vec![1, 2]
+    );
 }
 
 #[test]
@@ -98,13 +105,19 @@ fn truncated_generation_file_is_damage_not_an_empty_store() {
         .set_len(len / 2)
         .unwrap();
     let e = graspdb_store::gen_file::GenFile::read(&path).unwrap_err();
-    assert!(matches!(e, graspdb_store::StoreError::Unreadable { .. }), "{e}");
+    assert!(
+        matches!(e, graspdb_store::StoreError::Unreadable { .. }),
+        "{e}"
+    );
     let s = Store::open(dir.path()).unwrap();
     assert_eq!(s.generation(), 1);
     assert_eq!(s.objects().unwrap().len(), 2);
     // The writer starts from generation 1 and publishes 3; the unreadable 2 is pruned.
     assert_eq!(build_sample(dir.path()), 3);
-    assert_eq!(generation::list_generations(dir.path()).unwrap(), vec![1, 3]);
+    assert_eq!(
+        generation::list_generations(dir.path()).unwrap(),
+        vec![1, 3]
+    );
 }
 
 #[test]
