@@ -183,13 +183,26 @@ fn shards_partition_objects_and_merge_equals_a_single_build() {
     assert_eq!(a.content().unwrap(), b.content().unwrap());
     assert_eq!(b.metadata().unwrap().shard, None);
     assert_eq!(b.metadata().unwrap().hands, a.metadata().unwrap().hands);
-    // A shard merged twice conflicts with nothing; mismatched parameters are refused.
+    // A shard given twice, a missing shard and mismatched parameters are refused.
+    let twice = graspdb_store::merge(
+        &t.path().join("twice"),
+        &[shard_dirs[0].clone(), shard_dirs[0].clone()],
+    )
+    .unwrap_err();
+    assert!(twice.to_string().contains("given twice"), "{twice}");
+    let missing = graspdb_store::merge(&t.path().join("missing"), &shard_dirs[..2]).unwrap_err();
+    assert!(missing.to_string().contains("2/3"), "{missing}");
     let mut o = options(&t.path().join("other"), &objects, &hand);
     o.params.sampling.samples = 10;
+    o.shard = Some(Shard { index: 1, count: 3 });
     run_build(&o, &CountingStages::default()).unwrap();
     let e = graspdb_store::merge(
         &t.path().join("bad"),
-        &[shard_dirs[0].clone(), t.path().join("other")],
+        &[
+            shard_dirs[0].clone(),
+            t.path().join("other"),
+            shard_dirs[2].clone(),
+        ],
     )
     .unwrap_err();
     assert!(e.to_string().contains("parameters"), "{e}");

@@ -353,11 +353,7 @@ impl GenFile {
     }
 }
 
-fn parse_index(
-    b: &[u8],
-    records_end: usize,
-    count: u64,
-) -> Result<Index, String> {
+fn parse_index(b: &[u8], records_end: usize, count: u64) -> Result<Index, String> {
     let mut out = Index::new();
     let mut i = 0usize;
     let mut n = 0u64;
