@@ -370,3 +370,80 @@ fn full_disk_fails_the_build_and_the_store_works_after_space_is_freed() {
         .status
         .success());
 }
+
+/// Guarantee: one server per service. A second `serve` on a live service name is refused,
+/// naming the store the first serves; a store deleted and built again (generation 1 again, a
+/// new store identity) is reloaded by the running server.
+#[test]
+fn second_serve_is_refused_and_a_recreated_store_is_reloaded() {
+    let t = tempfile::tempdir().unwrap();
+    let (store, objects) = built_store(t.path(), "served", 1);
+    let (other, _) = built_store(t.path(), "other", 1);
+    let service = format!("graspdb-owner-{}", std::process::id());
+    let log = t.path().join("serve.log");
+    let first = Command::new(env!("CARGO_BIN_EXE_graspdb"))
+        .args(["--log", "graspdb_query=info", "serve", "--store"])
+        .arg(&store)
+        .args(["--service", &service, "--wait", "hybrid", "--poll-ms", "50"])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::fs::File::create(&log).unwrap())
+        .spawn()
+        .unwrap();
+    struct Kill(std::process::Child);
+    impl Drop for Kill {
+        fn drop(&mut self) {
+            let _ = self.0.kill();
+            let _ = self.0.wait();
+        }
+    }
+    let _first = Kill(first);
+    let wait_for = |what: &str| {
+        let start = std::time::Instant::now();
+        loop {
+            let text = std::fs::read_to_string(&log).unwrap_or_default();
+            if text.contains(what) {
+                return text;
+            }
+            assert!(
+                start.elapsed().as_secs() < 60,
+                "never logged {what:?}: {text}"
+            );
+            std::thread::sleep(std::time::Duration::from_millis(50));
+        }
+    };
+    wait_for("grasps of generation 1");
+
+    let out = Command::new(env!("CARGO_BIN_EXE_graspdb"))
+        .args(["serve", "--store"])
+        .arg(&other)
+        .args(["--service", &service])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
+    let e = stderr(&out);
+    assert!(e.contains("already served"), "{e}");
+    assert!(
+        e.contains(&store.canonicalize().unwrap().display().to_string()),
+        "names the store served: {e}"
+    );
+
+    // Recreated: deleted and built again, so it is at generation 1 again.
+    let before = wait_for("grasps of generation 1")
+        .matches("serving a new index")
+        .count();
+    std::fs::remove_dir_all(&store).unwrap();
+    let out = build(&store, &objects, &[]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let start = std::time::Instant::now();
+    loop {
+        let text = std::fs::read_to_string(&log).unwrap();
+        if text.matches("serving a new index").count() > before {
+            break;
+        }
+        assert!(
+            start.elapsed().as_secs() < 60,
+            "the recreated store was never reloaded: {text}"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+}

@@ -7,6 +7,7 @@
 pub mod answer;
 pub mod bench;
 pub mod index;
+pub mod owner;
 pub mod server;
 pub mod shutdown;
 pub mod source;

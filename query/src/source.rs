@@ -17,10 +17,26 @@ use std::time::Duration;
 #[error("{0}")]
 pub struct SourceError(pub String);
 
+/// What a source is at: its store identity (a UUID; all zero when the source has none) and
+/// generation. A store deleted and built again restarts at generation 1 with a new identity, so
+/// comparing both (not the generation alone) is what makes a server reload it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct SourceIdentity {
+    pub store: [u8; 16],
+    pub generation: u64,
+}
+
 /// A readable grasp source (a store directory, or anything else).
 pub trait IndexSource: Send + 'static {
     /// The current generation id, cheaply (no records read); `None` when there is none yet.
     fn current_generation(&self) -> Result<Option<u64>, SourceError>;
+    /// The current identity, cheaply; by default the generation with no store identity.
+    fn current_identity(&self) -> Result<Option<SourceIdentity>, SourceError> {
+        Ok(self.current_generation()?.map(|generation| SourceIdentity {
+            store: [0; 16],
+            generation,
+        }))
+    }
     /// Everything the index needs, from the current generation.
     fn load(&self) -> Result<IndexInput, SourceError>;
 }
@@ -57,7 +73,7 @@ pub fn lower_thread_priority() -> bool {
 /// The thread ends when `stop` is set or the server side of the channel is gone.
 pub fn spawn_reloader<S: IndexSource>(
     source: S,
-    initial: Option<u64>,
+    initial: Option<SourceIdentity>,
     interval: Duration,
     updates: Sender<Arc<GraspIndex>>,
     stop: Arc<AtomicBool>,
@@ -67,10 +83,10 @@ pub fn spawn_reloader<S: IndexSource>(
         .spawn(move || {
             lower_thread_priority();
             let mut served = initial;
-            let mut failed: Option<u64> = None;
+            let mut failed: Option<SourceIdentity> = None;
             while !stop.load(Ordering::Relaxed) {
                 std::thread::sleep(interval);
-                let current = match source.current_generation() {
+                let current = match source.current_identity() {
                     Ok(g) => g,
                     Err(e) => {
                         tracing::warn!("reading the current generation: {e}");
@@ -82,11 +98,11 @@ pub fn spawn_reloader<S: IndexSource>(
                 }
                 match build_index(&source) {
                     Ok(ix) => {
-                        let generation = ix.generation();
                         if updates.send(Arc::new(ix)).is_err() {
                             return;
                         }
-                        served = Some(generation);
+                        // What was current when the load began (a newer one reloads next tick).
+                        served = current;
                         failed = None;
                     }
                     Err(e) => {
@@ -167,6 +183,15 @@ impl IndexSource for StoreSource {
     fn current_generation(&self) -> Result<Option<u64>, SourceError> {
         graspdb_store::Store::current_generation_id(&self.dir)
             .map_err(|e| SourceError(e.to_string()))
+    }
+
+    fn current_identity(&self) -> Result<Option<SourceIdentity>, SourceError> {
+        Ok(graspdb_store::Store::current_identity(&self.dir)
+            .map_err(|e| SourceError(e.to_string()))?
+            .map(|(id, generation)| SourceIdentity {
+                store: id.0,
+                generation,
+            }))
     }
 
     fn load(&self) -> Result<IndexInput, SourceError> {

@@ -41,8 +41,8 @@ pub struct Args {
     /// Preshapes to build (default: all of each hand).
     #[arg(long)]
     preshape: Vec<String>,
-    /// Samples per object (m).
-    #[arg(long)]
+    /// Samples per object (m), at least 1.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
     samples: Option<u32>,
     /// Contact distance (m): object points within this radial distance of a hand body are
     /// contacts. Default: the build parameters' (the paper's 6 mm). Recorded in the store's
@@ -71,6 +71,33 @@ pub struct Args {
     /// "units_skipped", "grasps", "stable", "failed": [{"file", "reason"}], "wall_seconds"}.
     #[arg(long)]
     json: bool,
+    /// Unit of the mesh files' coordinates (mm, cm, m, in); ignored with --longest-side.
+    #[arg(long, value_enum, default_value_t = Unit::M)]
+    unit: Unit,
+    /// Input files larger than this are refused (MiB).
+    #[arg(long, value_name = "MIB", default_value_t = 512)]
+    max_input_mib: u64,
+}
+
+/// A length unit of mesh coordinates.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Unit {
+    Mm,
+    Cm,
+    M,
+    In,
+}
+
+impl Unit {
+    /// Metres per unit.
+    pub fn metres(self) -> f64 {
+        match self {
+            Unit::Mm => 0.001,
+            Unit::Cm => 0.01,
+            Unit::M => 1.0,
+            Unit::In => 0.0254,
+        }
+    }
 }
 
 pub fn run(a: Args) -> anyhow::Result<ExitCode> {
@@ -111,6 +138,8 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         shard: a.shard,
         keep: a.keep,
         checkpoint_every: a.checkpoint_every,
+        unit: a.unit.metres(),
+        max_input_bytes: a.max_input_mib.saturating_mul(1024 * 1024),
     };
     let progress = TerminalProgress::default();
     let build = || run_build_reporting(&opts, &GeometryStages, &progress);

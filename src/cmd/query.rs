@@ -94,7 +94,7 @@ pub struct Args {
     #[arg(long, default_value_t = 1, requires = "via_service")]
     repeat: u64,
     /// With --via-service: give up on a reply after this many milliseconds.
-    #[arg(long, default_value_t = 2000, requires = "via_service")]
+    #[arg(long, default_value_t = 2000, requires = "via_service", value_parser = clap::value_parser!(u64).range(1..))]
     timeout_ms: u64,
 }
 

@@ -3,7 +3,7 @@
 
 use anyhow::Context;
 use graspdb_client::WaitMode;
-use graspdb_query::source::{build_index, spawn_reloader, StoreSource};
+use graspdb_query::source::{build_index, spawn_reloader, SourceIdentity, StoreSource};
 use graspdb_query::{QueryServer, ServerOptions};
 use graspdb_store::{Store, StoreError};
 use std::path::PathBuf;
@@ -38,13 +38,24 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     // A store that is missing or of another schema version is refused up front, with the
     // store's own message; an existing store with no finished build yet is served as
     // "not ready" until its first generation appears.
+    // One server per service name: a second one is refused, naming the store the first serves.
+    let _owner = match graspdb_query::owner::ServiceOwner::claim(&args.service, &args.store) {
+        Ok(o) => o,
+        Err(e) => {
+            eprintln!("graspdb serve: {e}");
+            return Ok(ExitCode::FAILURE);
+        }
+    };
     let source = StoreSource::new(&args.store);
     let (index, generation) = match Store::open(&args.store) {
-        Ok(_) => {
+        Ok(store) => {
             let ix = build_index(&source)
                 .with_context(|| format!("loading the store {}", args.store.display()))?;
-            let g = ix.generation();
-            (Some(Arc::new(ix)), Some(g))
+            let identity = SourceIdentity {
+                store: store.store_id().0,
+                generation: ix.generation(),
+            };
+            (Some(Arc::new(ix)), Some(identity))
         }
         Err(StoreError::NoGeneration { .. }) => {
             eprintln!(
@@ -55,7 +66,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         }
         Err(e) => {
             eprintln!("graspdb serve: cannot serve {}: {e}", args.store.display());
-            return Ok(ExitCode::from(2));
+            return Ok(ExitCode::FAILURE);
         }
     };
     let grasps = index.as_ref().map_or(0, |ix| ix.len());
@@ -85,7 +96,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             .context("installing the SIGINT/SIGTERM handler")?;
     eprintln!(
         "graspdb serve: {grasps} grasps of generation {} on `{}` (wait: {})",
-        generation.map_or("-".to_string(), |g| g.to_string()),
+        generation.map_or("-".to_string(), |g| g.generation.to_string()),
         args.service,
         args.wait
     );

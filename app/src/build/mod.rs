@@ -79,7 +79,15 @@ pub struct BuildOptions {
     /// Commit a generation after every this many objects (in input order), so that a build
     /// killed late resumes from the last checkpoint; `None` or 0: commit only at the end.
     pub checkpoint_every: Option<usize>,
+    /// Metres per unit of the mesh files' coordinates (`--unit`: mm = 0.001, cm = 0.01, m = 1,
+    /// in = 0.0254), applied before a manifest `scale`; ignored with a longest side.
+    pub unit: f64,
+    /// Input files larger than this are refused (bytes).
+    pub max_input_bytes: u64,
 }
+
+/// The default [`BuildOptions::max_input_bytes`]: 512 MiB.
+pub const DEFAULT_MAX_INPUT_BYTES: u64 = 512 * 1024 * 1024;
 
 /// What a build did (`build --json` prints it).
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
@@ -222,6 +230,18 @@ struct Ctx<'a> {
     timings: &'a Timings,
     grasps: &'a AtomicU64,
     stable: &'a AtomicU64,
+    max_input_bytes: u64,
+}
+
+/// A multi-line message (a parser's, with its context lines) folded into one line, so that
+/// each `failed:` record is one line.
+fn one_line(reason: &str) -> String {
+    let parts: Vec<&str> = reason
+        .lines()
+        .map(str::trim)
+        .filter(|l| !l.is_empty())
+        .collect();
+    parts.join("; ")
 }
 
 fn build_object(
@@ -234,10 +254,26 @@ fn build_object(
     let fail = |reason: String| {
         Ok(ObjectOutcome::Failed(FailedInput {
             file: file.display().to_string(),
-            reason,
+            reason: one_line(&reason),
         }))
     };
     let t = Instant::now();
+    // A FIFO or device named `*.obj` would block the read forever (holding the writer lock),
+    // and a huge file would be read whole: both are refused before opening.
+    match std::fs::metadata(file) {
+        Ok(m) if !m.is_file() => {
+            return fail("not a regular file (a FIFO, device or socket): refused".to_string())
+        }
+        Ok(m) if m.len() > ctx.max_input_bytes => {
+            return fail(format!(
+                "{} bytes, over the input size limit of {} bytes",
+                m.len(),
+                ctx.max_input_bytes
+            ))
+        }
+        Ok(_) => {}
+        Err(e) => return fail(format!("cannot read: {e}")),
+    }
     let bytes = match std::fs::read(file) {
         Ok(b) => b,
         Err(e) => return fail(format!("cannot read: {e}")),
@@ -530,6 +566,27 @@ pub fn run_build_reporting(
             None => {}
         }
     }
+    // A hand none of whose preshapes can be meshed fails the build before anything is
+    // committed (it used to be stored, replacing the good hand, and poison later builds).
+    for hj in &hands {
+        if !hj.preshapes.is_empty()
+            && !hj
+                .preshapes
+                .iter()
+                .any(|p| patches.contains_key(&(hj.model.name.clone(), p.clone())))
+        {
+            let why = failed
+                .iter()
+                .find(|f| f.file.starts_with(&format!("hand {}, ", hj.model.name)))
+                .map_or(String::new(), |f| f.reason.clone());
+            return Err(BuildError::Hand {
+                path: PathBuf::from(&hj.model.name),
+                reason: format!(
+                    "no preshape of this hand can be meshed ({why}); nothing was published"
+                ),
+            });
+        }
+    }
     for hj in &hands {
         writer.put_hand(&hj.model)?;
     }
@@ -581,6 +638,17 @@ pub fn run_build_reporting(
                 continue;
             }
         }
+        if name.len() >= graspdb_schema::ipc::NAME_LEN {
+            failed.push(FailedInput {
+                file: file.display().to_string(),
+                reason: format!(
+                    "object name {name:?} is {} bytes, longer than the {} a query request can carry: rename the file",
+                    name.len(),
+                    graspdb_schema::ipc::NAME_LEN - 1
+                ),
+            });
+            continue;
+        }
         if let Some(first) = seen.insert(name.clone(), file.clone()) {
             failed.push(FailedInput {
                 file: file.display().to_string(),
@@ -593,9 +661,9 @@ pub fn run_build_reporting(
         }
         let o = found.options.get(&name).cloned().unwrap_or_default();
         let scale = match (o.scale, o.longest_side, opts.longest_side) {
-            (Some(f), _, _) => ScaleSpec::Factor(f),
+            (Some(f), _, _) => ScaleSpec::Factor(f * opts.unit),
             (None, Some(l), _) | (None, None, Some(l)) => ScaleSpec::LongestSide(l),
-            (None, None, None) => ScaleSpec::Factor(1.0),
+            (None, None, None) => ScaleSpec::Factor(opts.unit),
         };
         let friction = o.friction.unwrap_or(opts.params.stability.friction);
         work.push((file.clone(), name, scale, friction));
@@ -645,6 +713,7 @@ pub fn run_build_reporting(
             timings: &timings,
             grasps: &grasps,
             stable: &stable,
+            max_input_bytes: opts.max_input_bytes,
         };
         let outcomes: Vec<Result<ObjectOutcome, StoreError>> = part
             .par_iter()

@@ -268,5 +268,7 @@ pub fn options(store: &Path, objects: &Path, hand: &Path) -> graspdb_app::build:
         shard: None,
         keep: 2,
         checkpoint_every: None,
+        unit: 1.0,
+        max_input_bytes: graspdb_app::build::DEFAULT_MAX_INPUT_BYTES,
     }
 }
