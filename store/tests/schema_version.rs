@@ -49,19 +49,21 @@ fn generation_of_another_version_is_refused() {
 
 #[test]
 fn record_of_another_version_with_valid_checksum_is_a_version_error() {
-    // Re-frame a payload as version 2 with a correct checksum (what a newer graspdb would
+    // Re-frame a payload as the next version with a correct checksum (what a newer graspdb would
     // write): it must not be taken for corruption, nor decoded as this version's type.
     let key = keys::name("sah");
     let bytes = graspdb_store::record::encode("hands", &key, &hand("sah")).unwrap();
     let payload = &bytes[12..];
+    // One above this build's version (a literal went stale when the schema moved to 2).
+    let newer = SCHEMA_VERSION + 1;
     let mut h = crc32fast::Hasher::new();
     h.update(b"hands");
     h.update(&[0]);
     h.update(&key);
-    h.update(&2u32.to_le_bytes());
+    h.update(&newer.to_le_bytes());
     h.update(payload);
     let mut v2 = b"GDBR".to_vec();
-    v2.extend_from_slice(&2u32.to_le_bytes());
+    v2.extend_from_slice(&newer.to_le_bytes());
     v2.extend_from_slice(&h.finalize().to_le_bytes());
     v2.extend_from_slice(payload);
     let r = graspdb_store::record::decode::<graspdb_schema::HandModel>(
@@ -70,5 +72,5 @@ fn record_of_another_version_with_valid_checksum_is_a_version_error() {
         &v2,
         std::path::Path::new("gen-1"),
     );
-    assert!(matches!(r, Err(StoreError::SchemaVersion { found: 2, .. })));
+    assert!(matches!(r, Err(StoreError::SchemaVersion { found, .. }) if found == newer));
 }
