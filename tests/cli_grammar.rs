@@ -273,6 +273,18 @@ fn closed_stdout_is_a_quiet_exit_for_every_command() {
             {"point":[0,1,0],"normal":[0,1,0]},{"point":[0,-1,0],"normal":[0,-1,0]}]"#,
     )
     .unwrap();
+    let urdf = dir.path().join("jaw.urdf");
+    std::fs::write(
+        &urdf,
+        r#"<robot name="jaw">
+  <link name="palm"><collision><geometry><box size="0.08 0.08 0.02"/></geometry></collision></link>
+  <link name="finger"><collision><origin xyz="0 0 0.03"/><geometry><box size="0.02 0.02 0.06"/></geometry></collision></link>
+  <joint name="j1" type="revolute"><parent link="palm"/><child link="finger"/><origin xyz="0.03 0 0.01"/>
+    <axis xyz="0 1 0"/><limit lower="0" upper="1.5" effort="1" velocity="1"/></joint>
+</robot>"#,
+    )
+    .unwrap();
+    let imported = dir.path().join("jaw.toml");
     let built = dir.path().join("built");
     let merged = dir.path().join("merged");
     let ply = dir.path().join("hand.ply");
@@ -339,6 +351,21 @@ fn closed_stdout_is_a_quiet_exit_for_every_command() {
             "--into",
             merged.to_str().unwrap(),
             built.to_str().unwrap(),
+        ],
+        vec![
+            "hand-import",
+            "--urdf",
+            urdf.to_str().unwrap(),
+            "--out",
+            imported.to_str().unwrap(),
+        ],
+        vec![
+            "hand-import",
+            "--urdf",
+            urdf.to_str().unwrap(),
+            "--out",
+            imported.to_str().unwrap(),
+            "--json",
         ],
     ];
     for args in &commands {

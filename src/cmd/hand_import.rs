@@ -2,6 +2,7 @@
 //! superellipsoids and the fit of every link (the importer is
 //! `graspdb_builder::hand::import`).
 
+use crate::out::outln;
 use anyhow::Context;
 use graspdb_builder::hand::import::{self, ImportOptions, Overlay, PackageDirs};
 use std::path::PathBuf;
@@ -72,18 +73,21 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             "notes": hand.notes,
             "fits": hand.fits,
         });
-        println!("{j}");
+        outln!("{j}")?;
     } else {
         for n in &hand.notes {
-            println!("note: {n}");
+            outln!("note: {n}")?;
         }
         for f in &hand.fits {
-            println!(
+            outln!(
                 "fit {}: {} bodies, volume IoU {:.3}, largest surface distance {:.4} m",
-                f.link, f.report.bodies, f.report.volume_iou, f.report.max_surface_distance
-            );
+                f.link,
+                f.report.bodies,
+                f.report.volume_iou,
+                f.report.max_surface_distance
+            )?;
         }
-        println!(
+        outln!(
             "{}: {} links, {} joints, {} preshapes, worst IoU {:.3} -> {}",
             hand.model.name,
             hand.model.links.len(),
@@ -91,7 +95,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             hand.model.preshapes.len(),
             hand.worst_iou(),
             args.out.display()
-        );
+        )?;
     }
     Ok(ExitCode::SUCCESS)
 }
