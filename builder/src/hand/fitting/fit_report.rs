@@ -53,9 +53,9 @@ pub(crate) fn volume_iou(
     let (mut both, mut either) = (0usize, 0usize);
     for _ in 0..n {
         let p = Point3::new(
-            lo.x + (hi.x - lo.x) * rng.unit(),
-            lo.y + (hi.y - lo.y) * rng.unit(),
-            lo.z + (hi.z - lo.z) * rng.unit(),
+            lo.x + (hi.x - lo.x) * rng.next_f64(),
+            lo.y + (hi.y - lo.y) * rng.next_f64(),
+            lo.z + (hi.z - lo.z) * rng.next_f64(),
         );
         let g = link.contains(&p);
         let f = posed.iter().any(|b| b.contains(&p));

@@ -199,11 +199,11 @@ pub(crate) fn sample_triangles<T>(
     }
     (0..n)
         .map(|_| {
-            let target = rng.unit() * total;
+            let target = rng.next_f64() * total;
             let i = cumulative
                 .partition_point(|&c| c <= target)
                 .min(areas.len() - 1);
-            let (mut u, mut v) = (rng.unit(), rng.unit());
+            let (mut u, mut v) = (rng.next_f64(), rng.next_f64());
             if u + v > 1.0 {
                 u = 1.0 - u;
                 v = 1.0 - v;
@@ -227,28 +227,9 @@ pub(crate) fn aabb_of<'a>(
     bounds
 }
 
-/// The splitmix64 stream (Steele, Lea and Flood 2014): deterministic samples for a seed.
-#[derive(Debug, Clone)]
-pub struct SplitMix(u64);
-
-impl SplitMix {
-    pub fn new(seed: u64) -> SplitMix {
-        SplitMix(seed)
-    }
-
-    pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in [0, 1).
-    pub fn unit(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
+/// The deterministic sample stream (SplitMix64) the fitter draws from, shared with the rest
+/// of the builder.
+pub use crate::mesh::primitives::SplitMix64 as SplitMix;
 
 /// The surface of a shape as triangles in the shape frame (primitives tessellated with
 /// [`SEGMENTS`] around).

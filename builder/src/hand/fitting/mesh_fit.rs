@@ -60,7 +60,7 @@ pub(crate) fn fit_mesh_part(
             let q = Vector3::from_fn(|k, _| {
                 let lo = frame.lo[k] - margin[k];
                 let hi = frame.hi[k] + margin[k];
-                lo + (hi - lo) * rng.unit()
+                lo + (hi - lo) * rng.next_f64()
             });
             let p = frame.point(&q);
             (p, part.contains(&p))
