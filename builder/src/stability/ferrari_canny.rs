@@ -146,17 +146,7 @@ fn trivial_epsilon(wrenches: &[Wrench]) -> Result<Option<f64>, StabilityError> {
 /// The starting subset: the extreme wrench along ± each coordinate axis and ± each principal
 /// direction of the wrenches' spread (at most 24 points, usually spanning 6-D).
 fn seed_points(wrenches: &[Wrench]) -> Vec<usize> {
-    let n = wrenches.len() as f64;
-    let mean = wrenches
-        .iter()
-        .fold(Vector6::zeros(), |acc, w| acc + Vector6::from_row_slice(w))
-        / n;
-    let mut cov = Matrix6::zeros();
-    for w in wrenches {
-        let d = Vector6::from_row_slice(w) - mean;
-        cov += d * d.transpose();
-    }
-    let eig = SymmetricEigen::new(cov);
+    let eig = spread(wrenches);
     let mut dirs: Vec<Vector6<f64>> = (0..6).map(|k| Vector6::ith(k, 1.0)).collect();
     dirs.extend(eig.eigenvectors.column_iter().map(|c| c.into_owned()));
     let mut out = Vec::with_capacity(2 * dirs.len());
@@ -241,8 +231,9 @@ fn is_degenerate_input(msg: &str) -> bool {
         .any(|k| msg.contains(k))
 }
 
-/// True when the points' affine hull has dimension < 6.
-fn affine_rank_deficient(wrenches: &[Wrench]) -> bool {
+/// The eigen-decomposition of the wrenches' scatter matrix (their spread about the mean): the
+/// principal directions seed the subset hull, and a vanishing eigenvalue means a flat set.
+fn spread(wrenches: &[Wrench]) -> SymmetricEigen<f64, nalgebra::U6> {
     let n = wrenches.len() as f64;
     let mean = wrenches
         .iter()
@@ -253,7 +244,12 @@ fn affine_rank_deficient(wrenches: &[Wrench]) -> bool {
         let d = Vector6::from_row_slice(w) - mean;
         cov += d * d.transpose();
     }
-    let eig = SymmetricEigen::new(cov);
+    SymmetricEigen::new(cov)
+}
+
+/// True when the points' affine hull has dimension < 6.
+fn affine_rank_deficient(wrenches: &[Wrench]) -> bool {
+    let eig = spread(wrenches);
     let max = eig.eigenvalues.max();
     let min = eig.eigenvalues.min();
     max <= 0.0 || min <= RANK_TOLERANCE * max
