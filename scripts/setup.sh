@@ -29,7 +29,7 @@ if command -v rustup >/dev/null 2>&1; then
   rustup component list --installed 2>/dev/null | grep -q '^rustfmt' || rustup component add rustfmt
   rustup component list --installed 2>/dev/null | grep -q '^clippy' || rustup component add clippy
 fi
-# The single-node Slurm test (tests/slurm_array.rs) is opt-in: with GRASPDB_SLURM_TEST=1 it
+# The single-node Slurm test (tests/it/slurm_array.rs) is opt-in: with GRASPDB_SLURM_TEST=1 it
 # needs Debian's slurm-wlm and munge (and root, for SlurmUser=root).
 if [ "${GRASPDB_SLURM_TEST:-0}" = 1 ]; then
   if ! command -v slurmctld >/dev/null 2>&1 || ! command -v munged >/dev/null 2>&1; then

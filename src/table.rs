@@ -3,7 +3,7 @@
 //! `--object-pose`): translation (m) and rotation quaternion `[qx, qy, qz, qw]`.
 
 use crate::out::outln;
-use graspdb_schema::json::GraspsJson;
+use graspdb_app::json::GraspsJson;
 
 /// Prints the heading line, the zero-grasp reasons when there is no grasp (or no stable one),
 /// and the table.

@@ -3,6 +3,7 @@
 //! The CLI (`src/cmd`) parses flags, calls this crate and prints what it returns; the geometry
 //! lives in `graspdb-builder` (which does no store I/O and prints nothing), the store in
 //! `graspdb-store`. This crate holds what joins them:
+//! * [`bench`]: `bench query`, iceoryx2 in each wait mode beside the Unix-socket baseline;
 //! * [`build`]: the batch build driver over objects × hands × preshapes into a new store
 //!   generation (incremental, sharded, checkpointed), with progress reported through the
 //!   [`build::progress::Progress`] trait that the CLI implements;
@@ -13,9 +14,12 @@
 //! * [`service`]: `query --via-service` without the transport (request, reply join);
 //! * [`show`]: what `export` and `render` draw (store object or mesh, grasps or placements).
 
+pub mod bench;
 pub mod build;
 pub mod input;
+pub mod json;
 pub mod lookup;
+pub mod moveit;
 pub mod plan;
 pub mod service;
 pub mod show;

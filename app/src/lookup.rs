@@ -7,9 +7,9 @@
 //! selects from it, so the store path and the server rank alike by construction.
 
 use crate::input;
+use crate::json::{GraspJson, GraspsJson};
 use graspdb_query::index::{DamagedPair, GraspIndex, IndexInput, LookupError, ObjectInfo, Query};
 use graspdb_schema::ipc;
-use graspdb_schema::json::{GraspJson, GraspsJson};
 use graspdb_schema::{Grasp, HandModel, ObjectRecord, Pose};
 use graspdb_store::{Store, StoreError};
 use nalgebra::{Isometry3, Point3, Quaternion, Translation3, UnitQuaternion, Vector3};

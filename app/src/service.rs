@@ -2,11 +2,11 @@
 //! [`ObjectGrasps`] lookup and a [`Filter`], and the join of the server's reply with the
 //! stored records (the reply carries no contacts or bodies).
 
+use crate::json::GraspJson;
 use crate::lookup::{grasp_json, Filter, ObjectGrasps};
 use graspdb_schema::ipc::{
     self, QueryReply, QueryRequest, Status, FLAG_APPROACH_CONE, FLAG_STABLE_ONLY,
 };
-use graspdb_schema::json::GraspJson;
 use graspdb_schema::Pose;
 use nalgebra::Isometry3;
 

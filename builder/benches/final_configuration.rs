@@ -119,7 +119,7 @@ fn prepare(
 fn objects(kin: &HandKinematics, params: &BuildParameters) -> Vec<Prepared> {
     let mut out = vec![prepare(
         "cylinder",
-        &graspdb_builder::mesh::primitives::cylinder(0.03, 0.16, 72, 48),
+        &graspdb_fixtures::analytic_meshes::cylinder(0.03, 0.16, 72, 48),
         kin,
         params,
     )];
@@ -128,7 +128,7 @@ fn objects(kin: &HandKinematics, params: &BuildParameters) -> Vec<Prepared> {
         .unwrap()
         .mesh;
     out.push(prepare("demo_mug", &mug, kin, params));
-    if let Some(path) = graspdb_builder::testdata::shared_file("meshes/mug_laas_move3d.off") {
+    if let Some(path) = graspdb_fixtures::shared_data::shared_file("meshes/mug_laas_move3d.off") {
         let mut m = graspdb_builder::mesh::io::load_mesh(&path).unwrap().mesh;
         graspdb_builder::mesh::scale::scale_to_longest_side(&mut m, 0.3);
         out.push(prepare("paper_mug", &m, kin, params));

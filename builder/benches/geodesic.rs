@@ -13,11 +13,11 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use graspdb_builder::descriptor::{describe_samples_with, DescriptorParams};
 use graspdb_builder::geodesic::{FastMarching, MeshTopology};
 use graspdb_builder::mesh::io::load_mesh;
-use graspdb_builder::mesh::primitives::torus;
 use graspdb_builder::mesh::sampling::sample_vertices;
 use graspdb_builder::mesh::scale::scale_to_longest_side;
 use graspdb_builder::mesh::SurfaceMesh;
-use graspdb_builder::testdata::shared_file;
+use graspdb_fixtures::analytic_meshes::torus;
+use graspdb_fixtures::shared_data::shared_file;
 
 /// A 30 cm torus (tube radius 5 cm) with 200 × 100 = 20 000 vertices.
 fn object_20k() -> SurfaceMesh {

@@ -9,7 +9,7 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use graspdb_builder::mesh::io::load_mesh;
 use graspdb_builder::mesh::sampling::sample_vertices;
 use graspdb_builder::mesh::SurfaceMesh;
-use graspdb_builder::testdata::shared_file;
+use graspdb_fixtures::shared_data::shared_file;
 use nalgebra::Point3;
 
 /// A UV sphere with about `n_lat · n_lon` vertices (radius 0.15 m).

@@ -18,9 +18,9 @@ use graspdb_builder::descriptor::{
 use graspdb_builder::geodesic::circles::{contour_levels_into, ContourLevel, ContourScratch};
 use graspdb_builder::geodesic::{FastMarching, MeshTopology};
 use graspdb_builder::mesh::io::load_mesh;
-use graspdb_builder::mesh::primitives::torus;
 use graspdb_builder::mesh::sampling::sample_vertices;
 use graspdb_builder::mesh::scale::scale_to_longest_side;
+use graspdb_fixtures::analytic_meshes::torus;
 
 /// CPU nanoseconds from a schedstat file (its first field).
 fn schedstat_ns(path: &str) -> Option<u64> {

@@ -132,7 +132,7 @@ fn main() {
     params.matching.top_candidates = 12;
     run(
         "cylinder",
-        &graspdb_builder::mesh::primitives::cylinder(0.03, 0.16, 72, 48),
+        &graspdb_fixtures::analytic_meshes::cylinder(0.03, 0.16, 72, 48),
         &kin,
         &params,
     );
@@ -141,7 +141,7 @@ fn main() {
         .unwrap()
         .mesh;
     run("demo_mug", &mug, &kin, &params);
-    if let Some(path) = graspdb_builder::testdata::shared_file("meshes/mug_laas_move3d.off") {
+    if let Some(path) = graspdb_fixtures::shared_data::shared_file("meshes/mug_laas_move3d.off") {
         let mut m = graspdb_builder::mesh::io::load_mesh(&path).unwrap().mesh;
         graspdb_builder::mesh::scale::scale_to_longest_side(&mut m, 0.3);
         run("paper_mug", &m, &kin, &params);

@@ -45,7 +45,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let hand_path = std::env::args()
         .nth(1)
         .unwrap_or_else(|| "data/hands/sah.toml".into());
-    let dir = graspdb_builder::testdata::shared_data_dir()
+    let dir = graspdb_fixtures::shared_data::shared_data_dir()
         .ok_or("../shared/data not found (set GRASPDB_SHARED_DATA)")?
         .join("hands/sah_laas_move3d/links");
     let model = HandModel::from_toml_str(&std::fs::read_to_string(&hand_path)?, &hand_path)?;

@@ -79,7 +79,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
     println!("|---|---|---|---|---|---|---|");
     for (file, samples, label) in objects {
-        let Some(mesh_path) = graspdb_builder::testdata::shared_file(&format!("meshes/{file}"))
+        let Some(mesh_path) = graspdb_fixtures::shared_data::shared_file(&format!("meshes/{file}"))
         else {
             continue;
         };

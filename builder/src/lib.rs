@@ -16,6 +16,6 @@ pub mod hand;
 pub mod matching;
 pub mod mesh;
 pub mod pipeline;
+pub mod rng;
 pub mod scene;
 pub mod stability;
-pub mod testdata;

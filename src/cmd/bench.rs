@@ -3,16 +3,11 @@
 //! in the same wait discipline (spin against busy-poll, block and hybrid against blocking).
 
 use crate::out::outln;
-use anyhow::Context;
-use graspdb_client::WaitMode;
-use graspdb_query::bench::{self, LatencyStats, Reload, ReloadStats, Tuning, Window};
-use graspdb_query::source::{build_index, IndexSource, StoreSource};
-use graspdb_query::uds::UdsWait;
-use graspdb_query::GraspIndex;
+use graspdb_app::bench::{run_query_bench, BenchIndex, ModePair, QueryBenchOptions};
+use graspdb_query::bench::{LatencyStats, ReloadStats, Tuning};
 use serde_json::json;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::sync::Arc;
 use std::time::Duration;
 
 #[derive(clap::Subcommand)]
@@ -61,33 +56,6 @@ pub struct QueryArgs {
     json: bool,
 }
 
-/// A server and a client wait mode, written `MODE` (both) or `SERVER/CLIENT`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct ModePair(WaitMode, WaitMode);
-
-impl std::str::FromStr for ModePair {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        match s.split_once('/') {
-            Some((a, b)) => Ok(ModePair(a.parse()?, b.parse()?)),
-            None => {
-                let m: WaitMode = s.parse()?;
-                Ok(ModePair(m, m))
-            }
-        }
-    }
-}
-
-impl std::fmt::Display for ModePair {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        if self.0 == self.1 {
-            write!(f, "{}", self.0)
-        } else {
-            write!(f, "{}/{}", self.0, self.1)
-        }
-    }
-}
-
 fn stats_json(s: &LatencyStats, mode: &str) -> serde_json::Value {
     json!({"clients": s.clients, "p50_us": s.p50_us, "p99_us": s.p99_us, "p999_us": s.p999_us,
            "max_us": s.max_us, "qps": s.qps, "samples": s.samples, "mode": mode})
@@ -108,22 +76,10 @@ fn reload_json(r: &ReloadStats, every: f64) -> serde_json::Value {
 
 pub fn run(cmd: BenchCommand) -> anyhow::Result<ExitCode> {
     let BenchCommand::Query(args) = cmd;
-    let synthetic = args.synthetic.map(|n| n.max(1));
-    let index = match (&args.store, synthetic) {
-        (_, Some(n)) => GraspIndex::build(bench::synthetic_input(n, 200, 7))
-            .context("building the synthetic index")?,
-        (Some(dir), None) => build_index(&StoreSource::new(dir))
-            .with_context(|| format!("loading the store {}", dir.display()))?,
+    let index = match (&args.store, args.synthetic) {
+        (_, Some(n)) => BenchIndex::Synthetic { objects: n },
+        (Some(dir), None) => BenchIndex::Store(dir.clone()),
         (None, None) => anyhow::bail!("give --store DIR or --synthetic N"),
-    };
-    anyhow::ensure!(!args.modes.is_empty(), "--modes: give at least one mode");
-    let index = Arc::new(index);
-    let requests = bench::bench_requests(&index);
-    anyhow::ensure!(!requests.is_empty(), "the store holds no grasps to query");
-    let window = |clients| Window {
-        clients,
-        warmup: Duration::from_millis(500),
-        duration: Duration::from_secs_f64(args.seconds.max(0.1)),
     };
     let defaults = Tuning::default();
     let tuning = Tuning {
@@ -134,81 +90,38 @@ pub fn run(cmd: BenchCommand) -> anyhow::Result<ExitCode> {
             .server_spin_us
             .map_or(defaults.server_spin, Duration::from_micros),
     };
-    let reload = |every: f64| -> Reload {
-        let source: Box<dyn IndexSource> = match (&args.store, synthetic) {
-            (Some(dir), None) => Box::new(StoreSource::new(dir)),
-            (_, n) => Box::new(bench::SyntheticSource::new(n.unwrap_or(1), 200, 7)),
-        };
-        Reload {
-            source,
-            every: Duration::from_secs_f64(every.max(0.01)),
-        }
-    };
-    let pid = std::process::id();
+    let report = run_query_bench(&QueryBenchOptions {
+        index,
+        clients: args.clients.clone(),
+        modes: args.modes.clone(),
+        seconds: args.seconds,
+        tuning,
+        reload_every: args.reload_every,
+    })?;
     let mut results = Vec::new();
-    for (i, &clients) in args.clients.iter().enumerate() {
-        let clients = clients.max(1);
-        let service = |tag: &str| format!("graspdb/bench/{pid}/{i}/{tag}");
-        let mut runs = Vec::new();
-        for &mode in &args.modes {
-            let r = bench::run_iceoryx_with(
-                index.clone(),
-                &service(&mode.to_string().replace('/', "-")),
-                &requests,
-                (mode.0, mode.1),
-                tuning,
-                args.reload_every.map(reload),
-                window(clients),
-            )?;
-            runs.push((mode, r));
-        }
-        // The socket in both disciplines: busy-polling non-blocking recv (spin's counterpart)
-        // and blocking recv (block's and hybrid's).
-        let socket =
-            |tag: &str| std::env::temp_dir().join(format!("graspdb-bench-{pid}-{i}-{tag}.sock"));
-        let uds_poll = bench::run_uds_with(
-            index.clone(),
-            &socket("poll"),
-            &requests,
-            UdsWait::BusyPoll,
-            window(clients),
-        )?;
-        let uds_block = bench::run_uds_with(
-            index.clone(),
-            &socket("block"),
-            &requests,
-            UdsWait::Blocking,
-            window(clients),
-        )?;
-        let counterpart = |mode: ModePair| {
-            if mode.0 == WaitMode::Spin && mode.1 == WaitMode::Spin {
-                (UdsWait::BusyPoll, &uds_poll)
-            } else {
-                (UdsWait::Blocking, &uds_block)
-            }
-        };
-        let Some((best_mode, best)) = runs
-            .iter()
-            .min_by(|a, b| a.1.all.p99_us.total_cmp(&b.1.all.p99_us))
-            .map(|(m, r)| (*m, r.all))
-        else {
+    for run in &report.runs {
+        let clients = run.clients;
+        let (uds_poll, uds_block) = (&run.uds_busy_poll, &run.uds_blocking);
+        let runs = &run.iceoryx2;
+        let counterpart = |mode: ModePair| run.counterpart(mode);
+        let Some((best_mode, best)) = run.best() else {
             anyhow::bail!("no iceoryx2 run");
         };
         let (best_uds_wait, best_uds) = counterpart(best_mode);
         if args.json {
             let mut o = serde_json::Map::new();
             o.insert("clients".into(), json!(clients));
-            o.insert("iceoryx2".into(), stats_json(&best, &best_mode.to_string()));
+            o.insert("iceoryx2".into(), stats_json(best, &best_mode.to_string()));
             o.insert(
                 "uds".into(),
                 stats_json(best_uds, &best_uds_wait.to_string()),
             );
             o.insert("ratio_p50".into(), json!(best_uds.p50_us / best.p50_us));
             o.insert("ratio_p99".into(), json!(best_uds.p99_us / best.p99_us));
-            o.insert("uds_busy_poll".into(), stats_json(&uds_poll, "busy-poll"));
-            o.insert("uds_blocking".into(), stats_json(&uds_block, "blocking"));
+            o.insert("uds_busy_poll".into(), stats_json(uds_poll, "busy-poll"));
+            o.insert("uds_blocking".into(), stats_json(uds_block, "blocking"));
             let mut pairs = Vec::new();
-            for (mode, r) in &runs {
+            for (mode, r) in runs {
                 let (uw, u) = counterpart(*mode);
                 let mut v = stats_json(&r.all, &mode.to_string());
                 if let Some(m) = v.as_object_mut() {
@@ -236,15 +149,15 @@ pub fn run(cmd: BenchCommand) -> anyhow::Result<ExitCode> {
             );
             o.insert(
                 "workload".into(),
-                json!({"request_kinds": requests.len(), "grasps": index.len(), "k": 10,
+                json!({"request_kinds": report.request_kinds, "grasps": report.grasps, "k": 10,
                        "filters": "stable only, min ε 0, 100° approach cone, posed object"}),
             );
             results.push(serde_json::Value::Object(o));
         } else {
             outln!(
                 "{clients} client(s), {} request kinds over {} grasps, k = 10 with filters:",
-                requests.len(),
-                index.len()
+                report.request_kinds,
+                report.grasps
             )?;
             let line = |name: &str, s: &LatencyStats| {
                 outln!(
@@ -252,7 +165,7 @@ pub fn run(cmd: BenchCommand) -> anyhow::Result<ExitCode> {
                     s.p50_us, s.p99_us, s.p999_us, s.max_us, s.qps
                 )
             };
-            for (mode, r) in &runs {
+            for (mode, r) in runs {
                 line(&format!("iceoryx2 {mode}"), &r.all)?;
                 if let Some(rs) = &r.reload {
                     line("  during reload", &rs.during)?;
@@ -265,9 +178,9 @@ pub fn run(cmd: BenchCommand) -> anyhow::Result<ExitCode> {
                     )?;
                 }
             }
-            line("uds busy-poll", &uds_poll)?;
-            line("uds blocking", &uds_block)?;
-            for (mode, r) in &runs {
+            line("uds busy-poll", uds_poll)?;
+            line("uds blocking", uds_block)?;
+            for (mode, r) in runs {
                 let (uw, u) = counterpart(*mode);
                 outln!(
                     "  uds {uw} / iceoryx2 {mode}: p50 × {:.2}, p99 × {:.2}{}",

@@ -8,7 +8,7 @@
 //! exit status is 0 either way: "no stable grasp" is an answer, not a failure.
 
 use graspdb_app::input::ScaleSpec;
-use graspdb_schema::json::{GraspJson, GraspsJson};
+use graspdb_app::json::{GraspJson, GraspsJson};
 use graspdb_schema::params::BuildParameters;
 use std::path::PathBuf;
 use std::process::ExitCode;

@@ -9,10 +9,10 @@
 //! version 3), for the same store generation only.
 
 use anyhow::{bail, Context};
+use graspdb_app::json::GraspJson;
 use graspdb_app::lookup::{self, Filter, ObjectGrasps};
 use graspdb_app::service;
 use graspdb_client::{ClientOptions, QueryClient};
-use graspdb_schema::json::GraspJson;
 use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion, Vector3};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -207,7 +207,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         let kin = graspdb_builder::hand::kinematics::HandKinematics::new(hand)
             .with_context(|| format!("hand `{}`", hand.name))?;
         let names: Vec<String> = hand.joints.iter().map(|j| j.name.clone()).collect();
-        let moveit = graspdb_schema::moveit::moveit_grasps(&out, &names, &|p| kin.preshape(p).ok());
+        let moveit = graspdb_app::moveit::moveit_grasps(&out, &names, &|p| kin.preshape(p).ok());
         crate::out::print_json(&moveit)?;
     } else if args.json || args.format == Format::Json {
         crate::out::print_json(&out)?;

@@ -20,10 +20,11 @@
 //! A truncated file fails the length check and is unreadable as a whole.
 
 use crate::identity::StoreId;
+use crate::keys;
 use crate::record;
 use crate::trees;
 use crate::StoreError;
-use graspdb_schema::{keys, SCHEMA_VERSION};
+use graspdb_schema::SCHEMA_VERSION;
 use std::collections::BTreeMap;
 use std::fs::{self, File};
 use std::io::{BufWriter, Seek, SeekFrom, Write};

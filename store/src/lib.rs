@@ -10,7 +10,7 @@
 //! `DIR/generations/gen-<N>.gdb` (one immutable, checksummed file per published generation,
 //! see [`gen_file`]; trees in [`trees`]), `DIR/work/` (the builder's sled database of the
 //! generation being built, only while a build runs), `DIR/WRITER.lock`. Record format:
-//! [`record`]. Keys: `graspdb_schema::keys`. What a new generation starts from: [`seed`].
+//! [`record`]. Keys: [`keys`]. What a new generation starts from: [`seed`].
 //! Checking a whole store: [`verify`].
 
 pub(crate) mod db;
@@ -19,6 +19,7 @@ pub mod gen_file;
 pub mod generation;
 pub mod hash;
 pub mod identity;
+pub mod keys;
 pub mod merge;
 pub mod reader;
 pub mod record;

@@ -10,12 +10,13 @@
 //! unsharded build of the same inputs makes (same keys, same payload bytes; only the build
 //! metadata's timings differ).
 
+use crate::keys;
 use crate::reader::Store;
 use crate::trees;
 use crate::writer::StoreWriter;
 use crate::StoreError;
 use graspdb_schema::store_records::StageTiming;
-use graspdb_schema::{keys, BuildMetadata, SCHEMA_VERSION};
+use graspdb_schema::{BuildMetadata, SCHEMA_VERSION};
 use std::path::{Path, PathBuf};
 
 /// What a merge did.

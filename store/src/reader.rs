@@ -11,13 +11,14 @@
 use crate::gen_file::{self, GenFile};
 use crate::generation;
 use crate::identity::StoreId;
+use crate::keys;
 use crate::record;
 use crate::trees::{self, build_key};
 use crate::StoreError;
 use graspdb_schema::store_records::{GraspSet, HandPatchRecord, PlacementList};
 use graspdb_schema::{
-    keys, BuildMetadata, Grasp, HandModel, HandPlacement, ObjectRecord, PatchDescriptor,
-    StoredMesh, SCHEMA_VERSION,
+    BuildMetadata, Grasp, HandModel, HandPlacement, ObjectRecord, PatchDescriptor, StoredMesh,
+    SCHEMA_VERSION,
 };
 use serde::de::DeserializeOwned;
 use std::collections::BTreeMap;

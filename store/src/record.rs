@@ -11,8 +11,9 @@
 //! caught like a flipped byte. Decoding checks the checksum first, then the version, then
 //! decodes with a size limit so a damaged length prefix cannot allocate without bound.
 
+use crate::keys;
 use crate::StoreError;
-use graspdb_schema::{keys, SCHEMA_VERSION};
+use graspdb_schema::SCHEMA_VERSION;
 use serde::de::DeserializeOwned;
 use serde::Serialize;
 

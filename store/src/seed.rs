@@ -12,10 +12,10 @@
 use crate::gen_file::{self, GenFile};
 use crate::generation;
 use crate::identity::StoreId;
+use crate::keys;
 use crate::reader;
 use crate::trees;
 use crate::StoreError;
-use graspdb_schema::keys;
 use std::collections::{BTreeMap, BTreeSet};
 use std::fmt;
 use std::path::Path;

@@ -1,4 +1,4 @@
-//! The sled trees of a generation and how they are keyed (keys: `graspdb_schema::keys`).
+//! The sled trees of a generation and how they are keyed (keys: [`crate::keys`]).
 //!
 //! | tree | key | value |
 //! |---|---|---|
@@ -44,5 +44,5 @@ pub const PER_OBJECT: [&str; 5] = [OBJECTS, OBJECT_MESHES, OBJECT_PATCHES, PLACE
 pub(crate) const KEY_METADATA: &str = "metadata";
 
 pub(crate) fn build_key(name: &str) -> IVec {
-    IVec::from(graspdb_schema::keys::name(name))
+    IVec::from(crate::keys::name(name))
 }

@@ -14,13 +14,14 @@
 use crate::gen_file::{self, GenFile};
 use crate::generation::{self, Pointer, WriterLock};
 use crate::identity::StoreId;
+use crate::keys;
 use crate::record;
 use crate::seed::{self, Unit};
 use crate::trees::{self, build_key};
 use crate::StoreError;
 use graspdb_schema::store_records::{GraspSet, HandPatchRecord, PlacementList};
 use graspdb_schema::{
-    keys, BuildMetadata, HandModel, HandPlacement, ObjectRecord, PatchDescriptor, StoredMesh,
+    BuildMetadata, HandModel, HandPlacement, ObjectRecord, PatchDescriptor, StoredMesh,
     SCHEMA_VERSION,
 };
 use serde::de::DeserializeOwned;

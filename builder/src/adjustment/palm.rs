@@ -15,6 +15,7 @@
 use super::{bodies_penetration, links_bodies, ArticulatedHand, HandStructure};
 use crate::collision::HandBody;
 use crate::collision::ObjectModel;
+use crate::rng::SplitMix64;
 use graspdb_schema::params::AdjustmentParams;
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 
@@ -39,29 +40,16 @@ pub struct PalmOutcome {
     pub tested: usize,
 }
 
-struct SplitMix64(u64);
-
-impl SplitMix64 {
-    fn next_f64(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        (z >> 11) as f64 / (1u64 << 53) as f64
-    }
-
-    /// Uniform in the unit ball, by rejection from the cube.
-    fn in_unit_ball(&mut self) -> Vector3<f64> {
-        loop {
-            let v = Vector3::new(
-                2.0 * self.next_f64() - 1.0,
-                2.0 * self.next_f64() - 1.0,
-                2.0 * self.next_f64() - 1.0,
-            );
-            if v.norm_squared() <= 1.0 {
-                return v;
-            }
+/// Uniform in the unit ball, by rejection from the cube.
+fn in_unit_ball(rng: &mut SplitMix64) -> Vector3<f64> {
+    loop {
+        let v = Vector3::new(
+            2.0 * rng.next_f64() - 1.0,
+            2.0 * rng.next_f64() - 1.0,
+            2.0 * rng.next_f64() - 1.0,
+        );
+        if v.norm_squared() <= 1.0 {
+            return v;
         }
     }
 }
@@ -75,7 +63,7 @@ const RETREAT_STEPS: usize = 16;
 /// random samples plus [`RETREAT_STEPS`] translations along `retreat` (the object's outward
 /// normal at the contact; ignored when zero).
 pub fn palm_neighbourhood(params: &AdjustmentParams, retreat: &Vector3<f64>) -> Vec<PalmSample> {
-    let mut rng = SplitMix64(params.seed);
+    let mut rng = SplitMix64::new(params.seed);
     let zero = PalmSample {
         translation: Vector3::zeros(),
         rotation: Vector3::zeros(),
@@ -85,8 +73,8 @@ pub fn palm_neighbourhood(params: &AdjustmentParams, retreat: &Vector3<f64>) -> 
     let rt = params.palm_translation.max(0.0);
     let rr = params.palm_rotation.max(0.0);
     for _ in 0..params.palm_samples {
-        let translation = rng.in_unit_ball() * rt;
-        let rotation = rng.in_unit_ball() * rr;
+        let translation = in_unit_ball(&mut rng) * rt;
+        let rotation = in_unit_ball(&mut rng) * rr;
         let distance = translation.norm() + params.rotation_weight * rotation.norm();
         out.push(PalmSample {
             translation,

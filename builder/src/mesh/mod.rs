@@ -1,10 +1,8 @@
 //! Triangle meshes: the [`SurfaceMesh`] every stage shares, file input, clean-up and sampling.
 
 pub mod cleanup;
-pub mod demo_objects;
 pub mod io;
 pub mod ply_write;
-pub mod primitives;
 pub mod raw;
 pub mod sampling;
 pub mod scale;

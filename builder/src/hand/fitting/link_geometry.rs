@@ -229,7 +229,7 @@ pub(crate) fn aabb_of<'a>(
 
 /// The deterministic sample stream (SplitMix64) the fitter draws from, shared with the rest
 /// of the builder.
-pub use crate::mesh::primitives::SplitMix64 as SplitMix;
+pub use crate::rng::SplitMix64 as SplitMix;
 
 /// The surface of a shape as triangles in the shape frame (primitives tessellated with
 /// [`SEGMENTS`] around).

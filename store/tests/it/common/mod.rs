@@ -1,0 +1,192 @@
+//! Small, fully specified records for the store tests.
+
+use graspdb_schema::hand::{ContactZone, Link, Preshape};
+use graspdb_schema::store_records::{GraspSet, HandPatchRecord, StageTiming};
+use graspdb_schema::*;
+use std::collections::BTreeMap;
+
+pub fn hand(name: &str) -> HandModel {
+    HandModel {
+        name: name.to_string(),
+        description: "test hand".into(),
+        root: "palm".into(),
+        links: vec![Link {
+            name: "palm".into(),
+            bodies: vec![],
+        }],
+        joints: vec![],
+        fingers: vec![],
+        preshapes: vec![Preshape {
+            name: "open".into(),
+            description: String::new(),
+            joints: BTreeMap::new(),
+        }],
+        contact_zone: ContactZone {
+            link: "palm".into(),
+            point: [0.0, 0.0, 0.01],
+            palmar: [0.0, 0.0, 1.0],
+        },
+        self_collision: Default::default(),
+    }
+}
+
+pub fn descriptor(vertex: u32) -> PatchDescriptor {
+    PatchDescriptor {
+        vertex,
+        position: [vertex as f64 * 1e-3, 0.0, 0.0],
+        frame: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+        kappa_min: 10.0,
+        kappa_max: 20.0,
+        shape_index: 0.5,
+        curvedness: 15.8,
+        symmetry_distance: 0.01,
+        umbilic: false,
+        circles: 2,
+        points: 3,
+        normal_variation: vec![1.0, 0.9, 0.8, 0.7, 0.6, 0.5],
+        circle_complete: vec![true, true],
+    }
+}
+
+pub fn object(name: &str, n: u32) -> (ObjectRecord, StoredMesh, Vec<PatchDescriptor>) {
+    let rec = ObjectRecord {
+        name: name.to_string(),
+        file: format!("{name}.off"),
+        mesh_hash: 42,
+        object_scale: 1.0,
+        friction: 0.5,
+        vertex_count: 4,
+        face_count: 4,
+        area: 1.0,
+        volume: 0.1,
+        closed: true,
+        descriptors: n,
+        warnings: vec![],
+        input_hash: 7,
+    };
+    let mesh = StoredMesh {
+        positions: vec![[0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+        triangles: vec![[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]],
+        normals: vec![[0.0, 0.0, 1.0]; 4],
+    };
+    (rec, mesh, (0..n).map(descriptor).collect())
+}
+
+pub fn grasp(preshape: &str, rank: u32) -> Grasp {
+    Grasp {
+        preshape: preshape.to_string(),
+        placement_rank: rank,
+        sample: rank * 3,
+        pose: Pose {
+            translation: [0.1, 0.0, rank as f64],
+            rotation: [0.0, 0.0, 0.0, 1.0],
+        },
+        joints: vec![0.1, 0.2],
+        dissimilarity: 0.25 * rank as f64,
+        epsilon: 0.01,
+        stable: true,
+        contacts: vec![Contact {
+            point: [0.0, 0.0, 0.05],
+            normal: [0.0, 0.0, 1.0],
+            link: 0,
+        }],
+        bodies: vec![],
+    }
+}
+
+pub fn placement(rank: u32) -> HandPlacement {
+    HandPlacement {
+        sample: rank,
+        pose: Pose::IDENTITY,
+        dissimilarity: rank as f64,
+        shape_index: 0.5,
+        symmetry_distance: 0.01,
+    }
+}
+
+pub fn set(object: &str, hand: &str, preshape: &str, n: u32) -> GraspSet {
+    GraspSet {
+        object: object.into(),
+        hand: hand.into(),
+        preshape: preshape.into(),
+        grasps: (0..n).map(|r| grasp(preshape, r)).collect(),
+        reasons: vec![],
+        input_hash: 99,
+    }
+}
+
+pub fn hand_patch(hand: &str, preshape: &str) -> HandPatchRecord {
+    HandPatchRecord {
+        hand: hand.into(),
+        preshape: preshape.into(),
+        descriptor: descriptor(5),
+        mesh_vertices: 100,
+        mesh_faces: 196,
+        input_hash: 3,
+    }
+}
+
+pub fn metadata() -> BuildMetadata {
+    BuildMetadata {
+        schema_version: SCHEMA_VERSION,
+        builder_version: "test".into(),
+        parameters: BuildParameters::default(),
+        hands: vec![("sah".into(), vec!["open".into()])],
+        shard: None,
+        started_unix: 1,
+        finished_unix: 2,
+        wall_seconds: 1.0,
+        stages: vec![StageTiming {
+            stage: "plan".into(),
+            seconds: 0.5,
+            items: 2,
+        }],
+        units_built: 2,
+        units_skipped: 0,
+        failed: vec![FailedInput {
+            file: "broken.off".into(),
+            reason: "empty file".into(),
+        }],
+    }
+}
+
+/// Writes one generation with a hand, two objects and their results.
+pub fn build_sample(dir: &std::path::Path) -> u64 {
+    let w = graspdb_store::StoreWriter::begin(dir).unwrap();
+    w.put_hand(&hand("sah")).unwrap();
+    w.put_hand_patch(&hand_patch("sah", "open")).unwrap();
+    for (name, n) in [("mug", 5), ("box", 3)] {
+        let (rec, mesh, d) = object(name, n);
+        w.put_object(&rec, &mesh, &d).unwrap();
+        for p in ["open", "closed"] {
+            w.put_results(&set(name, "sah", p, 2), &[placement(0), placement(1)])
+                .unwrap();
+        }
+    }
+    w.commit(&metadata()).unwrap()
+}
+
+/// Flips one byte of the record at `key` in `tree` of generation `g`, in its file.
+pub fn flip(dir: &std::path::Path, g: u64, tree: &str, key: &[u8], at: usize) {
+    let path = graspdb_store::gen_file::file_path(dir, g);
+    let f = graspdb_store::gen_file::GenFile::read(&path).unwrap();
+    let span = f.record_span(tree, key).expect("record exists");
+    flip_at(dir, g, span.start + at % span.len());
+}
+
+/// Flips one byte of generation `g`'s file at `offset`.
+pub fn flip_at(dir: &std::path::Path, g: u64, offset: usize) {
+    let path = graspdb_store::gen_file::file_path(dir, g);
+    let mut bytes = std::fs::read(&path).unwrap();
+    bytes[offset] ^= 0x10;
+    std::fs::write(&path, bytes).unwrap();
+}
+
+/// The text of a pointer file.
+pub fn pointer_text(dir: &std::path::Path, generation: u64, schema: u32) -> String {
+    let id = graspdb_store::Store::current_identity(dir)
+        .unwrap()
+        .map(|(id, _)| id)
+        .unwrap_or_else(graspdb_store::StoreId::new_random);
+    format!("generation {generation}\nschema {schema}\nstore {id}\n")
+}

@@ -1,0 +1,205 @@
+//! One bad object costs only itself, within bounded memory; a bad hand costs the build before
+//! anything is published (real binary, real stages).
+
+use crate::common::realbuild;
+use realbuild::*;
+
+/// Largest resident set (bytes) of any child this process has waited for.
+fn children_peak_rss() -> u64 {
+    // SAFETY: getrusage only writes into the struct we pass.
+    let mut u: libc::rusage = unsafe { std::mem::zeroed() };
+    unsafe { libc::getrusage(libc::RUSAGE_CHILDREN, &mut u) };
+    u.ru_maxrss as u64 * 1024
+}
+
+/// A closed cube of side `side` (file units), outward-facing, as OBJ.
+fn cube_obj(side: f64) -> String {
+    let mut s = String::from("# a 100 mm cube written in millimetres\n");
+    for z in [0.0, side] {
+        for (x, y) in [(0.0, 0.0), (side, 0.0), (side, side), (0.0, side)] {
+            s.push_str(&format!("v {x} {y} {z}\n"));
+        }
+    }
+    for f in [
+        [1, 3, 2],
+        [1, 4, 3],
+        [5, 6, 7],
+        [5, 7, 8],
+        [1, 2, 6],
+        [1, 6, 5],
+        [2, 3, 7],
+        [2, 7, 6],
+        [3, 4, 8],
+        [3, 8, 7],
+        [4, 1, 5],
+        [4, 5, 8],
+    ] {
+        s.push_str(&format!("f {} {} {}\n", f[0], f[1], f[2]));
+    }
+    s
+}
+
+/// A millimetre cube in a batch of three fails alone, named, with the `--unit mm` hint; the
+/// other two are built; peak RSS stays under 2 GiB (it used to abort the whole batch with a
+/// 3 GiB allocation). With `--unit mm` the same cube is accepted as 0.1 m.
+#[test]
+fn millimetre_cube_fails_alone_naming_it_and_suggesting_unit_mm() {
+    let t = tempfile::tempdir().unwrap();
+    let objects = t.path().join("objects");
+    write_demo_objects(&objects, None);
+    std::fs::write(objects.join("cube_mm.obj"), cube_obj(100.0)).unwrap();
+    let store = t.path().join("store");
+    let out = build(&store, &objects, &[]);
+    let e = stderr(&out);
+    assert_eq!(out.status.code(), Some(3), "{e}");
+    let failed: Vec<&str> = e.lines().filter(|l| l.starts_with("failed:")).collect();
+    assert_eq!(failed.len(), 1, "{e}");
+    assert!(failed[0].contains("cube_mm.obj"), "{e}");
+    assert!(failed[0].contains("--unit mm"), "{e}");
+    let list = list_json(&store);
+    assert_eq!(object_names(&list), vec!["demo_bottle", "demo_box"]);
+    let rss = children_peak_rss();
+    assert!(rss < 2 << 30, "peak RSS {rss} bytes");
+
+    let mm = t.path().join("mm");
+    std::fs::create_dir_all(&mm).unwrap();
+    std::fs::write(mm.join("cube_mm.obj"), cube_obj(100.0)).unwrap();
+    let out = build(&store, &mm, &["--unit", "mm"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let list = list_json(&store);
+    let cube = list["objects"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|o| o["name"] == "cube_mm")
+        .unwrap();
+    assert_eq!(cube["object_scale"], 0.001);
+}
+
+/// A FIFO named `*.obj`, an input over the size limit and a name longer than the wire's 63
+/// bytes are refused, each alone; the batch goes on.
+#[test]
+fn fifo_oversized_input_and_long_name_are_refused_alone() {
+    let t = tempfile::tempdir().unwrap();
+    let objects = t.path().join("objects");
+    write_demo_objects(&objects, None);
+    let fifo = objects.join("pipe.obj");
+    let made = std::process::Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .is_ok_and(|s| s.success());
+    let long = format!("{}.obj", "n".repeat(70));
+    std::fs::write(objects.join(&long), cube_obj(0.1)).unwrap();
+    let store = t.path().join("store");
+    let out = build(&store, &objects, &[]);
+    let e = stderr(&out);
+    assert_eq!(out.status.code(), Some(3), "{e}");
+    if made {
+        assert!(
+            e.contains("pipe.obj") && e.contains("not a regular file"),
+            "{e}"
+        );
+    } else {
+        eprintln!("SKIPPED the FIFO part: mkfifo failed");
+    }
+    assert!(e.contains("longer than the 63"), "{e}");
+    assert_eq!(
+        object_names(&list_json(&store)),
+        vec!["demo_bottle", "demo_box"]
+    );
+    // Over the size limit (1 MiB here; the demo box is a few KiB, the limit is checked
+    // before reading).
+    let big = t.path().join("big");
+    std::fs::create_dir_all(&big).unwrap();
+    let mut text = cube_obj(0.1);
+    while text.len() < 2 << 20 {
+        text.push_str("# padding padding padding padding padding padding padding\n");
+    }
+    std::fs::write(big.join("big.obj"), text).unwrap();
+    let out = build(&store, &big, &["--max-input-mib", "1"]);
+    assert_eq!(out.status.code(), Some(3), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("input size limit"),
+        "{}",
+        stderr(&out)
+    );
+}
+
+/// A hand that cannot be meshed (no bodies) fails the build with exit 1 and leaves the store
+/// as it was (it used to be committed in place of the good hand, failing every later build).
+#[test]
+fn unmeshable_hand_fails_the_build_and_leaves_the_store_as_it_was() {
+    let t = tempfile::tempdir().unwrap();
+    let objects = t.path().join("objects");
+    write_demo_objects(&objects, None);
+    let store = t.path().join("store");
+    assert!(build(&store, &objects, &[]).status.success());
+    let before = snapshot(&store);
+    let sah = std::fs::read_to_string(repo_file("data/hands/sah.toml")).unwrap();
+    let mut bodiless = String::new();
+    let mut skip = 0;
+    for line in sah.lines() {
+        if line.starts_with("[[links.bodies]]") {
+            skip = 3;
+            continue;
+        }
+        if skip > 0 {
+            skip -= 1;
+            continue;
+        }
+        bodiless.push_str(line);
+        bodiless.push('\n');
+    }
+    let hand = t.path().join("bodiless.toml");
+    std::fs::write(&hand, bodiless).unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_graspdb"))
+        .arg("build")
+        .arg("--store")
+        .arg(&store)
+        .arg("--objects")
+        .arg(&objects)
+        .arg("--hand")
+        .arg(&hand)
+        .args(["--preshape", PRESHAPE, "--samples", SAMPLES])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
+    assert!(stderr(&out).contains("can be meshed"), "{}", stderr(&out));
+    assert_eq!(snapshot(&store), before);
+    assert_eq!(
+        graspdb_store::Store::current_generation_id(&store).unwrap(),
+        Some(1)
+    );
+    // And the next build with the good hand works.
+    assert!(build(&store, &objects, &[]).status.success());
+}
+
+/// `--samples 0` and `--timeout-ms 0` are refused as flags (clap's usage error, exit 2).
+#[test]
+fn zero_samples_and_zero_timeout_are_refused_as_flags() {
+    let t = tempfile::tempdir().unwrap();
+    let s = t.path().join("s");
+    let out = graspdb(&[
+        "build",
+        "--store",
+        s.to_str().unwrap(),
+        "--objects",
+        "x.obj",
+        "--samples",
+        "0",
+    ]);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(stderr(&out).contains("--samples"), "{}", stderr(&out));
+    let out = graspdb(&[
+        "query",
+        "--store",
+        s.to_str().unwrap(),
+        "--object",
+        "x",
+        "--via-service",
+        "--timeout-ms",
+        "0",
+    ]);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(stderr(&out).contains("--timeout-ms"), "{}", stderr(&out));
+}

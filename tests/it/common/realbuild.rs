@@ -1,0 +1,153 @@
+//! Helpers for the tests that run the real `graspdb` binary with the real geometry stages
+//! (`build_kill9.rs`, `build_bad_inputs.rs`, `shard_merge.rs`, `build_cli.rs`): small inputs,
+//! running the binary, and a comparable snapshot of a store through `list --json` and
+//! `query --json`.
+
+use serde_json::Value;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// Samples per object: small, so that a build takes about a second in the test profile.
+pub const SAMPLES: &str = "40";
+/// The one SAH preshape built (the demo bottle and box get stable grasps with it).
+pub const PRESHAPE: &str = "cylindrical";
+
+/// The project's own demo objects used as inputs (OBJ and OFF, both of which allow `#`
+/// comments, so a test can change a file's bytes without changing its geometry).
+pub const DEMO_OBJECTS: [&str; 2] = ["demo_bottle.off", "demo_box.obj"];
+
+pub fn repo_file(rel: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(rel)
+}
+
+/// Copies the demo objects into `dir` (created), each followed by `# variant N` when
+/// `variant` is given; returns the object names (file stems).
+pub fn write_demo_objects(dir: &Path, variant: Option<u32>) -> Vec<String> {
+    std::fs::create_dir_all(dir).unwrap();
+    let mut names = Vec::new();
+    for f in DEMO_OBJECTS {
+        let mut bytes = std::fs::read(repo_file(&format!("data/objects/{f}"))).unwrap();
+        if let Some(v) = variant {
+            if !bytes.ends_with(b"\n") {
+                bytes.push(b'\n');
+            }
+            bytes.extend_from_slice(format!("# variant {v}\n").as_bytes());
+        }
+        std::fs::write(dir.join(f), bytes).unwrap();
+        names.push(f.rsplit_once('.').unwrap().0.to_string());
+    }
+    names.sort();
+    names
+}
+
+/// `graspdb ARGS` from the current directory.
+pub fn graspdb(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_graspdb"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+/// A `graspdb build` command as these tests run it: the SAH hand from the repository, one
+/// preshape, few samples, two threads; `extra` is appended.
+pub fn build_command(store: &Path, objects: &Path, extra: &[&str]) -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_graspdb"));
+    c.arg("build")
+        .arg("--store")
+        .arg(store)
+        .arg("--objects")
+        .arg(objects)
+        .arg("--hand")
+        .arg(repo_file("data/hands/sah.toml"))
+        .args(["--preshape", PRESHAPE, "--samples", SAMPLES, "--jobs", "2"])
+        .args(extra);
+    c
+}
+
+/// Runs a [`build_command`] to the end.
+pub fn build(store: &Path, objects: &Path, extra: &[&str]) -> Output {
+    build_command(store, objects, extra).output().unwrap()
+}
+
+pub fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// `graspdb list --json`, parsed; panics with stderr if it fails.
+pub fn list_json(store: &Path) -> Value {
+    let out = graspdb(&["list", "--store", store.to_str().unwrap(), "--json"]);
+    assert!(out.status.success(), "list failed: {}", stderr(&out));
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+/// `graspdb query --json` of every grasp of `object` (k large), parsed.
+pub fn query_json(store: &Path, object: &str) -> Value {
+    let out = graspdb(&[
+        "query",
+        "--store",
+        store.to_str().unwrap(),
+        "--object",
+        object,
+        "-k",
+        "100000",
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "query {object} failed: {}",
+        stderr(&out)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+/// `query_json` without what differs between stores holding the same grasps: the generation
+/// that answered and the store's identity.
+pub fn query_content(store: &Path, object: &str) -> Value {
+    let mut q = query_json(store, object);
+    if let Some(o) = q.as_object_mut() {
+        o.remove("generation");
+        o.remove("store_id");
+    }
+    q
+}
+
+/// What two stores holding the same data must agree on, as the reader sees it: `list --json`
+/// without the generation number and the last build's timings, and `query --json` of every
+/// listed object without its generation and store identity.
+#[derive(Debug, PartialEq)]
+pub struct Snapshot {
+    pub list: Value,
+    pub queries: BTreeMap<String, Value>,
+}
+
+pub fn object_names(list: &Value) -> Vec<String> {
+    list["objects"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|o| o["name"].as_str().unwrap().to_string())
+        .collect()
+}
+
+pub fn snapshot(store: &Path) -> Snapshot {
+    let mut list = list_json(store);
+    let obj = list.as_object_mut().unwrap();
+    obj.remove("generation");
+    obj.remove("build");
+    let mut queries = BTreeMap::new();
+    for name in object_names(&list) {
+        queries.insert(name.clone(), query_content(store, &name));
+    }
+    Snapshot { list, queries }
+}
+
+/// Total grasps over the listed objects.
+pub fn total_grasps(list: &Value) -> u64 {
+    list["objects"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|o| o["grasps"].as_u64().unwrap())
+        .sum()
+}

@@ -1,0 +1,27 @@
+//! The `graspdb` binary's integration tests, in one binary: each module runs the real CLI (and
+//! the real server and clients) on stores and inputs it makes.
+
+mod common;
+
+mod build_bad_inputs;
+mod build_budgets;
+mod build_cli;
+mod build_kill9;
+mod c_clients;
+mod cli_grammar;
+mod dependency_rule;
+mod export_cli;
+mod inspect_cli;
+mod list_merge_cli;
+mod plan_cli;
+mod python_client;
+mod quality_cli;
+mod query_json;
+mod query_moveit;
+mod query_penetration;
+mod render_cli;
+mod self_collision;
+mod service_robustness;
+mod shard_merge;
+mod slurm_array;
+mod store_faults;

@@ -1,0 +1,248 @@
+//! `graspdb plan` end to end with the real binary: a generated cylinder within grasp size gets
+//! stable grasps that pass an independent penetration check (tests/common/penetration.rs) and
+//! whose ε, recomputed by `graspdb quality` from the printed contacts, is > 0; an oversized
+//! sphere gets none, with the reason printed and exit status 0; a broken mesh is an error that
+//! names the file.
+
+use crate::common::grasp_checks;
+use crate::common::penetration;
+
+use graspdb_builder::mesh::SurfaceMesh;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn graspdb() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_graspdb"))
+}
+
+fn sah() -> PathBuf {
+    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/data/hands/sah.toml"))
+}
+
+fn write_off(path: &Path, m: &SurfaceMesh) {
+    let mut text = format!("OFF\n{} {} 0\n", m.positions.len(), m.triangles.len());
+    for p in &m.positions {
+        text += &format!("{} {} {}\n", p.x, p.y, p.z);
+    }
+    for t in &m.triangles {
+        text += &format!("3 {} {} {}\n", t[0], t[1], t[2]);
+    }
+    std::fs::write(path, text).unwrap();
+}
+
+fn ok(out: &Output) {
+    assert!(
+        out.status.success(),
+        "status {:?}\nstdout {}\nstderr {}",
+        out.status,
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+/// Runs `plan --json` with few samples and candidates (fast in the test profile).
+fn plan_json(mesh: &Path, preshape: &str) -> serde_json::Value {
+    let out = graspdb()
+        .args(["plan", "--json", "-k", "50", "--samples", "150"])
+        .args(["--candidates", "12", "--preshape", preshape, "--hand"])
+        .arg(sah())
+        .arg("--mesh")
+        .arg(mesh)
+        .output()
+        .unwrap();
+    ok(&out);
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+#[test]
+fn plan_cylinder_gives_stable_grasps_that_pass_the_independent_checks() {
+    let dir = tempfile::tempdir().unwrap();
+    let (r, h) = (0.03, 0.16);
+    let mesh = dir.path().join("cylinder.off");
+    write_off(
+        &mesh,
+        &graspdb_fixtures::analytic_meshes::cylinder(r, h, 72, 48),
+    );
+    let v = plan_json(&mesh, "paper_closed");
+    for key in ["object", "object_scale", "hand", "grasps", "reasons"] {
+        assert!(v.get(key).is_some(), "missing {key}: {v}");
+    }
+    assert_eq!(v["object"], "cylinder");
+    assert_eq!(v["object_scale"], 1.0);
+    // Seconds per stage, each measured (> 0: every stage ran) and within the process's life,
+    // and the candidates that went through the final configuration.
+    let t = &v["timings"];
+    for stage in [
+        "load",
+        "descriptors",
+        "hand_patch",
+        "matching",
+        "final_configuration",
+    ] {
+        let s = t[stage].as_f64().unwrap_or(-1.0);
+        assert!(s > 0.0 && s < 600.0, "timings.{stage} = {s}: {t}");
+    }
+    assert_eq!(t["candidates"], v["candidates"], "{t}");
+    let stable = grasp_checks::stable_grasps(&v);
+    assert!(!stable.is_empty(), "no stable grasp: {}", v["reasons"]);
+    let keys = [
+        "rank",
+        "preshape",
+        "pose",
+        "joints",
+        "dissimilarity",
+        "epsilon",
+        "stable",
+        "contacts",
+        "bodies",
+    ];
+    // Every superellipsoid of the hand file is in `bodies`.
+    let text = std::fs::read_to_string(sah()).unwrap();
+    let model = graspdb_schema::HandModel::from_toml_str(&text, "sah.toml").unwrap();
+    let body_count: usize = model.links.iter().map(|l| l.bodies.len()).sum();
+    let points = penetration::cylinder_points(r, h, 0.0005);
+    // Independent truths of the generated cylinder: volume centroid and largest vertex
+    // distance from it (the corner of the caps).
+    let centre = [0.0, 0.0, h / 2.0];
+    let rho = (r * r + h * h / 4.0).sqrt();
+    for g in &stable {
+        for key in keys {
+            assert!(g.get(key).is_some(), "grasp without {key}: {g}");
+        }
+        assert_eq!(g["preshape"], "paper_closed");
+        assert_eq!(g["bodies"].as_array().unwrap().len(), body_count);
+        for b in g["bodies"].as_array().unwrap() {
+            for key in ["link", "pose", "semi_axes", "exponents"] {
+                assert!(b.get(key).is_some(), "body without {key}: {b}");
+            }
+        }
+        penetration::assert_penetration_free(g, &points, 0.0005);
+        // The check is not vacuous: the same hand pushed 10 mm towards the cylinder's axis
+        // (every body's centre moved radially) must penetrate.
+        let mut pushed = penetration::bodies_of(g);
+        for b in &mut pushed {
+            let [x, y, _] = b.translation;
+            let rxy = (x * x + y * y).sqrt().max(1e-9);
+            b.translation[0] -= 0.01 * x / rxy;
+            b.translation[1] -= 0.01 * y / rxy;
+        }
+        assert!(penetration::deepest(&pushed, &points).0 > 0.0005);
+        let eps = g["epsilon"].as_f64().unwrap();
+        assert!(eps > 0.0);
+        let recomputed = grasp_checks::quality_epsilon(dir.path(), g, centre, rho);
+        assert!(recomputed > 0.0, "quality gives ε = {recomputed}");
+        // Same contacts, same model: the same ε up to the mesh centroid's discretisation.
+        assert!(
+            (recomputed - eps).abs() <= 0.02 * eps,
+            "plan ε {eps}, quality ε {recomputed}"
+        );
+    }
+}
+
+#[test]
+fn plan_oversized_sphere_says_there_is_no_stable_grasp_and_why() {
+    let dir = tempfile::tempdir().unwrap();
+    let mesh = dir.path().join("ball.off");
+    write_off(
+        &mesh,
+        &graspdb_fixtures::analytic_meshes::icosphere(0.5, 2000),
+    );
+    let v = plan_json(&mesh, "paper_closed");
+    assert!(
+        v["grasps"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|g| g["stable"] == false),
+        "{v}"
+    );
+    let first = v["reasons"][0].as_str().unwrap();
+    assert!(
+        first.starts_with("no stable grasp: hand cannot open wide enough"),
+        "{first}"
+    );
+    // Text mode prints the reason on stdout and still exits 0.
+    let out = graspdb()
+        .args(["plan", "--samples", "150", "--candidates", "12"])
+        .args(["--preshape", "paper_closed", "--hand"])
+        .arg(sah())
+        .arg("--mesh")
+        .arg(&mesh)
+        .output()
+        .unwrap();
+    ok(&out);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("hand cannot open wide enough"), "{text}");
+}
+
+#[test]
+fn plan_broken_mesh_is_an_error_naming_the_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let mesh = dir.path().join("broken_thing.off");
+    std::fs::write(&mesh, "OFF\n3 1 0\n0 0 0\n1 0 0\n").unwrap();
+    let out = graspdb()
+        .args(["plan", "--preshape", "paper_closed", "--hand"])
+        .arg(sah())
+        .arg("--mesh")
+        .arg(&mesh)
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("broken_thing.off"), "{err}");
+}
+
+#[test]
+fn plan_rejects_unusable_stage_parameters() {
+    for (flag, value) in [
+        ("--contact-distance", "0"),
+        ("--mu", "-1"),
+        ("--cone-edges", "2"),
+    ] {
+        let out = graspdb()
+            .args(["plan", "--preshape", "paper_closed", "--mesh", "x.off"])
+            .arg(format!("{flag}={value}"))
+            .arg("--hand")
+            .arg(sah())
+            .output()
+            .unwrap();
+        assert!(!out.status.success(), "{flag} {value} accepted");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(flag), "{flag}: {err}");
+    }
+}
+
+/// Issue #5's "done when": `plan` on the paper's mug and elephant (scaled to 30 cm) gives
+/// stable grasps, each passing the independent penetration check against the file's own
+/// surface scaled as the JSON says. Skipped, with the reason printed, without `../shared`.
+#[test]
+fn plan_paper_objects_give_verified_stable_grasps() {
+    for file in ["meshes/mug_laas_move3d.off", "meshes/elephant_cgal.off"] {
+        let Some(path) = graspdb_fixtures::shared_data::shared_file(file) else {
+            return;
+        };
+        let out = graspdb()
+            .args(["plan", "--json", "-k", "50", "--samples", "300"])
+            .args(["--candidates", "20", "--longest-side", "0.3"])
+            .args(["--preshape", "paper_closed", "--hand"])
+            .arg(sah())
+            .arg("--mesh")
+            .arg(&path)
+            .output()
+            .unwrap();
+        ok(&out);
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        let scale = v["object_scale"].as_f64().unwrap();
+        let (positions, triangles) = grasp_checks::scaled_mesh(&path, scale);
+        let points = penetration::surface_points(&positions, &triangles, 0.0007);
+        let stable = grasp_checks::stable_grasps(&v);
+        assert!(
+            !stable.is_empty(),
+            "{file}: no stable grasp: {}",
+            v["reasons"]
+        );
+        for g in stable {
+            penetration::assert_penetration_free(g, &points, 0.0005);
+        }
+    }
+}
