@@ -14,6 +14,16 @@ pub struct FilterResult {
     pub pruned: usize,
 }
 
+impl FilterResult {
+    /// The survivors `kept` out of `candidates` candidates; the rest were pruned.
+    pub fn of(candidates: usize, kept: Vec<u32>) -> Self {
+        FilterResult {
+            pruned: candidates - kept.len(),
+            kept,
+        }
+    }
+}
+
 /// True when an object patch with shape index `object_si` survives against the hand's
 /// `hand_si` with tolerance ΔS = `tolerance` (§IV-B: pruned iff |Si_o − Si_h| > ΔS).
 ///
@@ -39,10 +49,7 @@ pub fn filter_by_shape_index(
                 .is_some_and(|d| passes_shape_index(d.shape_index, hand_si, tolerance))
         })
         .collect();
-    FilterResult {
-        pruned: candidates.len() - kept.len(),
-        kept,
-    }
+    FilterResult::of(candidates.len(), kept)
 }
 
 #[cfg(test)]

@@ -45,10 +45,7 @@ pub fn filter_by_symmetry(
     ranked.truncate(keep_count(ranked.len(), fraction));
     let mut kept: Vec<u32> = ranked.into_iter().map(|(_, i)| i).collect();
     kept.sort_unstable();
-    FilterResult {
-        pruned: candidates.len() - kept.len(),
-        kept,
-    }
+    FilterResult::of(candidates.len(), kept)
 }
 
 #[cfg(test)]

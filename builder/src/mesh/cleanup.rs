@@ -180,41 +180,40 @@ pub fn clean_with_tolerance(
     report.non_manifold_edges = topo.non_manifold_edges;
     report.closed = topo.boundary_edges == 0 && topo.non_manifold_edges == 0 && topo.conflicts == 0;
 
-    if report.welded_vertices > 0 {
-        warnings.push(format!(
-            "{} coincident vertices welded",
-            report.welded_vertices
-        ));
-    }
-    if report.dropped_degenerate > 0 {
-        warnings.push(format!(
-            "{} degenerate faces dropped",
-            report.dropped_degenerate
-        ));
-    }
-    if topo.components > 1 {
-        warnings.push(format!("{} separate components", topo.components));
-    }
-    if topo.boundary_edges > 0 {
-        warnings.push(format!("open mesh: {} boundary edges", topo.boundary_edges));
-    }
-    if topo.non_manifold_edges > 0 {
-        warnings.push(format!(
-            "{} non-manifold edges (shared by more than two faces)",
-            topo.non_manifold_edges
-        ));
-    }
-    if topo.conflicts > 0 {
-        warnings.push(format!(
-            "{} edges with inconsistent orientation that could not be fixed (non-orientable)",
-            topo.conflicts
-        ));
-    }
-    if topo.inward_patches > 0 {
-        warnings.push(format!(
-            "{} closed components were wound inwards and have been flipped",
-            topo.inward_patches
-        ));
+    // One line per non-zero count, in this order (tests and users read them).
+    let counted: [(usize, &str, &str); 7] = [
+        (report.welded_vertices, "", "coincident vertices welded"),
+        (report.dropped_degenerate, "", "degenerate faces dropped"),
+        (
+            if topo.components > 1 {
+                topo.components
+            } else {
+                0
+            },
+            "",
+            "separate components",
+        ),
+        (topo.boundary_edges, "open mesh: ", "boundary edges"),
+        (
+            topo.non_manifold_edges,
+            "",
+            "non-manifold edges (shared by more than two faces)",
+        ),
+        (
+            topo.conflicts,
+            "",
+            "edges with inconsistent orientation that could not be fixed (non-orientable)",
+        ),
+        (
+            topo.inward_patches,
+            "",
+            "closed components were wound inwards and have been flipped",
+        ),
+    ];
+    for (count, prefix, what) in counted {
+        if count > 0 {
+            warnings.push(format!("{prefix}{count} {what}"));
+        }
     }
     report.warnings = warnings;
     Ok(LoadedMesh {

@@ -50,14 +50,9 @@ pub fn glb_bytes(scene: &Scene) -> Result<Vec<u8>, SceneError> {
                 .mesh
                 .positions
                 .iter()
-                .map(|p| [p.x as f32, p.y as f32, p.z as f32])
+                .map(|p| f32x3(&p.coords))
                 .collect();
-            let normals: Vec<[f32; 3]> = part
-                .mesh
-                .normals
-                .iter()
-                .map(|n| [n.x as f32, n.y as f32, n.z as f32])
-                .collect();
+            let normals: Vec<[f32; 3]> = part.mesh.normals.iter().map(f32x3).collect();
             let (min, max) = f32_bounds(&positions);
             let pos_view = push_view(
                 &mut root,
@@ -270,4 +265,9 @@ fn accessor(
         normalized: false,
         sparse: None,
     }
+}
+
+/// A vector as glTF's f32 triple.
+fn f32x3(v: &nalgebra::Vector3<f64>) -> [f32; 3] {
+    [v.x as f32, v.y as f32, v.z as f32]
 }

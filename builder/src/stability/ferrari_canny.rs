@@ -168,24 +168,31 @@ fn seed_points(wrenches: &[Wrench]) -> Vec<usize> {
 /// A hull facet: (distance of the origin below its hyperplane, outward unit normal).
 type Facet = (f64, [f64; 6]);
 
+/// The 6-D hull of `points`, or `None` when qhull finds the input flat. Qhull reports flat or
+/// near-flat input (QH6154, QH6271 ...) as precision errors: that is a hull of rank < 6, which
+/// the rank test let through only at the margin. Anything else is a genuine failure.
+fn build_hull(points: &[Wrench]) -> Result<Option<qhull::Qh<'static>>, StabilityError> {
+    let coords: Vec<f64> = points.iter().flatten().copied().collect();
+    match hull_builder()?.build_managed(6, coords) {
+        Ok(qh) => Ok(Some(qh)),
+        Err(e) => {
+            let msg = e.to_string();
+            if is_degenerate_input(&msg) {
+                Ok(None)
+            } else {
+                Err(StabilityError::Hull(msg))
+            }
+        }
+    }
+}
+
 /// The facets of the hull of `points` as (distance of the origin below the hyperplane, outward
 /// unit normal): the hyperplane is normal·x = distance, interior points have normal·x <
 /// distance, so the distance is negative when the origin is outside. `None` when qhull finds
 /// the input flat (rank < 6 at its precision) or gives no facet.
 fn hull_facets(points: &[Wrench]) -> Result<Option<Vec<Facet>>, StabilityError> {
-    let coords: Vec<f64> = points.iter().flatten().copied().collect();
-    let qh = match hull_builder()?.build_managed(6, coords) {
-        Ok(qh) => qh,
-        Err(e) => {
-            // Qhull reports flat or near-flat input (QH6154, QH6271 ...) as precision errors:
-            // that is a hull of rank < 6, which the rank test let through only at the margin.
-            // Anything else is a genuine failure.
-            let msg = e.to_string();
-            if is_degenerate_input(&msg) {
-                return Ok(None);
-            }
-            return Err(StabilityError::Hull(msg));
-        }
+    let Some(qh) = build_hull(points)? else {
+        return Ok(None);
     };
     let mut out = Vec::with_capacity(qh.num_facets());
     for facet in qh.facets() {
@@ -266,16 +273,8 @@ fn hull_vertices(points: Vec<Wrench>) -> Result<Vec<Wrench>, StabilityError> {
     if points.len() < 7 || affine_rank_deficient(&points) {
         return Ok(points);
     }
-    let coords: Vec<f64> = points.iter().flatten().copied().collect();
-    let qh = match hull_builder()?.build_managed(6, coords) {
-        Ok(qh) => qh,
-        Err(e) => {
-            let msg = e.to_string();
-            if is_degenerate_input(&msg) {
-                return Ok(points);
-            }
-            return Err(StabilityError::Hull(msg));
-        }
+    let Some(qh) = build_hull(&points)? else {
+        return Ok(points);
     };
     let mut out = Vec::with_capacity(qh.num_vertices());
     for v in qh.vertices() {

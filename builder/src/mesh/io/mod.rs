@@ -101,6 +101,15 @@ fn index_u32(index: i64, face: usize, vertices: usize, origin: &str) -> Result<u
     }
 }
 
+/// The one warning for faces that [`push_fan`] skipped.
+fn warn_short_faces(raw: &mut RawMesh, short_faces: usize) {
+    if short_faces > 0 {
+        raw.warnings.push(format!(
+            "{short_faces} faces with fewer than 3 corners skipped"
+        ));
+    }
+}
+
 /// Fan-triangulates one polygon (already validated indices) into `out`. Polygons with fewer
 /// than three corners yield nothing and return `false`.
 fn push_fan(polygon: &[u32], out: &mut Vec<[u32; 3]>) -> bool {

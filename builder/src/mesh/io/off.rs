@@ -153,10 +153,6 @@ pub(super) fn parse(bytes: &[u8], origin: &str) -> Result<RawMesh, MeshError> {
             short_faces += 1;
         }
     }
-    if short_faces > 0 {
-        raw.warnings.push(format!(
-            "{short_faces} faces with fewer than 3 corners skipped"
-        ));
-    }
+    super::warn_short_faces(&mut raw, short_faces);
     Ok(raw)
 }
