@@ -495,7 +495,7 @@ const CASES: [Case; 4] = [
 ];
 
 fn run(case: &Case) {
-    let Some(path) = graspdb_builder::testdata::shared_file(case.description) else {
+    let Some(path) = graspdb_fixtures::shared_data::shared_file(case.description) else {
         return;
     };
     let d = if case.urdf { urdf(&path) } else { mjcf(&path) };
