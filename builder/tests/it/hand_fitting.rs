@@ -347,9 +347,14 @@ fn laas_sah_link_meshes_fit_and_report() {
     {
         let bytes = std::fs::read(f).unwrap();
         let raw = parse_raw(&bytes, MeshFormat::Off, &f.display().to_string()).unwrap();
+        // Three bodies at most keeps this quick: the soups' volumes are not what is tested.
+        let opts = FitOptions {
+            max_bodies: 3,
+            ..FitOptions::default()
+        };
         let (bodies, report) = fit_link(
             &LinkGeometry::from_mesh(raw.positions, raw.triangles),
-            &FitOptions::default(),
+            &opts,
         )
         .unwrap();
         eprintln!(

@@ -12,6 +12,7 @@ mod geodesic_plane;
 mod geodesic_sphere;
 mod geodesic_unfolding;
 mod hand_fitting;
+mod hand_import_fit;
 mod hand_import_kinematics;
 mod hand_kinematics;
 mod hand_meshes;

@@ -7,8 +7,9 @@
 //!   small exponents, capsule by its best ε1;
 //! - meshes are fitted by least squares on the inside-outside function
 //!   ([`superellipsoid_fit`], Solina and Bajcsy; Jaklič, Leonardis and Solina), from the
-//!   principal axes, and split along the principal axis into at most
-//!   [`FitOptions::max_bodies`] slabs when one body fits poorly ([`split`]);
+//!   principal axes; a mesh that one body fits poorly gets more, up to
+//!   [`FitOptions::max_bodies`]: equal slabs along the principal axis ([`split`]) or the cells
+//!   of a k-means partition of its inside, refined jointly against its volume (`refine`);
 //! - the report gives the volume IoU against the collision geometry and the largest surface
 //!   distance ([`fit_report`]).
 //!
@@ -19,6 +20,7 @@ pub mod link_geometry;
 mod mesh_fit;
 pub mod mesh_inside;
 pub mod primitive_fit;
+mod refine;
 pub mod split;
 pub mod superellipsoid_fit;
 
@@ -35,8 +37,11 @@ use link_geometry::{PreparedLink, SplitMix};
 pub struct FitOptions {
     /// Most superellipsoids for one mesh part (the split limit).
     pub max_bodies: usize,
-    /// A mesh whose fit has a lower (selection) IoU than this is split.
+    /// A mesh whose fit has a lower (selection) IoU than this gets more bodies, and candidates
+    /// below it are refined against the volume.
     pub split_below_iou: f64,
+    /// Levenberg–Marquardt steps of the joint volume refinement (0: none).
+    pub refine_iterations: usize,
     /// Surface points per least-squares fit.
     pub fit_points: usize,
     /// Uniform points used to choose among fits of a mesh.
@@ -54,10 +59,11 @@ pub struct FitOptions {
 impl Default for FitOptions {
     fn default() -> Self {
         FitOptions {
-            max_bodies: 3,
-            split_below_iou: 0.85,
+            max_bodies: 5,
+            split_below_iou: 0.88,
+            refine_iterations: 25,
             fit_points: 300,
-            selection_samples: 6000,
+            selection_samples: 8000,
             iou_samples: 20_000,
             surface_samples: 2000,
             edge_exponent: 0.2,
@@ -128,11 +134,7 @@ pub fn fit_link(
                         part: k,
                         reason: "the mesh has no area".into(),
                     })?;
-                methods.push(if fit.slabs == 1 {
-                    "mesh".to_string()
-                } else {
-                    format!("mesh split in {}", fit.slabs)
-                });
+                methods.push(fit.method);
                 bodies.extend(fit.bodies);
             }
         }

@@ -227,42 +227,52 @@ pub fn import_description(
             fit_opts.edge_exponent = v;
         }
     }
-    let fitted: Vec<Result<(Link, Option<LinkFit>), ImportError>> = desc
+    // Links with the same collision geometry (a hand's fingers share their meshes) are fitted
+    // once: the fit is deterministic, so each copy would come out the same.
+    let mut unique: Vec<&crate::hand::fitting::LinkGeometry> = Vec::new();
+    let slot: Vec<Option<usize>> = desc
         .links
-        .par_iter()
+        .iter()
         .map(|l| {
             if l.geometry.parts.is_empty() {
-                return Ok((
-                    Link {
-                        name: l.name.clone(),
-                        bodies: Vec::new(),
-                    },
-                    None,
-                ));
+                return None;
             }
-            let (bodies, report) =
-                fit_link(&l.geometry, &fit_opts).map_err(|source| ImportError::Fit {
-                    link: l.name.clone(),
-                    source,
-                })?;
-            Ok((
-                Link {
-                    name: l.name.clone(),
-                    bodies,
-                },
-                Some(LinkFit {
-                    link: l.name.clone(),
-                    report,
-                }),
-            ))
+            Some(match unique.iter().position(|g| **g == l.geometry) {
+                Some(i) => i,
+                None => {
+                    unique.push(&l.geometry);
+                    unique.len() - 1
+                }
+            })
         })
         .collect();
-    let mut links = Vec::with_capacity(fitted.len());
+    let fitted: Vec<Result<_, FitError>> =
+        unique.par_iter().map(|g| fit_link(g, &fit_opts)).collect();
+    let mut links = Vec::with_capacity(desc.links.len());
     let mut fits = Vec::new();
-    for r in fitted {
-        let (link, fit) = r?;
-        links.push(link);
-        fits.extend(fit);
+    for (l, s) in desc.links.iter().zip(&slot) {
+        let Some(&i) = s.as_ref() else {
+            links.push(Link {
+                name: l.name.clone(),
+                bodies: Vec::new(),
+            });
+            continue;
+        };
+        let Some(result) = fitted.get(i) else {
+            continue;
+        };
+        let (bodies, report) = result.clone().map_err(|source| ImportError::Fit {
+            link: l.name.clone(),
+            source,
+        })?;
+        links.push(Link {
+            name: l.name.clone(),
+            bodies,
+        });
+        fits.push(LinkFit {
+            link: l.name.clone(),
+            report,
+        });
     }
 
     let joints: Vec<Joint> = desc
