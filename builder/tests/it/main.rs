@@ -25,6 +25,7 @@ mod matching_hand_surface;
 mod matching_invariance;
 mod mesh_fuzz;
 mod mesh_io;
+mod parallel_jaw_cylinder;
 mod sampling;
 mod scene_glb;
 mod scene_ply;
