@@ -11,7 +11,7 @@ use crate::json::{GraspJson, GraspsJson};
 use graspdb_query::index::{DamagedPair, GraspIndex, IndexInput, LookupError, ObjectInfo, Query};
 use graspdb_schema::ipc;
 use graspdb_schema::{Grasp, HandModel, ObjectRecord, Pose};
-use graspdb_store::{Store, StoreError};
+use graspdb_store::{Store, StoreError, StoreId};
 use nalgebra::{Isometry3, Point3, Quaternion, Translation3, UnitQuaternion, Vector3};
 use std::path::Path;
 
@@ -149,6 +149,8 @@ pub fn stored_hand<'h>(hands: &'h [HandModel], spec: &str) -> Result<&'h HandMod
 #[derive(Debug, Clone)]
 pub struct ObjectGrasps {
     pub generation: u64,
+    /// The identity of the store read (made when the store was created).
+    pub store_id: StoreId,
     pub object: ObjectRecord,
     pub hand: HandModel,
     /// Every grasp of (object, hand), all preshapes, in store order (preshape-name order, then
@@ -196,6 +198,7 @@ pub fn object_grasps(
     let damaged_elsewhere = damaged_elsewhere(store, object_name, &hand.name);
     Ok(ObjectGrasps {
         generation: store.generation(),
+        store_id: store.store_id(),
         object,
         hand,
         grasps: sets.into_iter().flat_map(|s| s.grasps).collect(),
@@ -269,6 +272,7 @@ pub fn rank(og: &ObjectGrasps, filter: &Filter) -> Result<Vec<Ranked>, LookupFai
     let name = og.object.name.clone();
     let input = IndexInput {
         generation: og.generation,
+        store_id: og.store_id.0,
         hands: vec![og.hand.clone()],
         objects: vec![ObjectInfo {
             name: name.clone(),
@@ -365,14 +369,15 @@ pub fn grasp_json(
 }
 
 /// The reply JSON of `og` with the given grasps: the frame is the object's, or `"world"`
-/// under an object pose.
+/// under an object pose. `generation` and `store_id` are the store's (the hyphenated UUID;
+/// `graspdb query --via-service` has checked the service answered from the same).
 pub fn grasps_json(og: &ObjectGrasps, world: bool, grasps: Vec<GraspJson>) -> GraspsJson {
     GraspsJson {
         object: og.object.name.clone(),
         object_scale: og.object.object_scale,
         hand: og.hand.name.clone(),
         generation: Some(og.generation),
-        store_id: None,
+        store_id: store_id_json(&og.store_id.0),
         frame_id: if world {
             "world".to_string()
         } else {
@@ -381,6 +386,12 @@ pub fn grasps_json(og: &ObjectGrasps, world: bool, grasps: Vec<GraspJson>) -> Gr
         hand_base_link: og.hand.root.clone(),
         grasps,
     }
+}
+
+/// A store identity as JSON prints it: the hyphenated UUID, or `None` for the all-zero id of
+/// a source that has none.
+pub fn store_id_json(id: &[u8; 16]) -> Option<String> {
+    id.iter().any(|&b| b != 0).then(|| StoreId(*id).to_string())
 }
 
 /// Grasps in rank order without a store (`plan`, `export --mesh`): the same order as

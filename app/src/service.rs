@@ -25,6 +25,12 @@ pub enum ServiceFailure {
     )]
     Generation { served: u64, store: u64 },
     #[error(
+        "the service serves another store (store id {served}) than --store (store id {store}): \
+         its grasp ids do not name this store's grasps; ask the server of this store (--service), \
+         or restart it on this store"
+    )]
+    ForeignStore { served: String, store: String },
+    #[error(
         "the service's grasp {rank} names grasp id {id} ({preshape}) of ({object}, {hand}), \
          which the store's generation {generation} does not hold"
     )]
@@ -80,13 +86,22 @@ pub fn request(
 /// Joins each reply grasp with its stored record by `grasp_id`. The reply's own values (pose
 /// in the world, joints, Ds, ε, stable, preshape) are kept, in f32; contacts and bodies come
 /// from the store, moved to the world (`world`, as the store path does). Refused when the
-/// service answered an error, from another generation than the store's, or with an id that
-/// names no stored grasp of the same preshape.
+/// service serves another store (its store id differs: checked first, whatever the status,
+/// since a foreign store's "unknown object" says nothing about this one), answered an error,
+/// answered from another generation than the store's, or with an id that names no stored grasp
+/// of the same preshape.
 pub fn join_reply(
     og: &ObjectGrasps,
     reply: &QueryReply,
     world: Option<&Isometry3<f64>>,
 ) -> Result<Vec<GraspJson>, ServiceFailure> {
+    // All zero: a server with nothing loaded (status 4), reported as that status below.
+    if reply.store_id != [0; 16] && reply.store_id != og.store_id.0 {
+        return Err(ServiceFailure::ForeignStore {
+            served: graspdb_store::StoreId(reply.store_id).to_string(),
+            store: og.store_id.to_string(),
+        });
+    }
     if reply.status() != Some(Status::Ok) {
         let what = reply.status().map_or("unknown status", |s| s.as_str());
         let detail = ipc::RequestError::from_code(reply.detail)

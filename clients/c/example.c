@@ -66,8 +66,13 @@ int main(int argc, char **argv) {
     return rc > 0 ? 1 : 2;
   }
   const graspdb_HandDescription *h = &hand.body.hand;
+  char store_id[37];
   printf("{\"object\": \"%s\", \"hand\": \"%s\", \"generation\": %llu, ", argv[2], h->name,
          (unsigned long long)rep.generation);
+  if (graspdb_store_id_format(rep.store_id, store_id))
+    printf("\"store_id\": \"%s\", ", store_id);
+  else
+    printf("\"store_id\": null, ");
   printf("\"frame_id\": \"%s\", \"hand_base_link\": \"%s\", \"grasps\": [",
          posed ? "world" : argv[2], h->root_link);
   for (uint32_t i = 0; i < rep.count && i < GRASPDB_MAX_K; i++) {

@@ -108,9 +108,30 @@ typedef struct graspdb_QueryReply {
   uint32_t version, status;
   uint64_t request_id, generation;
   uint32_t detail, count, matched, joint_count, kind, reserved;
-  uint8_t store_id[16];
+  uint8_t store_id[16]; /* the served store's UUID, in every reply; all zero only with status 4 */
   graspdb_ReplyBody body;
 } graspdb_QueryReply; /* 7488 bytes, alignment 8 */
+
+/* Writes `id` (a reply's store_id) as the hyphenated UUID graspdb prints ("xxxxxxxx-xxxx-xxxx-
+ * xxxx-xxxxxxxxxxxx", the bytes in order, lowercase) into `out` (37 bytes with the NUL).
+ * Returns 1, or 0 with `out` empty when `id` is all zero (a server with nothing loaded).
+ * Compare two replies' stores with memcmp of the 16 bytes. */
+static inline int graspdb_store_id_format(const uint8_t id[16], char out[37]) {
+  static const char hex[] = "0123456789abcdef";
+  int any = 0, o = 0;
+  for (int i = 0; i < 16; i++) any |= id[i];
+  if (!any) {
+    out[0] = '\0';
+    return 0;
+  }
+  for (int i = 0; i < 16; i++) {
+    if (i == 4 || i == 6 || i == 8 || i == 10) out[o++] = '-';
+    out[o++] = hex[id[i] >> 4];
+    out[o++] = hex[id[i] & 15];
+  }
+  out[o] = '\0';
+  return 1;
+}
 
 /* The opaque client. */
 typedef struct graspdb_client graspdb_client;

@@ -58,6 +58,11 @@ int main(int argc, char **argv) {
     graspdb::Hand hand = client.describe_hand(hand_name);
     std::printf("{\"object\": \"%s\", \"hand\": \"%s\", \"generation\": %llu, ", object.c_str(),
                 hand.name.c_str(), static_cast<unsigned long long>(reply.generation()));
+    const std::string store_id = reply.store_id();
+    if (store_id.empty())
+      std::printf("\"store_id\": null, ");
+    else
+      std::printf("\"store_id\": \"%s\", ", store_id.c_str());
     std::printf("\"frame_id\": \"%s\", \"hand_base_link\": \"%s\", \"grasps\": [",
                 posed ? "world" : object.c_str(), hand.root_link.c_str());
     bool first = true;

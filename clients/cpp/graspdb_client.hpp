@@ -103,7 +103,16 @@ class Reply {
   }
   std::size_t size() const noexcept { return static_cast<std::size_t>(end() - begin()); }
   uint64_t generation() const noexcept { return raw_->generation; }
+  // The served store's identity as the hyphenated UUID graspdb prints; "" when the reply
+  // carries none (all zero: a server with nothing loaded). Compare it with generation() to
+  // know that two replies come from the same store generation.
+  std::string store_id() const { return store_id_of(raw_->store_id); }
   uint32_t matched() const noexcept { return raw_->matched; }
+
+  static std::string store_id_of(const uint8_t (&id)[16]) {
+    char text[37];
+    return graspdb_store_id_format(id, text) ? std::string(text) : std::string();
+  }
 
  private:
   friend class Client;
@@ -125,6 +134,7 @@ struct Hand {
   std::vector<std::string> preshapes;  // graspdb_ReplyGrasp::preshape_index indexes this
   std::vector<std::string> links;
   uint64_t generation;
+  std::string store_id;  // as Reply::store_id()
 };
 
 inline std::string name_of(const char (&field)[GRASPDB_NAME_LEN]) {
@@ -158,7 +168,8 @@ class Client {
     int32_t rc = graspdb_client_describe_hand(handle_.get(), hand.c_str(), r.raw_.get());
     if (rc != GRASPDB_OK) throw Error(rc, describe(rc));
     const graspdb_HandDescription &h = r.raw_->body.hand;
-    Hand out{name_of(h.name), name_of(h.root_link), {}, {}, {}, r.raw_->generation};
+    Hand out{name_of(h.name), name_of(h.root_link), {}, {}, {}, r.raw_->generation,
+             Reply::store_id_of(r.raw_->store_id)};
     for (uint32_t i = 0; i < h.joint_count && i < GRASPDB_MAX_JOINTS; i++) {
       const graspdb_HandJoint &j = h.joints[i];
       out.joints.push_back({name_of(j.name), j.joint_type, j.lower, j.upper, j.mimic,

@@ -12,11 +12,13 @@ use nalgebra::Vector3;
 /// Fills `out` (which the caller has zeroed: every entry past `count` stays zero) with the answer
 /// to `req`. Never panics, whatever the request bytes: a malformed request gets `BadRequest` with
 /// the field in `detail`, unknown names get their status, no index gets `NotReady`. Every reply
-/// of a server with an index carries that index's generation, whatever its status.
+/// of a server with an index carries that index's generation and store identity, whatever its
+/// status, so a client can always tell which store answered.
 pub fn answer(index: Option<&GraspIndex>, req: &QueryRequest, out: &mut QueryReply) {
     out.version = PROTOCOL_VERSION;
     out.request_id = req.request_id;
     out.generation = index.map_or(0, |i| i.generation());
+    out.store_id = index.map_or([0; 16], |i| i.store_id());
     let valid = match req.validate_kind() {
         Ok(v) => v,
         Err(e) => {

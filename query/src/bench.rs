@@ -639,6 +639,7 @@ pub fn synthetic_input(objects: usize, grasps_per_set: usize, seed: u64) -> Inde
     }
     IndexInput {
         generation: 1,
+        store_id: [0; 16],
         hands: vec![hand],
         objects: objs,
         sets,

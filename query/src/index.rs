@@ -39,6 +39,9 @@ pub struct GraspSet {
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct IndexInput {
     pub generation: u64,
+    /// The identity (UUID bytes) of the store the generation belongs to; all zero for a source
+    /// without one. Every reply carries it beside the generation (docs/protocol.md `store_id`).
+    pub store_id: [u8; 16],
     pub hands: Vec<HandModel>,
     pub objects: Vec<ObjectInfo>,
     pub sets: Vec<GraspSet>,
@@ -136,6 +139,7 @@ struct ObjectEntry {
 #[derive(Debug, Clone, PartialEq)]
 pub struct GraspIndex {
     generation: u64,
+    store_id: [u8; 16],
     hands: Vec<HandEntry>,
     objects: Vec<ObjectEntry>,
     entries: Vec<Entry>,
@@ -337,6 +341,7 @@ impl GraspIndex {
     pub fn build(input: IndexInput) -> Result<GraspIndex, IndexError> {
         let IndexInput {
             generation,
+            store_id,
             mut hands,
             mut objects,
             sets,
@@ -477,6 +482,7 @@ impl GraspIndex {
         }
         Ok(GraspIndex {
             generation,
+            store_id,
             hands: hand_entries,
             objects: object_entries,
             entries,
@@ -493,6 +499,12 @@ impl GraspIndex {
     /// Store generation this index was built from.
     pub fn generation(&self) -> u64 {
         self.generation
+    }
+
+    /// Identity (UUID bytes) of the store this index was built from; all zero when the source
+    /// has none.
+    pub fn store_id(&self) -> [u8; 16] {
+        self.store_id
     }
 
     /// Hands, sorted by name.
@@ -673,6 +685,7 @@ pub(crate) mod tests {
     pub(crate) fn input(grasps: Vec<Grasp>) -> IndexInput {
         IndexInput {
             generation: 3,
+            store_id: [7; 16],
             hands: vec![test_hand("sah")],
             objects: vec![ObjectInfo {
                 name: "mug".into(),

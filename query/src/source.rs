@@ -165,6 +165,7 @@ pub fn input_from_store(
         .collect();
     Ok(IndexInput {
         generation: store.generation(),
+        store_id: store.store_id().0,
         hands,
         objects,
         sets: sets

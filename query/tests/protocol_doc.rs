@@ -73,7 +73,12 @@ fn grasps(hand: &HandModel, p: &str, n: usize) -> Vec<Grasp> {
         .collect()
 }
 
-/// Generation 7: hands barrett_bh8 and sah; `mug` has sah grasps in two preshapes (listed
+/// The served store's identity in [`input`].
+const STORE_ID: [u8; 16] = [
+    0x6f, 0x1c, 0x2e, 0x90, 0x5a, 0x4b, 0x4c, 0x0d, 0x9e, 0x11, 0x22, 0x33, 0x44, 0x55, 0x66, 0x77,
+];
+
+/// Generation 7 of store [`STORE_ID`]: hands barrett_bh8 and sah; `mug` has sah grasps in two preshapes (listed
 /// interleaved), `plate` has an empty sah set, `cup` has no set at all.
 fn input() -> IndexInput {
     let sah = hand("sah.toml");
@@ -91,6 +96,7 @@ fn input() -> IndexInput {
     };
     IndexInput {
         generation: 7,
+        store_id: STORE_ID,
         objects: vec![obj("mug"), obj("plate"), obj("cup")],
         sets: vec![
             GraspSet {
@@ -326,19 +332,32 @@ fn facts_6_to_11_over_the_wire() {
     r.flags = 1 << 20;
     assert_eq!(ask(&mut c, &r).detail, RequestError::Flags.code());
 
-    // 9. Status-3 (and every other) reply carries the served generation.
+    // 9. Status-3 (and every other) reply carries the served generation and store identity.
     says("store generation the server serves, in **every** reply (also status 1, 2, 3, 5, 6); 0 only with status 4");
+    says("the identity (UUID) of the store the server serves, in **every** reply with the generation; all zero only with status 4");
     let mut r = sah_request("mug");
     r.k = 99;
     let rep = ask(&mut c, &r);
     assert_eq!(
-        (rep.status(), rep.generation),
-        (Some(Status::BadRequest), 7)
+        (rep.status(), rep.generation, rep.store_id),
+        (Some(Status::BadRequest), 7, STORE_ID)
     );
     let rep = ask(&mut c, &sah_request("nothing"));
     assert_eq!(
-        (rep.status(), rep.generation),
-        (Some(Status::UnknownObject), 7)
+        (rep.status(), rep.generation, rep.store_id),
+        (Some(Status::UnknownObject), 7, STORE_ID)
+    );
+    let mut r = sah_request("mug");
+    r.version = 2;
+    let rep = ask(&mut c, &r);
+    assert_eq!(
+        (rep.status(), rep.generation, rep.store_id),
+        (Some(Status::BadRequest), 7, STORE_ID)
+    );
+    let rep = ask(&mut c, &sah_request("mug"));
+    assert_eq!(
+        (rep.status(), rep.generation, rep.store_id),
+        (Some(Status::Ok), 7, STORE_ID)
     );
 
     // 10. 0 grasps is status 0 with count 0; status 2 is only an unknown hand.
@@ -380,7 +399,10 @@ fn not_ready_is_generation_0() {
     let _s = TestServer::start(&name, None, WaitMode::Spin, 0);
     let mut c = client(&name, WaitMode::Spin);
     let rep = ask(&mut c, &sah_request("mug"));
-    assert_eq!((rep.status(), rep.generation), (Some(Status::NotReady), 0));
+    assert_eq!(
+        (rep.status(), rep.generation, rep.store_id),
+        (Some(Status::NotReady), 0, [0; 16])
+    );
 }
 
 #[test]

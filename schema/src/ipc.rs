@@ -544,7 +544,8 @@ pub struct QueryReply {
     pub kind: u32,
     /// 0.
     pub reserved: u32,
-    /// The store's identity (UUID bytes); all zero while the store records none.
+    /// The served store's identity (UUID bytes, made when the store was created), in every
+    /// reply of a server with a generation loaded; all zero only with `NotReady`.
     pub store_id: [u8; 16],
     /// Grasps or hand description, per `kind`.
     pub body: ReplyBody,

@@ -11,7 +11,7 @@ pub struct Args {
     /// Store directory.
     #[arg(long)]
     store: PathBuf,
-    /// Print JSON: {"generation","hands":[{"name","preshapes"}],"objects":[{"name",
+    /// Print JSON: {"generation","store_id","hands":[{"name","preshapes"}],"objects":[{"name",
     /// "object_scale","grasps","stable"}],"failed":[{"file","reason"}],"parameters"}, plus
     /// "build": the last build's {"wall_seconds","units_built","units_skipped","shard",
     /// "stages":[{"stage","seconds","items"}]} (stage seconds are thread time, summed over
@@ -38,6 +38,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     if a.json {
         let v = json!({
             "generation": store.generation(),
+            "store_id": store.store_id().to_string(),
             "hands": hands.iter().map(|h| json!({
                 "name": h.name,
                 "preshapes": h.preshapes.iter().map(|p| p.name.clone()).collect::<Vec<_>>(),
@@ -64,8 +65,9 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         return Ok(ExitCode::SUCCESS);
     }
     outln!(
-        "store {} generation {} (schema {}, graspdb {})",
+        "store {} ({}) generation {} (schema {}, graspdb {})",
         a.store.display(),
+        store.store_id(),
         store.generation(),
         meta.schema_version,
         meta.builder_version

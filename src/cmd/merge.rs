@@ -12,7 +12,7 @@ pub struct Args {
     /// Shard store directories.
     #[arg(required = true, num_args = 1..)]
     shards: Vec<PathBuf>,
-    /// Print JSON: {"into", "generation", "shards", "objects", "records", "missing"}.
+    /// Print JSON: {"into", "generation", "store_id", "shards", "objects", "records", "missing"}.
     #[arg(long)]
     json: bool,
     /// Merge even when shards of `0..N` are missing (they are named).
@@ -39,6 +39,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         crate::out::print_json(&serde_json::json!({
             "into": a.into.display().to_string(),
             "generation": r.generation,
+            "store_id": r.store_id.to_string(),
             "shards": r.shards,
             "objects": r.objects,
             "records": r.records,

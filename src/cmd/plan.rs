@@ -7,7 +7,6 @@
 //! says so and why, then one line per outcome with how many candidates ended that way. The
 //! exit status is 0 either way: "no stable grasp" is an answer, not a failure.
 
-use graspdb_app::input::ScaleSpec;
 use graspdb_app::json::{GraspJson, GraspsJson};
 use graspdb_schema::params::BuildParameters;
 use std::path::PathBuf;
@@ -18,9 +17,8 @@ pub struct Args {
     /// Object mesh (OBJ, OFF, PLY, STL).
     #[arg(long)]
     mesh: PathBuf,
-    /// Scale the object so its longest bounding-box side is M metres (about the file origin).
-    #[arg(long)]
-    longest_side: Option<f64>,
+    #[command(flatten)]
+    scale: crate::mesh_args::MeshScale,
     /// A hand file (TOML) or a built-in hand name (default: sah).
     #[arg(long, value_name = "FILE|NAME", default_value = graspdb_app::input::DEFAULT_HAND)]
     hand: String,
@@ -30,7 +28,8 @@ pub struct Args {
     /// The N best grasps, in rank order (stable first, then ε, then Ds).
     #[arg(short = 'k', long = "top", value_name = "N", default_value_t = 10)]
     k: usize,
-    /// Print `{"object", "object_scale", "hand", "grasps": [...]}` as `query --json` does, plus
+    /// Print `{"object", "object_scale", "hand", "grasps": [...]}` as `query --json` does (with
+    /// `"generation"`, `"store_id"` and each grasp's `"grasp_id"` null: no store is involved), plus
     /// `"placements"` (how many matching ranked), `"candidates"` (how many were finished) and
     /// `"reasons"` (why there is no stable grasp, and how each candidate ended) and `"timings"`
     /// (seconds per stage: `load`, `descriptors`, `hand_patch`, `matching`,
@@ -118,7 +117,7 @@ impl Args {
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let params = args.parameters()?;
-    let load = ScaleSpec::longest_side_or_as_given(args.longest_side).into();
+    let load = args.scale.load_options()?;
     let report = graspdb_app::plan::plan(&args.mesh, &load, &args.hand, &args.preshape, &params)?;
     let (object, plan) = (&report.inputs.object, &report.result);
     let model = &report.inputs.hand.model;
@@ -136,6 +135,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         object: object.name.clone(),
         object_scale: object.prepared.object_scale,
         hand: model.name.clone(),
+        // No store: no generation, no store identity, no wire grasp ids (schema::json).
         generation: None,
         store_id: None,
         frame_id: object.name.clone(),

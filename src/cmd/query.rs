@@ -6,7 +6,8 @@
 //! stored record's, moved into the world frame when `--object-pose` is given. Through the
 //! service, the pose, joints, Ds, ε and stable flag are the f32 of the shared-memory reply, and
 //! the contacts and bodies are joined from the store by the reply's `grasp_id` (protocol
-//! version 3), for the same store generation only.
+//! version 3), for the same store (the reply's `store_id`) and generation only: a server of
+//! another store is refused, even at the same generation number.
 
 use anyhow::{bail, Context};
 use graspdb_app::json::GraspJson;
@@ -243,7 +244,11 @@ fn via_service(
         Ok(rows) => Ok(Ok(rows)),
         Err(e @ service::ServiceFailure::UnknownId { .. }) => Err(e.into()),
         Err(e) => {
-            eprintln!("graspdb query: {e} ({})", args.store.display());
+            eprintln!(
+                "graspdb query: {e} (service {}, store {})",
+                args.service,
+                args.store.display()
+            );
             Ok(Err(ExitCode::from(1)))
         }
     }

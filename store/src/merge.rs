@@ -23,6 +23,8 @@ use std::path::{Path, PathBuf};
 #[derive(Debug, Clone, PartialEq)]
 pub struct MergeReport {
     pub generation: u64,
+    /// The merged store's identity (a new one: the target was empty).
+    pub store_id: crate::StoreId,
     pub shards: usize,
     pub objects: usize,
     pub records: usize,
@@ -281,9 +283,11 @@ pub fn merge_with(
         meta.started_unix = meta.finished_unix;
     }
     let objects = writer.object_names()?.len();
+    let store_id = writer.store_id();
     let generation = writer.commit(&meta)?;
     Ok(MergeReport {
         generation,
+        store_id,
         shards: shards.len(),
         objects,
         records,

@@ -187,6 +187,10 @@ fn query_json_has_exactly_the_design_keys_and_the_stored_bodies() {
     );
     assert_eq!(v["hand_base_link"], "palm");
     assert!(v["generation"].as_u64().unwrap() > 0);
+    // The store's identity, as `list --json` and `verify --json` print it.
+    let id = v["store_id"].as_str().unwrap();
+    assert_eq!(id.len(), 36, "{id}");
+    assert!(graspdb_store::StoreId::parse(id).is_some(), "{id}");
     assert_eq!(v["hand"], "duo");
     assert_eq!(v["object_scale"], 0.5);
     let grasps = v["grasps"].as_array().unwrap();
@@ -340,18 +344,30 @@ fn via_service_json_equals_the_direct_json_with_contacts_and_bodies() {
     json_close::assert_close(&direct, &via, "$");
 }
 
-#[test]
-fn via_service_refuses_to_join_records_of_another_generation() {
-    let served = tempfile::tempdir().unwrap();
-    write_store(served.path()); // generation 1
-    let other = tempfile::tempdir().unwrap();
-    write_store(other.path());
-    write_store(other.path()); // generation 2: its grasp ids need not mean the same grasps
-    let service = format!("graspdb/test/{}/query_json_gen", std::process::id());
+/// Copies a store directory (its files only: `CURRENT` and the generation files), so that the
+/// copy has the same store identity.
+fn copy_store(from: &Path, to: &Path) {
+    for e in std::fs::read_dir(from).unwrap() {
+        let e = e.unwrap();
+        let dest = to.join(e.file_name());
+        if e.file_type().unwrap().is_dir() {
+            std::fs::create_dir_all(&dest).unwrap();
+            copy_store(&e.path(), &dest);
+        } else {
+            std::fs::copy(e.path(), &dest).unwrap();
+        }
+    }
+}
+
+/// `query --via-service --store OTHER` against a server of `served`, retried until it succeeds
+/// or says `until` (before the server is up the client reports no server or not ready);
+/// returns the last output.
+fn via_service_of(served: &Path, other: &Path, tag: &str, until: &str) -> std::process::Output {
+    let service = format!("graspdb/test/{}/query_json_{tag}", std::process::id());
     let _server = json_close::Proc(
         Command::new(BIN)
             .args(["serve", "--store"])
-            .arg(served.path())
+            .arg(served)
             .args(["--service", &service])
             .stdout(Stdio::null())
             .stderr(Stdio::null())
@@ -359,10 +375,10 @@ fn via_service_refuses_to_join_records_of_another_generation() {
             .unwrap(),
     );
     let start = Instant::now();
-    let out = loop {
+    loop {
         let out = Command::new(BIN)
             .args(["query", "--store"])
-            .arg(other.path())
+            .arg(other)
             .args([
                 "--object",
                 "cube",
@@ -374,12 +390,24 @@ fn via_service_refuses_to_join_records_of_another_generation() {
             .output()
             .unwrap();
         let err = String::from_utf8_lossy(&out.stderr).into_owned();
-        // Until the server is up the client reports no server / not ready; retry.
-        if err.contains("generation") || start.elapsed() > Duration::from_secs(20) {
-            break out;
+        if out.status.success() || err.contains(until) || start.elapsed() > Duration::from_secs(20)
+        {
+            return out;
         }
         std::thread::sleep(Duration::from_millis(50));
-    };
+    }
+}
+
+#[test]
+fn via_service_refuses_to_join_records_of_another_generation() {
+    let served = tempfile::tempdir().unwrap();
+    write_store(served.path()); // generation 1
+                                // The same store (a copy: same identity) one generation on: its grasp ids need not mean
+                                // the same grasps.
+    let other = tempfile::tempdir().unwrap();
+    copy_store(served.path(), other.path());
+    write_store(other.path()); // generation 2
+    let out = via_service_of(served.path(), other.path(), "gen", "generation");
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(1), "{err}");
     assert!(
@@ -387,4 +415,44 @@ fn via_service_refuses_to_join_records_of_another_generation() {
         "{err}"
     );
     assert!(out.stdout.is_empty(), "printed grasps it could not join");
+}
+
+#[test]
+fn via_service_refuses_a_foreign_store_at_the_same_generation() {
+    // Two stores made apart, both at generation 1 with the same object: only their identities
+    // differ, and the service's grasp ids name the served store's grasps.
+    let served = tempfile::tempdir().unwrap();
+    write_store(served.path());
+    let other = tempfile::tempdir().unwrap();
+    write_store(other.path());
+    let id = |dir: &Path| {
+        let out = Command::new(BIN)
+            .args(["list", "--json", "--store"])
+            .arg(dir)
+            .output()
+            .unwrap();
+        let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+        v["store_id"].as_str().unwrap().to_string()
+    };
+    let (served_id, other_id) = (id(served.path()), id(other.path()));
+    assert_ne!(served_id, other_id);
+    let out = via_service_of(served.path(), other.path(), "foreign", "another store");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("serves another store") && err.contains(&served_id) && err.contains(&other_id),
+        "{err}"
+    );
+    assert!(out.stdout.is_empty(), "printed grasps of another store");
+
+    // Against its own store the same query is answered, and carries that store's identity.
+    let out = via_service_of(served.path(), served.path(), "own", "another store");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["store_id"], served_id.as_str());
+    assert_eq!(v["generation"], 1);
 }

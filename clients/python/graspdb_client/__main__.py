@@ -127,6 +127,7 @@ def main(argv=None):
                             "name": h.name,
                             "root_link": h.root_link,
                             "generation": h.generation,
+                            "store_id": h.store_id,
                             "joints": [vars(j) for j in h.joints],
                             "preshapes": list(h.preshapes),
                             "links": list(h.links),

@@ -68,6 +68,8 @@ class HandDescription:
     preshapes: Tuple[str, ...]
     links: Tuple[str, ...]
     generation: int
+    #: The served store's identity (see ``QueryResult.store_id``).
+    store_id: Optional[str] = None
 
     @property
     def joint_names(self) -> List[str]:
@@ -106,7 +108,8 @@ class QueryResult:
     hand: str
     #: The hand's base link: the frame each grasp pose places.
     hand_base_link: str
-    #: The store identity as 32 hex digits, or None when the store records none.
+    #: The served store's identity, a hyphenated UUID as ``graspdb list --json`` prints it
+    #: (``xxxxxxxx-xxxx-xxxx-xxxx-xxxxxxxxxxxx``), or None when the reply carries none (all zero).
     store_id: Optional[str] = None
 
     def __iter__(self):
@@ -117,6 +120,16 @@ class QueryResult:
 
     def __getitem__(self, i):
         return self.grasps[i]
+
+
+def store_id_text(raw) -> Optional[str]:
+    """The wire's 16 ``store_id`` bytes as the hyphenated UUID graspdb prints (bytes in order,
+    lowercase hex, grouped 8-4-4-4-12), or None for all zero (a server with nothing loaded)."""
+    b = bytes(raw)
+    if not any(b):
+        return None
+    h = b.hex()
+    return f"{h[0:8]}-{h[8:12]}-{h[12:16]}-{h[16:20]}-{h[20:32]}"
 
 
 def _f(v) -> float:
@@ -319,13 +332,16 @@ class Client:
             ),
             links=tuple(wire.decode_name(n) for n in h.links[: min(h.link_count, wire.MAX_LINKS)]),
             generation=rep.generation,
+            store_id=store_id_text(rep.store_id),
         )
         self._hands[hand or ""] = desc
         return desc
 
-    def _hand(self, hand: Optional[str], generation: int) -> HandDescription:
+    def _hand(self, hand: Optional[str], generation: int, store_id: Optional[str]) -> HandDescription:
+        # A store deleted and built again restarts at generation 1 with another hand perhaps:
+        # the cached description holds only for the same store and generation.
         d = self._hands.get(hand or "")
-        if d is None or d.generation != generation:
+        if d is None or d.generation != generation or d.store_id != store_id:
             d = self.describe_hand(hand)
         return d
 
@@ -373,7 +389,7 @@ class Client:
         rep = self.request(req)
         if rep.status != 0:
             raise StatusError(rep.status, rep.detail, rep.request_id)
-        desc = self._hand(hand, rep.generation)
+        desc = self._hand(hand, rep.generation, store_id_text(rep.store_id))
         names = desc.joint_names
         n = min(rep.joint_count, wire.MAX_JOINTS)
         grasps = []
@@ -397,12 +413,11 @@ class Client:
                     approach=tuple(_f(v) for v in g.approach),
                 )
             )
-        sid = bytes(rep.store_id)
         return QueryResult(
             grasps=tuple(grasps),
             matched=int(rep.matched),
             generation=int(rep.generation),
             hand=desc.name,
             hand_base_link=desc.root_link,
-            store_id=sid.hex() if any(sid) else None,
+            store_id=store_id_text(rep.store_id),
         )

@@ -70,6 +70,14 @@ pub fn assert_wire_fields(direct: &Value, py: &Value, what: &str) {
             assert_close(av, v, &format!("{what}.grasps[{i}].{k}"));
         }
     }
+    // The reply's provenance is there and is the store's (a null on both sides would pass the
+    // comparison above without proving anything).
+    for k in ["generation", "store_id"] {
+        let v = p
+            .get(k)
+            .unwrap_or_else(|| panic!("{what}: client JSON lacks `{k}`"));
+        assert!(!v.is_null(), "{what}: client JSON has a null `{k}`");
+    }
     // The fields the wire carries are all there.
     for k in [
         "rank",

@@ -113,7 +113,7 @@ pub fn query_content(store: &Path, object: &str) -> Value {
 }
 
 /// What two stores holding the same data must agree on, as the reader sees it: `list --json`
-/// without the generation number and the last build's timings, and `query --json` of every
+/// without the generation number, the store's identity and the last build's timings, and `query --json` of every
 /// listed object without its generation and store identity.
 #[derive(Debug, PartialEq)]
 pub struct Snapshot {
@@ -134,6 +134,7 @@ pub fn snapshot(store: &Path) -> Snapshot {
     let mut list = list_json(store);
     let obj = list.as_object_mut().unwrap();
     obj.remove("generation");
+    obj.remove("store_id");
     obj.remove("build");
     let mut queries = BTreeMap::new();
     for name in object_names(&list) {
