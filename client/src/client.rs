@@ -131,7 +131,10 @@ impl QueryClient {
     fn open(&mut self) -> Result<(), ClientError> {
         self.ports = None;
         self.reconnects += 1;
-        let _ = self.node.try_cleanup_dead_nodes();
+        // No dead-node cleanup here (it can wait without bound on a killed peer's debris, see
+        // `service::config`; the server reclaims dead nodes). Debris on the way to the
+        // endpoint's services is swept, within a bound.
+        service::sweep_abandoned_segments_waiting(&service::config());
         let svc = service::open_query_service(&self.node, &self.name)?;
         let client = svc
             .client_builder()
@@ -169,7 +172,7 @@ impl QueryClient {
         }
         let mut response = self.attempt_or_reset(request)?;
         if response.is_none() {
-            // A restarted server is a new port; reopening also reclaims the dead one.
+            // A restarted server is a new port (the new server reclaims the dead one).
             self.open()?;
             response = self.attempt_or_reset(request)?;
         }

@@ -61,17 +61,242 @@ fn service_name(name: &str) -> Result<ServiceName, ServiceError> {
     })
 }
 
-/// A node for one process or thread. Signal handling is left to the caller (the CLI), so a
-/// library user's own SIGINT handling is not replaced.
+/// The iceoryx2 configuration of every graspdb node: iceoryx2's global one (its config file,
+/// if any, else the defaults), with the dead-node cleanup at node creation and destruction
+/// turned off.
+///
+/// Why: in iceoryx2 0.10 that cleanup opens the dynamic config segment of every service a dead
+/// node had joined, and opening a segment whose creator was SIGKILLed between `shm_open` and
+/// `ftruncate` (size 0) retries every millisecond **without bound** (`posix_shared_memory`'s
+/// `open_impl` skips its timeout check on `MappingSizeIsZero`; as root, where the
+/// write-only permission of a segment in creation does not stop the open, that is the branch
+/// taken). A robot's connect would hang on the debris of any killed peer. So nodes do not clean
+/// up on their own: the server cleans dead nodes periodically on a thread of its own
+/// ([`Cleaner`]), after [`sweep_abandoned_segments`] has removed such debris.
+/// The two flags are node-local: peers with iceoryx2's defaults (the Python client) interoperate.
+pub fn config() -> Config {
+    let mut c = Config::global_config().clone();
+    c.global.node.cleanup_dead_nodes_on_creation = false;
+    c.global.node.cleanup_dead_nodes_on_destruction = false;
+    c
+}
+
+/// A node for one process or thread, with [`config`]. Signal handling is left to the caller
+/// (the CLI), so a library user's own SIGINT handling is not replaced.
 pub fn node() -> Result<Node<Ipc>, ServiceError> {
+    node_with(&config())
+}
+
+/// [`node`] with another iceoryx2 configuration (a deployment's own, or a test's private
+/// namespace: another `global.prefix`); the cleanup flags are turned off as in [`config`].
+/// Before the node is made, abandoned half-created segments are swept away
+/// ([`sweep_abandoned_segments`], waiting at most [`ABANDONED_AFTER`] for young ones), so that
+/// opening the endpoint's services cannot hang on them.
+pub fn node_with(config: &Config) -> Result<Node<Ipc>, ServiceError> {
     // iceoryx2 logs a warning on every node when no config file exists; keep its log to errors
     // unless IOX2_LOG_LEVEL says otherwise.
     static LOG: std::sync::Once = std::sync::Once::new();
     LOG.call_once(|| set_log_level_from_env_or(LogLevel::Error));
+    let mut config = config.clone();
+    config.global.node.cleanup_dead_nodes_on_creation = false;
+    config.global.node.cleanup_dead_nodes_on_destruction = false;
+    sweep_abandoned_segments_waiting(&config);
     NodeBuilder::new()
+        .config(&config)
         .signal_handling_mode(SignalHandlingMode::Disabled)
         .create::<Ipc>()
         .map_err(|e| ServiceError::Node(format!("{e:?}")))
+}
+
+/// How long a shared-memory segment may stay empty (size 0) before it counts as abandoned by a
+/// creator killed between `shm_open` and `ftruncate`. A live creator sizes it in the next
+/// system call (microseconds); iceoryx2 itself gives a service in creation
+/// `global.creation_timeout` (1 s by default) before it calls it hung; this is twice that.
+pub const ABANDONED_AFTER: std::time::Duration = std::time::Duration::from_secs(2);
+
+/// What [`sweep_abandoned_segments`] found.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Sweep {
+    /// Empty segments older than [`ABANDONED_AFTER`], removed.
+    pub removed: usize,
+    /// Empty segments younger than that, left alone (a creator may be sizing them now).
+    pub young: usize,
+}
+
+/// Removes the shared-memory segments of iceoryx2's namespace (`global.prefix`) that are empty
+/// (size 0) and older than [`ABANDONED_AFTER`]: what a process SIGKILLed inside iceoryx2's
+/// segment creation leaves. Nothing can map an empty segment, so removing it takes nothing from
+/// anyone; an opener then sees "does not exist" (an `open_or_create` creates the service anew,
+/// a dead-node cleanup removes the half-created service) instead of retrying forever, which
+/// also frees a thread already stuck on it. Never blocks. POSIX shared memory is `/dev/shm` on
+/// Linux; elsewhere this does nothing.
+pub fn sweep_abandoned_segments(config: &Config) -> Sweep {
+    let mut sweep = Sweep::default();
+    #[cfg(target_os = "linux")]
+    {
+        let prefix = config.global.prefix.as_bytes();
+        let Ok(dir) = std::fs::read_dir("/dev/shm") else {
+            return sweep;
+        };
+        for entry in dir.flatten() {
+            let name = entry.file_name();
+            if !name.as_encoded_bytes().starts_with(prefix) {
+                continue;
+            }
+            // symlink_metadata: the entry itself, never a link's target.
+            let Ok(meta) = entry.path().symlink_metadata() else {
+                continue;
+            };
+            if !meta.file_type().is_file() || meta.len() != 0 {
+                continue;
+            }
+            let age = meta
+                .modified()
+                .ok()
+                .and_then(|m| m.elapsed().ok())
+                .unwrap_or_default();
+            if age < ABANDONED_AFTER {
+                sweep.young += 1;
+            } else if std::fs::remove_file(entry.path()).is_ok() {
+                sweep.removed += 1;
+            }
+        }
+    }
+    #[cfg(not(target_os = "linux"))]
+    let _ = config;
+    sweep
+}
+
+/// [`sweep_abandoned_segments`], repeated while young empty segments exist, for at most
+/// [`ABANDONED_AFTER`] and a little: a live creator's segment grows within microseconds, a dead
+/// creator's ages past the limit and is removed. Bounded; in the usual case (none) one pass.
+pub fn sweep_abandoned_segments_waiting(config: &Config) -> Sweep {
+    let start = std::time::Instant::now();
+    let mut total = Sweep::default();
+    loop {
+        let s = sweep_abandoned_segments(config);
+        total.removed += s.removed;
+        total.young = s.young;
+        if s.young == 0 || start.elapsed() > ABANDONED_AFTER + std::time::Duration::from_millis(500)
+        {
+            return total;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+}
+
+/// Dead-node cleanup on a thread of its own, with a node of its own, so that the caller (the
+/// server loop) never waits on it: iceoryx2's cleanup can block on a half-created segment until
+/// [`sweep_abandoned_segments`] (which the caller keeps running) removes it. Requests made while
+/// a cleanup runs are merged into the next one.
+pub struct Cleaner {
+    request: std::sync::mpsc::SyncSender<()>,
+    done: std::sync::mpsc::Receiver<CleanupReport>,
+    config: Config,
+}
+
+/// One finished cleanup: dead nodes reclaimed, and those that could not be (another process
+/// cleaning them, or missing permissions).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct CleanupReport {
+    pub cleanups: u64,
+    pub failed: u64,
+    /// Abandoned segments removed just before.
+    pub removed_segments: u64,
+}
+
+impl Cleaner {
+    /// Starts the cleaner thread; its node is made with `config` (see [`node_with`]).
+    pub fn spawn(config: &Config) -> Result<Cleaner, ServiceError> {
+        let (request, requests) = std::sync::mpsc::sync_channel::<()>(1);
+        let (report, done) = std::sync::mpsc::channel();
+        let (ready_tx, ready) = std::sync::mpsc::channel();
+        let thread_config = config.clone();
+        std::thread::Builder::new()
+            .name("graspdb-cleanup".into())
+            .spawn(move || {
+                let node = match node_with(&thread_config) {
+                    Ok(n) => {
+                        let _ = ready_tx.send(Ok(()));
+                        n
+                    }
+                    Err(e) => {
+                        let _ = ready_tx.send(Err(e));
+                        return;
+                    }
+                };
+                while requests.recv().is_ok() {
+                    let removed_segments = sweep_abandoned_segments(&thread_config).removed as u64;
+                    let state = node.try_cleanup_dead_nodes();
+                    let r = CleanupReport {
+                        cleanups: state.cleanups,
+                        failed: state.failed_cleanups,
+                        removed_segments,
+                    };
+                    if report.send(r).is_err() {
+                        return;
+                    }
+                }
+            })
+            .map_err(|e| ServiceError::Node(format!("cannot start the cleanup thread: {e}")))?;
+        match ready.recv() {
+            Ok(Ok(())) => Ok(Cleaner {
+                request,
+                done,
+                config: config.clone(),
+            }),
+            Ok(Err(e)) => Err(e),
+            Err(_) => Err(ServiceError::Node("the cleanup thread ended".into())),
+        }
+    }
+
+    /// Asks for a cleanup (never blocks; merged with one still pending).
+    pub fn request(&self) {
+        let _ = self.request.try_send(());
+    }
+
+    /// Reports of the cleanups finished since the last call, summed; sweeps abandoned segments
+    /// first, which unblocks a cleanup stuck on one.
+    pub fn poll(&self) -> CleanupReport {
+        let mut sum = CleanupReport {
+            removed_segments: sweep_abandoned_segments(&self.config).removed as u64,
+            ..CleanupReport::default()
+        };
+        while let Ok(r) = self.done.try_recv() {
+            sum.cleanups += r.cleanups;
+            sum.failed += r.failed;
+            sum.removed_segments += r.removed_segments;
+        }
+        sum
+    }
+
+    /// Runs one cleanup and waits for it at most `timeout` (sweeping meanwhile); `None` when it
+    /// has not finished by then (it goes on in the background, and a later [`Cleaner::poll`]
+    /// reports it).
+    pub fn cleanup_within(&self, timeout: std::time::Duration) -> Option<CleanupReport> {
+        // Drain reports of earlier requests, so the one returned is this request's.
+        let mut earlier = self.poll();
+        self.request();
+        let start = std::time::Instant::now();
+        loop {
+            match self.done.recv_timeout(std::time::Duration::from_millis(50)) {
+                Ok(r) => {
+                    earlier.cleanups += r.cleanups;
+                    earlier.failed += r.failed;
+                    earlier.removed_segments += r.removed_segments;
+                    return Some(earlier);
+                }
+                Err(std::sync::mpsc::RecvTimeoutError::Timeout) => {
+                    earlier.removed_segments +=
+                        sweep_abandoned_segments(&self.config).removed as u64;
+                    if start.elapsed() >= timeout {
+                        return None;
+                    }
+                }
+                Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => return None,
+            }
+        }
+    }
 }
 
 /// Opens (or creates) the request-response service with the limits above.

@@ -85,6 +85,9 @@ pub struct ServerStats {
     pub reloads: u64,
     /// Dead nodes whose resources were reclaimed.
     pub cleanups: u64,
+    /// Empty shared-memory segments left by processes killed while creating them, removed
+    /// (`graspdb_client::service::sweep_abandoned_segments`).
+    pub abandoned_segments: u64,
 }
 
 /// The query server of one endpoint.
@@ -98,6 +101,9 @@ pub struct QueryServer {
     reply_notifiers: HashMap<u128, Notifier<Ipc>>,
     _service: service::QueryService,
     node: Node<Ipc>,
+    /// Dead-node cleanup on its own thread (iceoryx2's can block on a half-created segment
+    /// until the loop's sweep removes it; the loop never waits for it).
+    cleaner: service::Cleaner,
     index: Option<Arc<GraspIndex>>,
     updates: Option<mpsc::Receiver<Arc<GraspIndex>>>,
     /// Replaced indexes go here to be freed on another thread (freeing a large index takes
@@ -114,6 +120,9 @@ pub struct QueryServer {
 /// a yield lets clients release borrowed replies).
 pub const LOAN_ATTEMPTS: u32 = 4;
 
+/// How long a starting server waits for the dead-node cleanup before it serves anyway.
+pub const STARTUP_CLEANUP: Duration = Duration::from_secs(3);
+
 impl QueryServer {
     /// Opens the endpoint and creates the server port. `index` may be `None` (requests are then
     /// answered `NotReady` until one arrives on the reload channel).
@@ -122,8 +131,20 @@ impl QueryServer {
         index: Option<Arc<GraspIndex>>,
     ) -> Result<QueryServer, ServerError> {
         let node = service::node()?;
-        // A crashed predecessor leaves its ports in the service; reclaim them before counting.
-        let _ = node.try_cleanup_dead_nodes();
+        // A crashed predecessor leaves its ports in the service; reclaim them before counting,
+        // but never wait for that without bound (see `service::config`).
+        let cleaner = service::Cleaner::spawn(&service::config())?;
+        let mut stats = ServerStats::default();
+        match cleaner.cleanup_within(STARTUP_CLEANUP) {
+            Some(r) => {
+                stats.cleanups += r.cleanups;
+                stats.abandoned_segments += r.removed_segments;
+            }
+            None => tracing::warn!(
+                "the dead-node cleanup did not finish within {STARTUP_CLEANUP:?}; serving anyway, \
+                 it goes on in the background"
+            ),
+        }
         let svc = service::open_query_service(&node, &options.service)?;
         let server = svc
             .server_builder()
@@ -142,10 +163,11 @@ impl QueryServer {
             reply_notifiers: HashMap::new(),
             _service: svc,
             node,
+            cleaner,
             index,
             updates: None,
             retired: None,
-            stats: ServerStats::default(),
+            stats,
             failing_loans: 0,
         })
     }
@@ -305,11 +327,19 @@ impl QueryServer {
         if self.reply_notifiers.len() > service::MAX_CLIENTS {
             self.reply_notifiers.clear();
         }
-        let state = self.node.try_cleanup_dead_nodes();
-        if state.cleanups > 0 {
-            tracing::info!(cleanups = state.cleanups, "reclaimed dead nodes");
-            self.stats.cleanups += state.cleanups;
+        // Collect the cleanups finished since the last time (the poll sweeps abandoned
+        // segments first, which frees a cleanup stuck on one), then ask for the next.
+        let r = self.cleaner.poll();
+        if r.cleanups > 0 || r.removed_segments > 0 {
+            tracing::info!(
+                cleanups = r.cleanups,
+                abandoned_segments = r.removed_segments,
+                "reclaimed dead nodes"
+            );
         }
+        self.stats.cleanups += r.cleanups;
+        self.stats.abandoned_segments += r.removed_segments;
+        self.cleaner.request();
     }
 
     /// Serves until `stop` is set (checked at least every [`STOP_CHECK`] while blocked).
