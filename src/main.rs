@@ -7,6 +7,7 @@ use std::process::ExitCode;
 
 mod cmd;
 mod grammar;
+mod mesh_args;
 mod out;
 mod progress;
 mod selection;

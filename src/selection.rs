@@ -1,7 +1,6 @@
 //! The selection flags that `export` and `render` share, and their translation into
 //! [`graspdb_app::show::ShowRequest`] (the selection itself lives in `graspdb_app::show`).
 
-use graspdb_app::input::ScaleSpec;
 use graspdb_app::show::{ShowRequest, Source};
 use std::path::PathBuf;
 
@@ -18,9 +17,9 @@ pub struct Selection {
     /// A mesh file (OBJ, OFF, PLY, STL) to show instead of a store object.
     #[arg(long, required_unless_present = "store")]
     pub mesh: Option<PathBuf>,
-    /// With --mesh: scale the mesh so its longest bounding-box side is M metres.
-    #[arg(long, requires = "mesh")]
-    pub longest_side: Option<f64>,
+    /// With --mesh: --longest-side M, --unit mm|cm|m|in.
+    #[command(flatten)]
+    pub scale: crate::mesh_args::MeshScale,
     /// With --store: a stored hand's name, or a hand file whose hand is stored (default: the
     /// store's first hand by name, as `query`). With --mesh: a hand file, a built-in hand
     /// (sah) or NAME for data/hands/NAME.toml (default: sah).
@@ -66,7 +65,7 @@ impl Selection {
             },
             (None, _, Some(path)) => Source::Mesh {
                 path: path.clone(),
-                load: ScaleSpec::longest_side_or_as_given(self.longest_side).into(),
+                load: self.scale.load_options()?,
             },
             _ => anyhow::bail!("give either --store DIR --object NAME, or --mesh FILE"),
         };

@@ -36,25 +36,102 @@ impl ScaleSpec {
     }
 }
 
+/// A length unit of mesh file coordinates (`--unit mm|cm|m|in`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
+pub enum Unit {
+    Mm,
+    Cm,
+    #[default]
+    M,
+    In,
+}
+
+impl Unit {
+    /// Every unit, in the order `--help` lists them.
+    pub const ALL: [Unit; 4] = [Unit::Mm, Unit::Cm, Unit::M, Unit::In];
+
+    /// Metres per unit.
+    pub fn metres(self) -> f64 {
+        match self {
+            Unit::Mm => 0.001,
+            Unit::Cm => 0.01,
+            Unit::M => 1.0,
+            Unit::In => 0.0254,
+        }
+    }
+
+    /// The flag value: `mm`, `cm`, `m`, `in`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Unit::Mm => "mm",
+            Unit::Cm => "cm",
+            Unit::M => "m",
+            Unit::In => "in",
+        }
+    }
+}
+
+impl std::str::FromStr for Unit {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Unit, String> {
+        Unit::ALL
+            .into_iter()
+            .find(|u| u.name() == s)
+            .ok_or_else(|| format!("unknown unit {s:?} (units: mm, cm, m, in)"))
+    }
+}
+
+/// Longest side (m) of an object any command accepts; a larger one is refused, before any
+/// allocation that grows with its size, with a hint at `--unit` or `--longest-side`: an object
+/// far larger than a hand is almost always a file in another unit (a 100 mm cube read as
+/// metres once asked for 3 GiB of surface samples).
+pub const MAX_OBJECT_SIDE: f64 = 5.0;
+
 /// How to load an object mesh. This is the one place for options that every mesh-reading
-/// command shares (today the scale; a unit such as `--unit mm` and per-object memory budgets
-/// belong here too), so that every command gets them alike.
+/// command shares (`--longest-side`, `--unit`, the size limit), so that every command gets
+/// them alike: [`LoadOptions::from_flags`] is the one rule.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LoadOptions {
     pub scale: ScaleSpec,
+    /// The unit the file was declared in (for messages: the hint does not suggest the unit
+    /// already given).
+    pub unit: Unit,
+    /// Objects longer than this after scaling are refused (m).
+    pub max_side: f64,
 }
 
 impl Default for LoadOptions {
     fn default() -> LoadOptions {
         LoadOptions {
             scale: ScaleSpec::AS_GIVEN,
+            unit: Unit::M,
+            max_side: MAX_OBJECT_SIDE,
         }
     }
 }
 
 impl From<ScaleSpec> for LoadOptions {
     fn from(scale: ScaleSpec) -> LoadOptions {
-        LoadOptions { scale }
+        LoadOptions {
+            scale,
+            ..LoadOptions::default()
+        }
+    }
+}
+
+impl LoadOptions {
+    /// The one rule of `--longest-side M` and `--unit U`: a longest side scales the mesh to
+    /// that size (the unit then does not matter, so it is ignored); else the file's coordinates
+    /// are multiplied by the unit's metres (`--unit mm`: × 0.001).
+    pub fn from_flags(longest_side: Option<f64>, unit: Unit) -> LoadOptions {
+        LoadOptions {
+            scale: match longest_side {
+                Some(l) => ScaleSpec::LongestSide(l),
+                None => ScaleSpec::Factor(unit.metres()),
+            },
+            unit,
+            max_side: MAX_OBJECT_SIDE,
+        }
     }
 }
 
@@ -92,6 +169,31 @@ pub enum InputError {
     Hand(#[from] graspdb_schema::hand::HandModelError),
     #[error("--hand {spec:?}: neither a hand file nor a known hand (hands: {known})")]
     UnknownHand { spec: String, known: String },
+    #[error(
+        "{file}: the object is {longest:.4e} m long after scaling, far larger than a hand (at \
+         most {max} m): {hint}"
+    )]
+    TooLarge {
+        file: String,
+        longest: f64,
+        max: f64,
+        hint: String,
+    },
+}
+
+/// What to suggest for an object over the size limit, given how it was loaded.
+fn size_hint(opts: &LoadOptions) -> String {
+    match (opts.scale, opts.unit) {
+        (ScaleSpec::LongestSide(_), _) => "give a smaller --longest-side METRES".to_string(),
+        (_, Unit::M) => "if the file is in millimetres, pass --unit mm (or --unit cm, --unit in), \
+                         or scale it with --longest-side METRES"
+            .to_string(),
+        (_, u) => format!(
+            "read with --unit {}; if the file is in another unit, pass that --unit (mm, cm, m, \
+             in), or scale it with --longest-side METRES",
+            u.name()
+        ),
+    }
 }
 
 /// The object name of a mesh file: its stem.
@@ -162,6 +264,16 @@ fn prepare(
     };
     if !(object_scale.is_finite() && object_scale > 0.0) {
         return Err(bad_scale(path, format!("factor {object_scale}")));
+    }
+    // Before anything sized by the object (surface samples, descriptors, FMM) is allocated.
+    let longest = mesh.bounding_box().map_or(0.0, |(lo, hi)| (hi - lo).max());
+    if !(longest.is_finite() && longest <= opts.max_side) {
+        return Err(InputError::TooLarge {
+            file: path.display().to_string(),
+            longest,
+            max: opts.max_side,
+            hint: size_hint(opts),
+        });
     }
     Ok(PreparedObject {
         mesh,

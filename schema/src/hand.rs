@@ -205,6 +205,16 @@ pub enum HandModelError {
 /// Slack on joint limits when checking preshape values (rad or m).
 const LIMIT_TOL: f64 = 1e-9;
 
+/// Most links (and joints) a hand may have. Real hands have tens (the SAH 21, a Shadow hand
+/// about 30; the wire carries 32 link names); every stage after validation (self-collision
+/// pairs, kinematics, the hand mesh) grows with them, so a file with thousands is refused here
+/// rather than validated and then ground through.
+pub const MAX_LINKS: usize = 256;
+
+/// Most superellipsoid bodies a hand may have in all (the hand mesh evaluates each at every
+/// grid point).
+pub const MAX_BODIES: usize = 1024;
+
 fn invalid(field: impl Into<String>, reason: impl Into<String>) -> HandModelError {
     HandModelError::Invalid {
         field: field.into(),
@@ -326,15 +336,53 @@ impl HandModel {
         if self.links.is_empty() {
             return Err(invalid("links", "the hand has no links"));
         }
-        if self.links.len() > usize::from(u16::MAX) {
-            return Err(invalid("links", "more than 65535 links"));
+        if self.links.len() > MAX_LINKS {
+            return Err(invalid(
+                "links",
+                format!(
+                    "{} links, more than the {MAX_LINKS} a hand may have (the later stages, \
+                     self-collision pairs and the hand mesh, grow with them)",
+                    self.links.len()
+                ),
+            ));
+        }
+        if self.joints.len() > MAX_LINKS {
+            return Err(invalid(
+                "joints",
+                format!(
+                    "{} joints, more than the {MAX_LINKS} a hand may have",
+                    self.joints.len()
+                ),
+            ));
+        }
+        let bodies: usize = self.links.iter().map(|l| l.bodies.len()).sum();
+        if bodies > MAX_BODIES {
+            return Err(invalid(
+                "links",
+                format!("{bodies} bodies, more than the {MAX_BODIES} a hand may have"),
+            ));
         }
         check_unique("links", self.links.iter().map(|l| l.name.as_str()))?;
         check_unique("joints", self.joints.iter().map(|j| j.name.as_str()))?;
         check_unique("preshapes", self.preshapes.iter().map(|p| p.name.as_str()))?;
         check_unique("fingers", self.fingers.iter().map(|f| f.name.as_str()))?;
-        let root = self
-            .link_index(&self.root)
+        // Name → index maps (names are unique now): every lookup below is O(log n), so the
+        // whole check is O(n log n) in links and joints.
+        let links: std::collections::BTreeMap<&str, usize> = self
+            .links
+            .iter()
+            .enumerate()
+            .map(|(i, l)| (l.name.as_str(), i))
+            .collect();
+        let joints: std::collections::BTreeMap<&str, usize> = self
+            .joints
+            .iter()
+            .enumerate()
+            .map(|(i, j)| (j.name.as_str(), i))
+            .collect();
+        let link_index = |name: &str| links.get(name).copied();
+        let joint_index = |name: &str| joints.get(name).copied();
+        let root = link_index(&self.root)
             .ok_or_else(|| invalid(format!("root \"{}\"", self.root), "no link has this name"))?;
 
         for (li, link) in self.links.iter().enumerate() {
@@ -360,15 +408,17 @@ impl HandModel {
 
         // Tree structure: each non-root link has exactly one parent joint.
         let mut parent_joint: Vec<Option<usize>> = vec![None; self.links.len()];
+        // parent_link[c] = the parent link of link c (through its parent joint).
+        let mut parent_link: Vec<Option<usize>> = vec![None; self.links.len()];
         for (ji, j) in self.joints.iter().enumerate() {
             let f = format!("joints[{ji}] \"{}\"", j.name);
-            let p = self.link_index(&j.parent).ok_or_else(|| {
+            let p = link_index(&j.parent).ok_or_else(|| {
                 invalid(
                     format!("{f}: parent \"{}\"", j.parent),
                     "no link has this name",
                 )
             })?;
-            let c = self.link_index(&j.child).ok_or_else(|| {
+            let c = link_index(&j.child).ok_or_else(|| {
                 invalid(
                     format!("{f}: child \"{}\"", j.child),
                     "no link has this name",
@@ -400,6 +450,9 @@ impl HandModel {
             if let Some(slot) = parent_joint.get_mut(c) {
                 *slot = Some(ji);
             }
+            if let Some(slot) = parent_link.get_mut(c) {
+                *slot = Some(p);
+            }
             check_pose(&format!("{f}.origin"), &j.origin)?;
             check_finite(&format!("{f}.axis"), &j.axis)?;
             if norm3(&j.axis) < 1e-9 {
@@ -419,29 +472,45 @@ impl HandModel {
                 ));
             }
         }
+        // Every link must reach the root through its parents. One pass, iterative (no
+        // recursion, so a long chain cannot overflow the stack): `state` is 0 unknown, 1 on the
+        // current walk, 2 known to reach the root. A walk stops at a known link, so every link
+        // is walked once: O(n) in all.
+        let mut state = vec![0u8; self.links.len()];
+        if let Some(s) = state.get_mut(root) {
+            *s = 2;
+        }
+        let mut path = Vec::new();
         for (li, link) in self.links.iter().enumerate() {
-            // Walk up to the root; more steps than links means a cycle.
             let mut cur = li;
-            let mut steps = 0usize;
-            while cur != root {
-                let Some(ji) = parent_joint.get(cur).copied().flatten() else {
+            path.clear();
+            loop {
+                match state.get(cur).copied() {
+                    Some(2) => break,
+                    Some(1) => {
+                        return Err(invalid(
+                            format!("links[{li}] \"{}\"", link.name),
+                            "the joints form a cycle through this link",
+                        ))
+                    }
+                    _ => {}
+                }
+                let Some(up) = parent_link.get(cur).copied().flatten() else {
                     return Err(invalid(
                         format!("links[{li}] \"{}\"", link.name),
                         format!("not reachable from the root link \"{}\"", self.root),
                     ));
                 };
-                steps += 1;
-                if steps > self.links.len() {
-                    return Err(invalid(
-                        format!("links[{li}] \"{}\"", link.name),
-                        "the joints form a cycle through this link",
-                    ));
+                if let Some(s) = state.get_mut(cur) {
+                    *s = 1;
                 }
-                cur = self
-                    .joints
-                    .get(ji)
-                    .and_then(|j| self.link_index(&j.parent))
-                    .unwrap_or(root);
+                path.push(cur);
+                cur = up;
+            }
+            for &p in &path {
+                if let Some(s) = state.get_mut(p) {
+                    *s = 2;
+                }
             }
         }
 
@@ -449,7 +518,7 @@ impl HandModel {
             let Some(m) = &j.mimic else { continue };
             let f = format!("joints[{ji}] \"{}\": mimic", j.name);
             check_finite(&f, &[m.multiplier, m.offset])?;
-            let leader = self.joint_index(&m.joint).ok_or_else(|| {
+            let leader = joint_index(&m.joint).ok_or_else(|| {
                 invalid(
                     format!("{f}.joint \"{}\"", m.joint),
                     "no joint has this name",
@@ -472,7 +541,7 @@ impl HandModel {
         for (pi, p) in self.preshapes.iter().enumerate() {
             for (name, &v) in &p.joints {
                 let f = format!("preshapes[{pi}] \"{}\": joints.{name}", p.name);
-                let Some(j) = self.joint_index(name).and_then(|i| self.joints.get(i)) else {
+                let Some(j) = joint_index(name).and_then(|i| self.joints.get(i)) else {
                     return Err(invalid(f, "no joint has this name"));
                 };
                 check_finite(&f, &[v])?;
@@ -500,7 +569,7 @@ impl HandModel {
                 ));
             }
             for name in &finger.joints {
-                if self.joint_index(name).is_none() {
+                if joint_index(name).is_none() {
                     return Err(invalid(
                         format!("{f}.joints \"{name}\""),
                         "no joint has this name",
@@ -512,7 +581,7 @@ impl HandModel {
         for (ai, pair) in self.self_collision.allow.iter().enumerate() {
             let f = format!("self_collision.allow[{ai}].links");
             for name in &pair.links {
-                if self.link_index(name).is_none() {
+                if link_index(name).is_none() {
                     return Err(invalid(format!("{f} \"{name}\""), "no link has this name"));
                 }
             }
@@ -525,7 +594,7 @@ impl HandModel {
         }
 
         let cz = &self.contact_zone;
-        if self.link_index(&cz.link).is_none() {
+        if link_index(&cz.link).is_none() {
             return Err(invalid(
                 format!("contact_zone.link \"{}\"", cz.link),
                 "no link has this name",

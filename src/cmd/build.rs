@@ -49,9 +49,10 @@ pub struct Args {
     /// parameters.
     #[arg(long)]
     contact_distance: Option<f64>,
-    /// Scale objects to this longest side (m) unless the manifest says otherwise.
-    #[arg(long)]
-    longest_side: Option<f64>,
+    /// --longest-side M (unless an objects.toml manifest gives the object's own scale) and
+    /// --unit mm|cm|m|in (applied before a manifest `scale`).
+    #[command(flatten)]
+    scale: crate::mesh_args::MeshScale,
     /// Worker threads (default: all cores).
     #[arg(long)]
     jobs: Option<usize>,
@@ -67,37 +68,13 @@ pub struct Args {
     /// Store generations to keep.
     #[arg(long, default_value_t = graspdb_store::DEFAULT_KEEP)]
     keep: usize,
-    /// Print the summary as JSON: {"generation", "objects", "objects_skipped", "units_built",
+    /// Print the summary as JSON: {"generation", "store_id", "objects", "objects_skipped", "units_built",
     /// "units_skipped", "grasps", "stable", "failed": [{"file", "reason"}], "wall_seconds"}.
     #[arg(long)]
     json: bool,
-    /// Unit of the mesh files' coordinates (mm, cm, m, in); ignored with --longest-side.
-    #[arg(long, value_enum, default_value_t = Unit::M)]
-    unit: Unit,
     /// Input files larger than this are refused (MiB).
     #[arg(long, value_name = "MIB", default_value_t = 512)]
     max_input_mib: u64,
-}
-
-/// A length unit of mesh coordinates.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum Unit {
-    Mm,
-    Cm,
-    M,
-    In,
-}
-
-impl Unit {
-    /// Metres per unit.
-    pub fn metres(self) -> f64 {
-        match self {
-            Unit::Mm => 0.001,
-            Unit::Cm => 0.01,
-            Unit::M => 1.0,
-            Unit::In => 0.0254,
-        }
-    }
 }
 
 pub fn run(a: Args) -> anyhow::Result<ExitCode> {
@@ -121,12 +98,8 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         );
         params.stability.contact_distance = d;
     }
-    if let Some(l) = a.longest_side {
-        anyhow::ensure!(
-            l.is_finite() && l > 0.0,
-            "--longest-side {l}: must be positive"
-        );
-    }
+    // Checks --longest-side; the driver applies the same rule per object, with the manifest.
+    a.scale.load_options()?;
     let opts = BuildOptions {
         store: a.store,
         objects: a.objects,
@@ -134,11 +107,11 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         default_hand: Some((SAH_HAND_ORIGIN.to_string(), SAH_HAND_TOML.to_string())),
         preshapes: a.preshape,
         params,
-        longest_side: a.longest_side,
+        longest_side: a.scale.longest_side,
         shard: a.shard,
         keep: a.keep,
         checkpoint_every: a.checkpoint_every,
-        unit: a.unit.metres(),
+        unit: a.scale.unit().metres(),
         max_input_bytes: a.max_input_mib.saturating_mul(1024 * 1024),
     };
     let progress = TerminalProgress::default();

@@ -8,7 +8,6 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::Context;
-use graspdb_app::input::ScaleSpec;
 use graspdb_builder::descriptor::{describe_patch, DescriptorParams};
 use graspdb_builder::geodesic::{FastMarching, MeshTopology};
 use graspdb_schema::params::GeodesicParams;
@@ -20,9 +19,8 @@ pub struct Args {
     /// Mesh file (OBJ, OFF, PLY or STL).
     #[arg(long)]
     pub mesh: PathBuf,
-    /// Scale the mesh about its origin so that its longest bounding-box side is M metres.
-    #[arg(long, value_name = "M")]
-    pub longest_side: Option<f64>,
+    #[command(flatten)]
+    pub scale: crate::mesh_args::MeshScale,
     /// Index of the centre vertex in the welded mesh.
     #[arg(long, value_name = "I")]
     pub vertex: u32,
@@ -40,7 +38,7 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    let load = ScaleSpec::longest_side_or_as_given(args.longest_side).into();
+    let load = args.scale.load_options()?;
     let loaded = graspdb_app::input::load_object(&args.mesh, &load)?.prepared;
     for w in &loaded.warnings {
         tracing::warn!("{}: {w}", args.mesh.display());

@@ -2,7 +2,6 @@
 //! (the paper's Fig. 6 candidates).
 
 use crate::out::outln;
-use graspdb_app::input::ScaleSpec;
 use graspdb_schema::BuildParameters;
 use serde_json::json;
 use std::path::PathBuf;
@@ -13,9 +12,8 @@ pub struct Args {
     /// Object mesh (OBJ, OFF, PLY or STL).
     #[arg(long)]
     pub mesh: PathBuf,
-    /// Scale the object so that its longest bounding-box side is this long (m), e.g. 0.30.
-    #[arg(long)]
-    pub longest_side: Option<f64>,
+    #[command(flatten)]
+    pub scale: crate::mesh_args::MeshScale,
     /// A hand file (TOML) or a built-in hand name (default: sah).
     #[arg(long, value_name = "FILE|NAME", default_value = graspdb_app::input::DEFAULT_HAND)]
     pub hand: String,
@@ -47,7 +45,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     params.matching.shape_index_tolerance = args.shape_index_tolerance;
     params.matching.symmetry_keep = args.symmetry_keep;
 
-    let load = ScaleSpec::longest_side_or_as_given(args.longest_side).into();
+    let load = args.scale.load_options()?;
     let report = graspdb_app::plan::match_placements(
         &args.mesh,
         &load,

@@ -18,13 +18,13 @@ use std::process::ExitCode;
 #[derive(clap::Args)]
 pub struct Args {
     /// JSON array of contacts `[{"point": [x,y,z], "normal": [x,y,z]}, ...]`; the normal is the
-    /// object's outward normal (the contact force pushes inward).
+    /// object's outward normal (the contact force pushes inward). At most 64 contacts.
     #[arg(long)]
     contacts: PathBuf,
     /// Coulomb friction coefficient μ.
     #[arg(long, default_value_t = 0.5)]
     mu: f64,
-    /// Edges of the linearised friction cone.
+    /// Edges of the linearised friction cone (at most 32).
     #[arg(long, default_value_t = 8)]
     edges: u32,
     /// Torque scale ρ (m): torques are divided by it. Default: the largest distance of a
@@ -44,6 +44,13 @@ pub struct Args {
     #[arg(long, value_enum, default_value = "l1")]
     metric: Metric,
 }
+
+/// Most contacts `quality` takes, for either metric (the pipeline clusters contacts per link,
+/// so a grasp has a few tens at most).
+pub const MAX_CONTACTS: usize = 64;
+
+/// Most friction-cone edges (the pipeline uses 8).
+pub const MAX_EDGES: u32 = 32;
 
 /// The ε variant.
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -86,6 +93,24 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         .collect();
     if contacts.is_empty() {
         bail!("{}: no contacts", args.contacts.display());
+    }
+    // Both ε are 6-D convex hulls of contacts × edges wrenches, and their cost grows steeply
+    // with them (2000 contacts ran for over 90 s): refuse before any of it is built.
+    if contacts.len() > MAX_CONTACTS {
+        bail!(
+            "{}: {} contacts, more than the {MAX_CONTACTS} `quality` evaluates (the 6-D hull \
+             grows steeply with them); cluster nearby contacts first, as the pipeline does per \
+             link",
+            args.contacts.display(),
+            contacts.len()
+        );
+    }
+    // Fewer than 3 edges are the stability model's to refuse (fine without friction).
+    if args.edges > MAX_EDGES {
+        bail!(
+            "--edges {}: more than the {MAX_EDGES} friction-cone edges `quality` evaluates",
+            args.edges
+        );
     }
     let centre = match &args.centre {
         Some(text) => {

@@ -13,6 +13,7 @@ mod dependency_rule;
 mod export_cli;
 mod inspect_cli;
 mod list_merge_cli;
+mod mesh_unit_flags;
 mod plan_cli;
 mod python_client;
 mod quality_cli;

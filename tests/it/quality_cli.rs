@@ -139,3 +139,30 @@ fn linf_metric_doubles_with_duplicated_contacts() {
     let (c, d) = (eps(&once_f, "l1"), eps(&twice_f, "l1"));
     assert!(c > 0.0 && (c - d).abs() < 1e-9, "{c} vs {d}");
 }
+
+#[test]
+fn too_many_contacts_are_refused_for_both_metrics_before_any_hull() {
+    // 2000 contacts once ran for over 90 s (L1); now both metrics refuse them at once.
+    let dir = tempfile::tempdir().unwrap();
+    let contacts: Vec<String> = (0..2000)
+        .map(|i| {
+            let a = i as f64 * 0.61;
+            let (x, y, z) = (a.cos(), a.sin(), ((i % 7) as f64 - 3.0) / 3.0);
+            format!(r#"{{"point": [{x}, {y}, {z}], "normal": [{x}, {y}, 0]}}"#)
+        })
+        .collect();
+    let f = write(&dir, "many.json", &format!("[{}]", contacts.join(",")));
+    for metric in ["l1", "linf"] {
+        let out = graspdb()
+            .args(["quality", "--metric", metric, "--contacts"])
+            .arg(&f)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{metric}: {err}");
+        assert!(
+            err.contains("many.json") && err.contains("2000 contacts") && err.contains("64"),
+            "{metric}: {err}"
+        );
+    }
+}

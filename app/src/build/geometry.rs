@@ -13,9 +13,10 @@ use graspdb_schema::store_records::HandPatchRecord;
 use graspdb_schema::{BuildParameters, HandModel, PatchDescriptor};
 use std::path::Path;
 
-/// Longest side (m) of an object the build accepts; larger ones are refused with a hint at
-/// `--unit` or `--longest-side` before any allocation that grows with size.
-pub const MAX_OBJECT_SIDE: f64 = 5.0;
+/// Longest side (m) of an object the build accepts (the loader's, [`input::MAX_OBJECT_SIDE`]);
+/// larger ones are refused with a hint at `--unit` or `--longest-side` before any allocation
+/// that grows with size.
+pub const MAX_OBJECT_SIDE: f64 = input::MAX_OBJECT_SIDE;
 
 /// The production stages.
 #[derive(Debug, Default, Clone, Copy)]
@@ -32,23 +33,9 @@ impl Stages for GeometryStages {
         bytes: &[u8],
         scale: ScaleSpec,
     ) -> Result<PreparedObject, String> {
-        let prepared =
-            input::load_object_bytes(path, bytes, &scale.into()).map_err(|e| e.to_string())?;
-        // Checked before any size-driven allocation (surface points, descriptors): an object
-        // far larger than a hand is almost always a file in another unit.
-        let longest = prepared
-            .mesh
-            .bounding_box()
-            .map_or(0.0, |(lo, hi)| (hi - lo).max());
-        if !(longest.is_finite() && longest <= MAX_OBJECT_SIDE) {
-            return Err(format!(
-                "{}: the object is {longest:.4e} m long after scaling, far larger than a hand \
-                 (at most {MAX_OBJECT_SIDE} m): if the file is in millimetres, pass --unit mm \
-                 (or --unit cm, --unit in), or scale it with --longest-side METRES",
-                path.display()
-            ));
-        }
-        Ok(prepared)
+        // The loader refuses an object over MAX_OBJECT_SIDE before any size-driven
+        // allocation (surface points, descriptors), naming it and suggesting --unit.
+        input::load_object_bytes(path, bytes, &scale.into()).map_err(|e| e.to_string())
     }
 
     fn describe_object(

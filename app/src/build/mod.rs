@@ -93,6 +93,8 @@ pub const DEFAULT_MAX_INPUT_BYTES: u64 = 512 * 1024 * 1024;
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct BuildSummary {
     pub generation: u64,
+    /// The store's identity (hyphenated UUID), made when the store was created.
+    pub store_id: String,
     pub objects: usize,
     pub objects_skipped: usize,
     pub units_built: u64,
@@ -772,6 +774,7 @@ pub fn run_build_reporting(
     }
     progress.finish();
     failed.sort();
+    let store_id = writer.store_id().to_string();
     let generation = writer.commit(&metadata(
         &failed,
         timings.into_vec(),
@@ -780,6 +783,7 @@ pub fn run_build_reporting(
     ))?;
     Ok(BuildSummary {
         generation,
+        store_id,
         objects: work.len(),
         objects_skipped: skipped_objects,
         units_built,

@@ -354,3 +354,57 @@ fn joint_types_and_fixed_limits() {
     let e = error_of(&t);
     assert!(e.contains("fixed joint has limits [0, 0]"), "{e}");
 }
+
+/// A serial chain hand of `n` links (`l0` the root), one small body each, one revolute joint
+/// between neighbours; `cycle` makes the root's child also the child of the last link.
+fn chain_hand(n: usize) -> String {
+    let mut t = String::from("name = \"chain\"\nroot = \"l0\"\n");
+    for i in 0..n {
+        t += &format!(
+            "[[links]]\nname = \"l{i}\"\n[[links.bodies]]\nsemi_axes = [0.01, 0.01, 0.01]\n\
+             exponents = [1.0, 1.0]\npose = {{ translation = [0.0, 0.0, 0.0], rotation = [0.0, \
+             0.0, 0.0, 1.0] }}\n"
+        );
+    }
+    for i in 1..n {
+        t += &format!(
+            "[[joints]]\nname = \"j{i}\"\nparent = \"l{}\"\nchild = \"l{i}\"\norigin = {{ \
+             translation = [0.0, 0.0, 0.02], rotation = [0.0, 0.0, 0.0, 1.0] }}\naxis = [1.0, \
+             0.0, 0.0]\nlimits = [-1.0, 1.0]\n",
+            i - 1
+        );
+    }
+    t += "[[preshapes]]\nname = \"zero\"\n[preshapes.joints]\n";
+    t += "[contact_zone]\nlink = \"l0\"\npoint = [0.0, 0.0, 0.0]\npalmar = [0.0, 0.0, 1.0]\n";
+    t
+}
+
+#[test]
+fn a_long_chain_validates_and_a_huge_one_is_refused_without_grinding() {
+    // At the limit: accepted (the O(n log n) check; it used to walk every link to the root
+    // with a linear name search per step, O(n³)).
+    let ok = chain_hand(graspdb_schema::hand::MAX_LINKS);
+    let model = HandModel::from_toml_str(&ok, "chain.toml").unwrap();
+    assert_eq!(model.links.len(), graspdb_schema::hand::MAX_LINKS);
+    // 4000 links (the fault campaign's file took 44 s): refused, naming the count and limit.
+    let e = error_of(&chain_hand(4000));
+    assert!(
+        e.contains("test.toml") && e.contains("4000 links") && e.contains("256"),
+        "{e}"
+    );
+}
+
+#[test]
+fn a_cycle_at_the_end_of_a_long_chain_is_found() {
+    // j1 hangs l1 under the last link instead of the root: l1..l199 form a loop that never
+    // reaches the root.
+    let n = 200;
+    let mut t = chain_hand(n);
+    t = t.replacen(
+        "name = \"j1\"\nparent = \"l0\"",
+        &format!("name = \"j1\"\nparent = \"l{}\"", n - 1),
+        1,
+    );
+    let e = error_of(&t);
+    assert!(e.contains("links[1] \"l1\"") && e.contains("cycle"), "{e}");
+}

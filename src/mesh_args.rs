@@ -1,0 +1,44 @@
+//! The scaling flags of every command that reads a mesh file (`build`, `plan`, `match`,
+//! `inspect`, and `export`/`render --mesh`): one definition, flattened into each, and one rule,
+//! [`graspdb_app::input::LoadOptions::from_flags`].
+
+use graspdb_app::input::{LoadOptions, Unit};
+
+fn parse_unit(s: &str) -> Result<Unit, String> {
+    s.parse()
+}
+
+/// `--longest-side M` and `--unit mm|cm|m|in`.
+#[derive(clap::Args, Debug, Clone, Copy)]
+pub struct MeshScale {
+    /// Scale the mesh about the file origin so its longest bounding-box side is M metres
+    /// (then --unit is ignored).
+    #[arg(long, value_name = "M")]
+    pub longest_side: Option<f64>,
+    /// Unit of the mesh file's coordinates: mm, cm, m or in (default m). Objects longer than
+    /// 5 m after scaling are refused with a hint at this flag.
+    #[arg(long, value_name = "UNIT", value_parser = parse_unit)]
+    pub unit: Option<Unit>,
+}
+
+impl MeshScale {
+    /// The loader's options for these flags; a longest side that is not a positive length is
+    /// refused here, naming the flag.
+    pub fn load_options(&self) -> anyhow::Result<LoadOptions> {
+        if let Some(l) = self.longest_side {
+            anyhow::ensure!(
+                l.is_finite() && l > 0.0,
+                "--longest-side {l}: must be a positive length (m)"
+            );
+        }
+        Ok(LoadOptions::from_flags(
+            self.longest_side,
+            self.unit.unwrap_or_default(),
+        ))
+    }
+
+    /// The unit, `m` when not given.
+    pub fn unit(&self) -> Unit {
+        self.unit.unwrap_or_default()
+    }
+}
