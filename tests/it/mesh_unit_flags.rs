@@ -5,7 +5,7 @@
 //! `--unit mm` it is read as 40 mm (`object_scale` 0.001, coordinates in metres); and
 //! `--longest-side` wins over `--unit`.
 
-use graspdb_builder::mesh::primitives::icosphere;
+use graspdb_fixtures::analytic_meshes::icosphere;
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
