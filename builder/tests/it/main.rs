@@ -26,6 +26,7 @@ mod matching_invariance;
 mod mesh_fuzz;
 mod mesh_io;
 mod parallel_jaw_cylinder;
+mod plan_imported_hands;
 mod sampling;
 mod scene_glb;
 mod scene_ply;
