@@ -106,7 +106,7 @@ impl GraspJson {
             joints,
             dissimilarity: grasp.dissimilarity,
             epsilon: grasp.epsilon,
-            stable: grasp.stable,
+            stable: grasp.is_stable(),
             approach: None,
             contacts: grasp
                 .contacts

@@ -288,7 +288,7 @@ fn select_from_mesh(
         } else {
             let plan = plan_with_descriptors(&mesh, &descriptors, &hand_patch, &kin, p, &params)
                 .map_err(|e| other(format!("{file}: preshape {p:?}: {e}")))?;
-            let stable = plan.grasps.iter().filter(|g| g.stable).count();
+            let stable = plan.grasps.iter().filter(|g| g.is_stable()).count();
             notes.push(format!(
                 "  {p}: {} placements, {} finished ({} penetration-free grasps, {stable} stable)",
                 plan.placements.len(),
@@ -307,7 +307,7 @@ fn select_from_mesh(
     let (first, count) = wanted(req);
     let shown = if !req.placements && !grasps.is_empty() {
         lookup::rank_grasps(&mut grasps);
-        let stable = grasps.iter().filter(|g| g.stable).count();
+        let stable = grasps.iter().filter(|g| g.is_stable()).count();
         notes.push(format!(
             "{name}: {} placements, {} grasps ({stable} stable) over {} preshape(s); showing \
              grasps by stability, ε, Ds",
@@ -376,7 +376,7 @@ fn shown_grasps<'g>(
                 .collect(),
             dissimilarity: g.dissimilarity,
             epsilon: Some(g.epsilon),
-            stable: Some(g.stable),
+            stable: Some(g.is_stable()),
         });
     }
     Ok(shown)
@@ -399,7 +399,8 @@ fn shown_placements(
             hand.name
         )));
     }
-    let kin = HandKinematics::new(hand);
+    // Drawn as stored, without the preshape self-penetration check (an older store's hand).
+    let kin = HandKinematics::resolve(hand);
     let mut shown = Vec::new();
     for (rank, (preshape, pl)) in placements.iter().enumerate().skip(first).take(count) {
         let joints = kin.as_ref().ok().and_then(|k| k.preshape(preshape).ok());
@@ -520,7 +521,7 @@ pub fn isometry(pose: &Pose) -> Result<Isometry3<f64>, String> {
 /// `joints`, in the hand root frame. `None` (with a warning naming the hand) when the stored
 /// hand model does not validate; the object and the contacts are still drawn.
 fn hand_bodies(hand: &HandModel, joints: &[f64]) -> Option<Vec<HandBody>> {
-    match HandKinematics::new(hand) {
+    match HandKinematics::resolve(hand) {
         Ok(kin) => Some(
             kin.bodies(joints)
                 .into_iter()

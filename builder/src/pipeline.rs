@@ -1,16 +1,18 @@
 //! The per-object flow after matching, shared by `graspdb plan` and the batch build: for each
-//! ranked placement, the palm adjustment, the finger adjustment, a whole-hand penetration
-//! check, the clustered contacts and the Ferrari–Canny ε (paper §V).
+//! ranked placement, the palm adjustment, the finger adjustment (fingers stop on the object
+//! or on the hand's other links), a whole-hand penetration check against the object and
+//! against itself, the clustered contacts and the Ferrari–Canny ε (paper §V).
 //!
 //! [`final_configuration`] handles one placement; [`finalize_placements`] runs the top
 //! candidates in parallel (rayon; each task builds its own qhull instance) and explains, when
 //! no stable grasp comes out, why.
 
 use crate::adjustment::{
-    adjust_fingers, adjust_palm, free_threshold, links_penetration, palm_neighbourhood,
-    ArticulatedHand, HandStructure, PalmStart,
+    adjust_fingers, adjust_palm, free_threshold, hand_self_overlap, links_penetration,
+    palm_neighbourhood, ArticulatedHand, HandStructure, PalmStart,
 };
 use crate::collision::ObjectModel;
+use crate::hand::self_penetration::SELF_PENETRATION_LIMIT;
 use crate::stability::contacts::hand_contacts;
 use crate::stability::{grasp_quality, FrictionModel};
 use graspdb_schema::grasp::{BodyPose, Contact, Grasp, HandPlacement};
@@ -27,8 +29,12 @@ pub enum Rejection {
     InvalidPose,
     #[error("no penetration-free palm pose in the sampled neighbourhood")]
     NoPenetrationFreePose,
-    #[error("a finger penetrates the object even opened to its limit")]
+    #[error("a finger penetrates the object or another link even opened to its limit")]
     FingerPenetrates,
+    /// Two links that no joint joins overlap deeper than [`SELF_PENETRATION_LIMIT`] in the
+    /// final configuration (the depth is left out so that equal causes tally together).
+    #[error("links {0:?} and {1:?} of the hand overlap by more than 0.5 mm")]
+    SelfCollision(String, String),
     #[error("contact quality failed: {0}")]
     Quality(String),
 }
@@ -95,6 +101,21 @@ pub fn final_configuration(
     {
         return Err(Rejection::FingerPenetrates);
     }
+    // The finger adjustment keeps every link it moves within half the tolerance of the other
+    // links, so for a validated hand this holds by construction; it is checked on the whole
+    // hand anyway because it is a promise about every grasp returned (design.md, "Truth"),
+    // not about one stage.
+    if let Some(o) = hand_self_overlap(hand, structure, &fingers.joints) {
+        if o.depth > SELF_PENETRATION_LIMIT {
+            let name = |l: u16| {
+                hand.model()
+                    .links
+                    .get(usize::from(l))
+                    .map_or_else(|| format!("#{l}"), |l| l.name.clone())
+            };
+            return Err(Rejection::SelfCollision(name(o.links.0), name(o.links.1)));
+        }
+    }
     let bodies: Vec<_> = hand
         .root_bodies(&fingers.joints)
         .into_iter()
@@ -135,7 +156,8 @@ pub fn final_configuration(
 /// distance.
 pub const NO_CONTACTS: &str = "penetration-free but no contacts (the hand touches nothing)";
 /// Outcome of a penetration-free final configuration whose contacts are not force-closure.
-pub const NOT_FORCE_CLOSURE: &str = "penetration-free but ε = 0: contacts not force-closure";
+pub const NOT_FORCE_CLOSURE: &str =
+    "penetration-free but ε ≤ 1e-3 (the stability floor): contacts not force-closure";
 
 /// The final configurations of many candidates.
 #[derive(Debug, Clone, PartialEq)]

@@ -462,7 +462,7 @@ impl GraspIndex {
                 joints.extend_from_slice(&g.joints);
                 entries.push(Entry {
                     preshape: preshape as u32,
-                    stable: g.stable,
+                    stable: g.is_stable(),
                     epsilon: g.epsilon,
                     dissimilarity: g.dissimilarity,
                     pose,
@@ -676,7 +676,7 @@ pub(crate) mod tests {
             joints: vec![q],
             dissimilarity: ds,
             epsilon: eps,
-            stable: eps > 0.0,
+            stable: graspdb_schema::grasp::is_stable(eps),
             contacts: vec![],
             bodies: vec![],
         }
@@ -713,6 +713,28 @@ pub(crate) mod tests {
         let sel = idx.select(&Query::new("mug")).unwrap();
         let order: Vec<u32> = sel.iter().map(|e| e.source).collect();
         assert_eq!(order, vec![3, 2, 1, 0, 4]);
+    }
+
+    /// What broke: a grasp with ε = 1.3e-4 was reported stable (the rule was ε > 0), though
+    /// it is not force closure. A record flagged stable with ε under the floor (written by a
+    /// build with the old rule) is neither ranked with the stable grasps nor passed by
+    /// `stable_only`.
+    #[test]
+    fn a_record_flagged_stable_with_epsilon_under_the_floor_is_not_stable() {
+        let mut old = grasp("wide", 1.3e-4, 0.0, 0.0);
+        old.stable = true;
+        let idx = GraspIndex::build(input(vec![
+            old,
+            grasp("wide", 2e-3, 0.9, 0.0),
+            grasp("wide", 0.0, 0.1, 0.0),
+        ]))
+        .unwrap();
+        let mut q = Query::new("mug");
+        let ids =
+            |q: &Query| -> Vec<u32> { idx.select(q).unwrap().iter().map(|e| e.source).collect() };
+        assert_eq!(ids(&q), vec![1, 0, 2]);
+        q.stable_only = true;
+        assert_eq!(ids(&q), vec![1]);
     }
 
     #[test]

@@ -135,7 +135,11 @@ impl Default for AdjustmentParams {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
 pub struct StabilityParams {
-    /// Object points within this radial distance of a hand body are contacts (m). Paper: 6 mm.
+    /// Object points within this radial distance of a hand body are contacts (m). Default
+    /// 1 mm: the points where the closed hand actually touches (the fingers stop at zero-depth
+    /// contact, the bisection within ~0.1 mm), so ε is computed from contacts a real hand
+    /// makes. The paper's rule is 6 mm (`--contact-distance 0.006`); with it, points the hand
+    /// does not touch can supply the force closure.
     pub contact_distance: f64,
     /// Coulomb friction coefficient μ.
     pub friction: f64,
@@ -148,7 +152,7 @@ pub struct StabilityParams {
 impl Default for StabilityParams {
     fn default() -> Self {
         StabilityParams {
-            contact_distance: 0.006,
+            contact_distance: 0.001,
             friction: 0.5,
             cone_edges: 8,
             contacts_per_link: 2,

@@ -45,8 +45,8 @@ pub struct Args {
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
     samples: Option<u32>,
     /// Contact distance (m): object points within this radial distance of a hand body are
-    /// contacts. Default: the build parameters' (the paper's 6 mm). Recorded in the store's
-    /// parameters.
+    /// contacts. Default: the build parameters' 1 mm (where the closed hand touches);
+    /// `0.006` is the paper's 6 mm rule. Recorded in the store's parameters.
     #[arg(long)]
     contact_distance: Option<f64>,
     /// --longest-side M (unless an objects.toml manifest gives the object's own scale) and

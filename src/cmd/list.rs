@@ -30,7 +30,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         for h in &hands {
             for g in store.grasps(&o.name, &h.name)? {
                 grasps += 1;
-                stable += usize::from(g.stable);
+                stable += usize::from(g.is_stable());
             }
         }
         objects.push((o, grasps, stable));

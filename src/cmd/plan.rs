@@ -55,7 +55,7 @@ pub struct Args {
     #[arg(long, default_value_t = BuildParameters::default().stability.cone_edges)]
     cone_edges: u32,
     /// Contact distance (m): object points within this radial distance of a hand body are
-    /// contacts (paper: 6 mm).
+    /// contacts (default 1 mm, where the closed hand touches; the paper's rule is 0.006).
     #[arg(long, default_value_t = BuildParameters::default().stability.contact_distance)]
     contact_distance: f64,
     /// Contact clusters kept per hand link (k-means), which bounds the wrench hull's size.
@@ -124,7 +124,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     for r in &plan.reasons {
         eprintln!("{r}");
     }
-    let stable = plan.grasps.iter().filter(|g| g.stable).count();
+    let stable = plan.grasps.iter().filter(|g| g.is_stable()).count();
     eprintln!(
         "{}: {} placements, {} penetration-free grasps, {stable} stable",
         object.name,

@@ -205,7 +205,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let out = lookup::grasps_json(&og, world.is_some(), grasps);
     if args.format == Format::Moveit {
         let hand = &og.hand;
-        let kin = graspdb_builder::hand::kinematics::HandKinematics::new(hand)
+        // The stored hand is read as stored (a store built before the self-penetration check
+        // still answers): only the preshapes' joint values are needed here.
+        let kin = graspdb_builder::hand::kinematics::HandKinematics::resolve(hand)
             .with_context(|| format!("hand `{}`", hand.name))?;
         let names: Vec<String> = hand.joints.iter().map(|j| j.name.clone()).collect();
         let moveit = graspdb_app::moveit::moveit_grasps(&out, &names, &|p| kin.preshape(p).ok());

@@ -57,7 +57,10 @@ fn millimetre_cube_fails_alone_naming_it_and_suggesting_unit_mm() {
     assert!(failed[0].contains("cube_mm.obj"), "{e}");
     assert!(failed[0].contains("--unit mm"), "{e}");
     let list = list_json(&store);
-    assert_eq!(object_names(&list), vec!["demo_bottle", "demo_box"]);
+    assert_eq!(
+        object_names(&list),
+        vec!["demo_bottle", "demo_box", "demo_mug"]
+    );
     let rss = children_peak_rss();
     assert!(rss < 2 << 30, "peak RSS {rss} bytes");
 
@@ -105,7 +108,7 @@ fn fifo_oversized_input_and_long_name_are_refused_alone() {
     assert!(e.contains("longer than the 63"), "{e}");
     assert_eq!(
         object_names(&list_json(&store)),
-        vec!["demo_bottle", "demo_box"]
+        vec!["demo_bottle", "demo_box", "demo_mug"]
     );
     // Over the size limit (1 MiB here; the demo box is a few KiB, the limit is checked
     // before reading).

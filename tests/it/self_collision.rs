@@ -43,12 +43,13 @@ fn preshape_bodies(kin: &HandKinematics, preshape: &str) -> Vec<penetration::Bod
 }
 
 #[test]
-#[ignore = "unfinished: the SAH's paper_closed and cylindrical put the thumb through the forefinger; re-posing them changes matching in the build tests (docs/design/hand.md §3a)"]
 fn no_preshape_of_any_hand_in_data_hands_self_penetrates() {
     let mut checked = 0;
     for entry in std::fs::read_dir(hands_dir()).unwrap() {
         let path = entry.unwrap().path();
-        if path.extension().is_none_or(|e| e != "toml") {
+        // Overlays (`*.overlay.toml`) are hand-import inputs, not hand files.
+        let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("");
+        if !name.ends_with(".toml") || name.ends_with(".overlay.toml") {
             continue;
         }
         let model = load(&path);
@@ -123,7 +124,6 @@ fn allowed_pair_naming_an_unknown_link_is_refused() {
 /// settings (the test profile): every stable grasp passes the independent body–body check
 /// and has every contact within 1 mm of a body (the default contact distance).
 #[test]
-#[ignore = "unfinished: self-collision and 1 mm contacts are not yet wired into the final configuration (docs/design/stability.md)"]
 fn stable_grasps_on_every_shared_mesh_neither_self_penetrate_nor_touch_from_afar() {
     let Some(dir) = graspdb_fixtures::shared_data::shared_data_dir() else {
         return;
@@ -176,4 +176,6 @@ fn stable_grasps_on_every_shared_mesh_neither_self_penetrate_nor_touch_from_afar
         "{} meshes × 2 preshapes: {stable_total} stable grasps checked",
         meshes.len()
     );
+    // Not vacuous: the hand does grasp some of these objects stably.
+    assert!(stable_total > 0, "no stable grasp on any shared mesh");
 }

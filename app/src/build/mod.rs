@@ -406,7 +406,7 @@ fn build_object(
         ctx.grasps
             .fetch_add(out.grasps.len() as u64, Ordering::Relaxed);
         ctx.stable.fetch_add(
-            out.grasps.iter().filter(|g| g.stable).count() as u64,
+            out.grasps.iter().filter(|g| g.is_stable()).count() as u64,
             Ordering::Relaxed,
         );
         let set = GraspSet {

@@ -3,14 +3,17 @@
 //! in steps of `finger_step` until they are free; a free one is closed in steps until the
 //! next step would penetrate, and the contact angle is then refined by bisection, so the
 //! links end touching with depth ≤ `penetration_tolerance`; or the joint reaches its limit
-//! free. A joint still penetrating at its opening limit is retried with the finger's distal
+//! free. "Penetrate" means the object or another link of the hand that the moving links must
+//! stay apart from ([`super::links_obstacle_depth`]): a real finger stops where it meets the
+//! object or another finger, so a thumb closing across the forefinger stops on it
+//! ([`FingerState::Blocked`]) instead of passing through. A joint still penetrating at its opening limit is retried with the finger's distal
 //! joints opened to their limits as well (its moving links include theirs), closing it again
 //! from its limit. Every value set goes through the hand's couplings and is clamped into the
 //! limits. Everything runs in each joint's closing coordinate, sign·q, so a finger that
 //! closes by decreasing its values (a jaw whose 0 is closed) is adjusted alike; a prismatic
 //! joint steps `finger_step` × [`super::PRISMATIC_STEP_PER_RADIAN`] metres.
 
-use super::{links_penetration, ArticulatedHand, HandStructure};
+use super::{links_obstacle_depth, ArticulatedHand, HandStructure};
 use crate::collision::ObjectModel;
 use graspdb_schema::params::AdjustmentParams;
 use nalgebra::Isometry3;
@@ -23,9 +26,11 @@ const BISECTIONS: usize = 6;
 pub enum FingerState {
     /// Touching the object with depth ≤ tolerance.
     Contact,
+    /// Stopped by another link of the hand (not the object), overlap ≤ tolerance.
+    Blocked,
     /// Closed to its upper limit without touching.
     FreeAtLimit,
-    /// Still penetrating at its opening limit.
+    /// Still penetrating (the object or another link) at its opening limit.
     Penetrating,
 }
 
@@ -183,9 +188,16 @@ pub fn adjust_fingers(
             let step = base_step * structure.step_scale.get(j).copied().unwrap_or(1.0);
             let (lower, upper) = if sign < 0.0 { (-hi, -lo) } else { (lo, hi) };
             let dof = Dof { joint: j, sign };
+            // Whether the last configuration found too deep was so because of the hand's own
+            // links (the object was free there): that is what the joint ended against.
+            let deep_by_hand = std::cell::Cell::new(false);
             let mut pen = |q: &[f64]| {
                 evaluations += 1;
-                links_penetration(hand, object, pose, q, links, tol)
+                let d = links_obstacle_depth(hand, structure, object, pose, q, links, tol);
+                if d.max() > tol {
+                    deep_by_hand.set(d.object <= tol);
+                }
+                d.max()
             };
             let start = q.get(j).map_or(lower, |v| sign * v);
             let state = if pen(&q) > tol {
@@ -214,6 +226,10 @@ pub fn adjust_fingers(
                 }
             } else {
                 close_until_contact(hand, &mut q, dof, start, upper, step, tol, &mut pen)
+            };
+            let state = match state {
+                FingerState::Contact if deep_by_hand.get() => FingerState::Blocked,
+                s => s,
             };
             finger_states.push(state);
         }

@@ -208,10 +208,27 @@ pub fn links_penetration(
     worst
 }
 
-/// Largest depth by which the bodies of the links marked in `links` penetrate the object or
-/// another link of the hand that they must stay apart from (a finger closes until it touches
-/// the object or another finger), with the hand at `joints` and object ← root `pose`. Stops
-/// early once above `stop_above`.
+/// How deep the moving links are in each kind of obstacle.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ObstacleDepth {
+    /// Deepest penetration into the object (m).
+    pub object: f64,
+    /// Deepest overlap with another link of the hand that they must stay apart from (m); 0
+    /// when the object depth already exceeded the early-stop bound (not measured).
+    pub hand: f64,
+}
+
+impl ObstacleDepth {
+    /// The larger of the two: what the adjustment compares with its tolerance.
+    pub fn max(&self) -> f64 {
+        self.object.max(self.hand)
+    }
+}
+
+/// Depths by which the bodies of the links marked in `links` penetrate the object and the
+/// other links of the hand that they must stay apart from (a finger closes until it touches
+/// the object or another finger: design.md, final configuration), with the hand at `joints`
+/// and object ← root `pose`. Stops early once a depth is above `stop_above`.
 #[allow(clippy::too_many_arguments)]
 pub fn links_obstacle_depth(
     hand: &impl ArticulatedHand,
@@ -221,20 +238,24 @@ pub fn links_obstacle_depth(
     joints: &[f64],
     links: &[bool],
     stop_above: f64,
-) -> f64 {
+) -> ObstacleDepth {
     let bodies = hand.root_bodies(joints);
-    let mut worst: f64 = 0.0;
+    let mut out = ObstacleDepth::default();
     for b in &bodies {
         if !links.get(b.link as usize).copied().unwrap_or(false) {
             continue;
         }
-        worst = worst.max(body_penetration(object, &b.moved(pose), stop_above));
-        if worst > stop_above {
-            return worst;
+        out.object = out
+            .object
+            .max(body_penetration(object, &b.moved(pose), stop_above));
+        if out.object > stop_above {
+            return out;
         }
     }
+    // Self-overlap does not depend on the palm pose: the root-frame bodies are compared.
     let own = deepest_self_overlap(&bodies, &structure.self_pairs, Some(links), stop_above);
-    worst.max(own.map_or(0.0, |o| o.depth))
+    out.hand = own.map_or(0.0, |o| o.depth);
+    out
 }
 
 /// The deepest overlap of the whole hand at `joints` between links that must stay apart.

@@ -62,14 +62,17 @@ pub struct HandKinematics {
 }
 
 impl HandKinematics {
-    /// Validates the model (see [`HandModel::validate`]) and resolves it. The preshapes'
-    /// self-penetration is not checked here yet (the SAH's do self-penetrate, see
-    /// docs/design/hand.md); [`super::self_penetration::check_preshapes`] measures it.
+    /// Validates the model (see [`HandModel::validate`]), resolves it, and refuses a preshape
+    /// in which two links that must stay apart overlap by more than 0.5 mm, naming the pair
+    /// ([`super::self_penetration::check_preshapes`]; design.md, hand model).
     pub fn new(model: &HandModel) -> Result<Self, HandModelError> {
-        Self::resolve(model)
+        let kin = Self::resolve(model)?;
+        super::self_penetration::check_preshapes(&kin)?;
+        Ok(kin)
     }
 
-    /// [`Self::new`]: validates and resolves, without the self-penetration check.
+    /// [`Self::new`] without the self-penetration check: for tools that measure or repair a
+    /// self-penetrating preshape (the examples, the tests that show it is refused).
     pub fn resolve(model: &HandModel) -> Result<Self, HandModelError> {
         model.validate()?;
         let mut model = model.clone();

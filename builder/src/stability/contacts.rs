@@ -1,5 +1,6 @@
 //! Hand–object contacts (paper §V-B): object surface points within the contact distance
-//! (6 mm, radial distance) of any hand body, clustered per link so the wrench hull stays small.
+//! (radial distance; default 1 mm, where the hand touches; the paper's rule is 6 mm) of any
+//! hand body, clustered per link so the wrench hull stays small.
 //!
 //! Clustering: per link, k-means (k = `per_link`, capped by the number of points) on the
 //! contact points, seeded deterministically by farthest-point from the first point, a few

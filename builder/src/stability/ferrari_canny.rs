@@ -4,7 +4,9 @@
 //! ε is the radius of the largest ball centred at the origin of wrench space that fits in the
 //! convex hull of the union of all primitive contact wrenches ([`super::wrench`]): the
 //! smallest wrench the grasp can resist in every direction when the sum of the contact
-//! normal forces is at most 1. A grasp is force-closure (stable) iff ε > 0.
+//! normal forces is at most 1. The contacts are force-closure iff ε > 0; the grasp counts as
+//! stable only with ε above [`super::EPSILON_FLOOR`] ([`super::stable`]), which the hull's
+//! round-off cannot reach.
 //!
 //! The hull is a real 6-D convex hull by qhull. `Qh` is not `Send`, so every call builds and
 //! drops its own instance: calls from different rayon tasks never share one.
@@ -18,7 +20,8 @@ use nalgebra::{Matrix6, Point3, SymmetricEigen, Vector3, Vector6};
 pub struct GraspQuality {
     /// Ferrari–Canny ε (L1), ≥ 0.
     pub epsilon: f64,
-    /// ε > 0: the origin is strictly inside the hull, the grasp is force-closure.
+    /// ε > [`super::EPSILON_FLOOR`]: the origin is inside the hull by more than the hull's
+    /// round-off can fake ([`super::is_stable`]).
     pub stable: bool,
 }
 
@@ -338,7 +341,7 @@ pub fn grasp_quality_linf(
     let epsilon = epsilon_linf(&sets)?;
     Ok(GraspQuality {
         epsilon,
-        stable: epsilon > 0.0,
+        stable: super::is_stable(epsilon),
     })
 }
 
@@ -351,6 +354,6 @@ pub fn grasp_quality(
     let epsilon = epsilon_l1(&wrenches)?;
     Ok(GraspQuality {
         epsilon,
-        stable: epsilon > 0.0,
+        stable: super::is_stable(epsilon),
     })
 }

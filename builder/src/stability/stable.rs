@@ -21,13 +21,9 @@
 //!   error (the octagon loses μ·(1 − cos 22.5°) ≈ 3.8 % of the cone), so a grasp under the floor
 //!   is not force closure in any sense a real hand could use.
 
-/// ε at or below which a grasp is not stable (normalised wrench units; see the module doc).
-pub const EPSILON_FLOOR: f64 = 1e-3;
-
-/// A grasp is stable (force closure with margin) iff its ε is above [`EPSILON_FLOOR`].
-pub fn is_stable(epsilon: f64) -> bool {
-    epsilon > EPSILON_FLOOR
-}
+/// The floor and the rule live in the schema, so the query side (which has no geometry)
+/// ranks and filters by the same definition; the derivation above is why the value is 1e-3.
+pub use graspdb_schema::grasp::{is_stable, EPSILON_FLOOR};
 
 #[cfg(test)]
 mod tests {
@@ -79,6 +75,8 @@ mod tests {
             q.epsilon
         );
         assert!(!is_stable(q.epsilon));
+        // The pipeline's verdict is the same rule (ε > 0 here, yet not stable).
+        assert!(!q.stable);
     }
 
     #[test]

@@ -175,7 +175,7 @@ fn limits_reversed() {
 
 #[test]
 fn preshape_naming_a_missing_joint() {
-    let t = replace_once(&sah_text(), "thumb_prox = 0.523599", "thumb_prx = 0.523599");
+    let t = replace_once(&sah_text(), "thumb_prox = 0.366519", "thumb_prx = 0.366519");
     let e = error_of(&t);
     assert!(
         e.contains("preshapes[0] \"paper_closed\": joints.thumb_prx"),
@@ -186,7 +186,7 @@ fn preshape_naming_a_missing_joint() {
 
 #[test]
 fn preshape_value_outside_limits() {
-    let t = replace_once(&sah_text(), "thumb_prox = 0.523599", "thumb_prox = 2.5");
+    let t = replace_once(&sah_text(), "thumb_prox = 0.366519", "thumb_prox = 2.5");
     let e = error_of(&t);
     assert!(
         e.contains("joints.thumb_prox = 2.5") && e.contains("outside the limits"),

@@ -1,6 +1,7 @@
 //! The builder's integration tests, in one binary (one link of the geometry stack instead of
 //! one per file). Each module is one concern, named `<stage>_<what>` after the code it checks.
 
+mod adjustment_self_collision;
 mod adjustment_toy_hand;
 mod adjustment_two_joint_finger;
 mod collision_cell_pruning;

@@ -1,6 +1,13 @@
-//! The whole pipeline on procedural objects: a cylinder grasped with the closed preshape gives
-//! stable grasps that pass an independent penetration check and whose ε recomputed from the
-//! contacts is > 0; an object far too large for the hand gives none, with the reason.
+//! The whole pipeline on procedural objects: the demo mug grasped with the cylindrical
+//! preshape gives stable grasps that pass an independent penetration check and whose ε
+//! recomputed from the contacts is above the floor; an object far too large for the hand gives
+//! none, with the reason.
+//!
+//! The first test used a 30 mm cylinder with `paper_closed`. Its stable grasps came from the
+//! SAH thumb passing 10–16 mm through the forefinger (issue 14); with the preshape re-posed and
+//! the thumb stopping on the forefinger, that cylinder gets one placement whose thumb never
+//! reaches it (ε = 0, at 150 to 1000 samples; nor do radii 20–50 mm at 150), so the test now uses an object
+//! this hand does grasp.
 
 use graspdb_builder::hand::kinematics::HandKinematics;
 use graspdb_builder::mesh::SurfaceMesh;
@@ -100,15 +107,34 @@ fn deepest_penetration(mesh: &SurfaceMesh, g: &graspdb_schema::Grasp) -> f64 {
     worst
 }
 
+/// Volume centroid of a closed outward mesh (sum over the tetrahedra origin–face, each at a
+/// quarter of its vertices' sum) and the largest vertex distance from it: the pipeline's
+/// torque centre and scale, written out independently.
+fn centroid_and_radius(mesh: &SurfaceMesh) -> (Point3<f64>, f64) {
+    let (mut v, mut c) = (0.0, Vector3::zeros());
+    for t in &mesh.triangles {
+        let [a, b, d] = [0, 1, 2].map(|k| mesh.positions[t[k] as usize].coords);
+        let vol = a.dot(&b.cross(&d)) / 6.0;
+        v += vol;
+        c += vol * (a + b + d) / 4.0;
+    }
+    let c = Point3::from(c / v);
+    let rho = mesh
+        .positions
+        .iter()
+        .map(|p| (p - c).norm())
+        .fold(0.0, f64::max);
+    (c, rho)
+}
+
 #[test]
-fn cylinder_with_the_closed_preshape_has_verified_stable_grasps() {
+fn mug_with_the_cylindrical_preshape_has_verified_stable_grasps() {
     let (_, kin) = sah();
-    let mesh = cylinder(0.03, 0.16, 72, 48);
-    let plan = plan_object(&mesh, &kin, "paper_closed", &params()).unwrap();
+    let mesh = graspdb_builder::mesh::demo_objects::mug();
+    let plan = plan_object(&mesh, &kin, "cylindrical", &params()).unwrap();
     let stable: Vec<_> = plan.grasps.iter().filter(|g| g.stable).collect();
     assert!(!stable.is_empty(), "no stable grasp: {:?}", plan.reasons);
-    let centroid = Point3::new(0.0, 0.0, 0.08);
-    let rho = (0.03f64 * 0.03 + 0.08 * 0.08).sqrt();
+    let (centroid, rho) = centroid_and_radius(&mesh);
     for g in stable {
         let d = deepest_penetration(&mesh, g);
         assert!(
@@ -128,8 +154,13 @@ fn cylinder_with_the_closed_preshape_has_verified_stable_grasps() {
             centre: centroid,
         };
         let q = grasp_quality(&contacts, &model).unwrap();
-        assert!(q.epsilon > 0.0, "recomputed ε = {}", q.epsilon);
-        assert!((q.epsilon - g.epsilon).abs() < 1e-6 * g.epsilon.max(1.0));
+        assert!(q.epsilon > 1e-3, "recomputed ε = {}", q.epsilon);
+        assert!(
+            (q.epsilon - g.epsilon).abs() < 1e-6 * g.epsilon.max(1.0),
+            "recomputed ε {} vs {}",
+            q.epsilon,
+            g.epsilon
+        );
     }
 }
 

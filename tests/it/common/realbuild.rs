@@ -10,12 +10,33 @@ use std::process::{Command, Output};
 
 /// Samples per object: small, so that a build takes about a second in the test profile.
 pub const SAMPLES: &str = "40";
-/// The one SAH preshape built (the demo bottle and box get stable grasps with it).
+/// The one SAH preshape built. With it, at 40 samples, the demo mug gets a grasp; the bottle
+/// and the box get none (issue 14: since the SAH's thumb no longer passes through the
+/// forefinger, the `cylindrical` hand patch matches no bottle patch at 40 to 1000 samples, and
+/// the box's placements have no penetration-free palm pose, as before), so the mug is what
+/// gives these stores grasps.
 pub const PRESHAPE: &str = "cylindrical";
 
 /// The project's own demo objects used as inputs (OBJ and OFF, both of which allow `#`
-/// comments, so a test can change a file's bytes without changing its geometry).
-pub const DEMO_OBJECTS: [&str; 2] = ["demo_bottle.off", "demo_box.obj"];
+/// comments, so a test can change a file's bytes without changing its geometry). The mug is
+/// written as OFF from the same procedural mesh as data/objects/demo_mug.ply (binary PLY
+/// cannot take a trailing comment).
+pub const DEMO_OBJECTS: [&str; 3] = ["demo_bottle.off", "demo_box.obj", "demo_mug.off"];
+
+/// The demo mug (`graspdb_builder::mesh::demo_objects::mug`, the mesh of
+/// data/objects/demo_mug.ply) as OFF text.
+fn demo_mug_off() -> Vec<u8> {
+    use std::fmt::Write;
+    let m = graspdb_builder::mesh::demo_objects::mug();
+    let mut s = format!("OFF\n{} {} 0\n", m.positions.len(), m.triangles.len());
+    for p in &m.positions {
+        let _ = writeln!(s, "{} {} {}", p.x, p.y, p.z);
+    }
+    for t in &m.triangles {
+        let _ = writeln!(s, "3 {} {} {}", t[0], t[1], t[2]);
+    }
+    s.into_bytes()
+}
 
 pub fn repo_file(rel: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join(rel)
@@ -27,7 +48,11 @@ pub fn write_demo_objects(dir: &Path, variant: Option<u32>) -> Vec<String> {
     std::fs::create_dir_all(dir).unwrap();
     let mut names = Vec::new();
     for f in DEMO_OBJECTS {
-        let mut bytes = std::fs::read(repo_file(&format!("data/objects/{f}"))).unwrap();
+        let mut bytes = if f == "demo_mug.off" {
+            demo_mug_off()
+        } else {
+            std::fs::read(repo_file(&format!("data/objects/{f}"))).unwrap()
+        };
         if let Some(v) = variant {
             if !bytes.ends_with(b"\n") {
                 bytes.push(b'\n');
