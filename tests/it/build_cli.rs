@@ -117,7 +117,7 @@ fn flipped_byte_in_built_store_is_detected_reported_and_rebuilt() {
     let out = build(&store, &objects, &[]);
     assert!(out.status.success(), "{}", stderr(&out));
     assert!(
-        String::from_utf8_lossy(&out.stdout).contains("1 units built, 1 skipped"),
+        String::from_utf8_lossy(&out.stdout).contains("1 units built, 2 skipped"),
         "{}",
         String::from_utf8_lossy(&out.stdout)
     );

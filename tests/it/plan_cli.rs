@@ -1,6 +1,6 @@
-//! `graspdb plan` end to end with the real binary: a generated cylinder within grasp size gets
-//! stable grasps that pass an independent penetration check (tests/common/penetration.rs) and
-//! whose ε, recomputed by `graspdb quality` from the printed contacts, is > 0; an oversized
+//! `graspdb plan` end to end with the real binary: the demo mug gets stable grasps that pass an
+//! independent penetration check (tests/common/penetration.rs) and whose ε, recomputed by
+//! `graspdb quality` from the printed contacts, is above the stability floor; an oversized
 //! sphere gets none, with the reason printed and exit status 0; a broken mesh is an error that
 //! names the file.
 
@@ -54,20 +54,39 @@ fn plan_json(mesh: &Path, preshape: &str) -> serde_json::Value {
     serde_json::from_slice(&out.stdout).unwrap()
 }
 
+/// Volume centroid (tetrahedra origin–face) and largest vertex distance from it: the
+/// pipeline's torque centre and scale, computed here from the mesh alone.
+fn centroid_and_radius(m: &SurfaceMesh) -> ([f64; 3], f64) {
+    let (mut v, mut c) = (0.0, nalgebra::Vector3::zeros());
+    for t in &m.triangles {
+        let [a, b, d] = t.map(|i| m.positions[i as usize].coords);
+        let vol = a.dot(&b.cross(&d)) / 6.0;
+        v += vol;
+        c += vol * (a + b + d) / 4.0;
+    }
+    let c = c / v;
+    let rho = m
+        .positions
+        .iter()
+        .map(|p| (p.coords - c).norm())
+        .fold(0.0, f64::max);
+    ([c.x, c.y, c.z], rho)
+}
+
+/// What it was: a 30 mm cylinder with `paper_closed`, whose stable grasps needed the SAH
+/// thumb 10–16 mm inside the forefinger (issue 14); with the thumb stopping on the forefinger
+/// that cylinder has none (ε = 0), so the test uses the demo mug, which this hand does grasp.
 #[test]
-fn plan_cylinder_gives_stable_grasps_that_pass_the_independent_checks() {
+fn plan_demo_mug_gives_stable_grasps_that_pass_the_independent_checks() {
     let dir = tempfile::tempdir().unwrap();
-    let (r, h) = (0.03, 0.16);
-    let mesh = dir.path().join("cylinder.off");
-    write_off(
-        &mesh,
-        &graspdb_fixtures::analytic_meshes::cylinder(r, h, 72, 48),
-    );
-    let v = plan_json(&mesh, "paper_closed");
+    let mug = graspdb_fixtures::demo_objects::mug();
+    let mesh = dir.path().join("mug.off");
+    write_off(&mesh, &mug);
+    let v = plan_json(&mesh, "cylindrical");
     for key in ["object", "object_scale", "hand", "grasps", "reasons"] {
         assert!(v.get(key).is_some(), "missing {key}: {v}");
     }
-    assert_eq!(v["object"], "cylinder");
+    assert_eq!(v["object"], "mug");
     assert_eq!(v["object_scale"], 1.0);
     // Seconds per stage, each measured (> 0: every stage ran) and within the process's life,
     // and the candidates that went through the final configuration.
@@ -100,16 +119,14 @@ fn plan_cylinder_gives_stable_grasps_that_pass_the_independent_checks() {
     let text = std::fs::read_to_string(sah()).unwrap();
     let model = graspdb_schema::HandModel::from_toml_str(&text, "sah.toml").unwrap();
     let body_count: usize = model.links.iter().map(|l| l.bodies.len()).sum();
-    let points = penetration::cylinder_points(r, h, 0.0005);
-    // Independent truths of the generated cylinder: volume centroid and largest vertex
-    // distance from it (the corner of the caps).
-    let centre = [0.0, 0.0, h / 2.0];
-    let rho = (r * r + h * h / 4.0).sqrt();
+    let positions: Vec<[f64; 3]> = mug.positions.iter().map(|p| [p.x, p.y, p.z]).collect();
+    let points = penetration::surface_points(&positions, &mug.triangles, 0.0005);
+    let (centre, rho) = centroid_and_radius(&mug);
     for g in &stable {
         for key in keys {
             assert!(g.get(key).is_some(), "grasp without {key}: {g}");
         }
-        assert_eq!(g["preshape"], "paper_closed");
+        assert_eq!(g["preshape"], "cylindrical");
         assert_eq!(g["bodies"].as_array().unwrap().len(), body_count);
         for b in g["bodies"].as_array().unwrap() {
             for key in ["link", "pose", "semi_axes", "exponents"] {
@@ -117,20 +134,25 @@ fn plan_cylinder_gives_stable_grasps_that_pass_the_independent_checks() {
             }
         }
         penetration::assert_penetration_free(g, &points, 0.0005);
-        // The check is not vacuous: the same hand pushed 10 mm towards the cylinder's axis
-        // (every body's centre moved radially) must penetrate.
+        // The check is not vacuous: the same hand pushed 10 mm into the object along its first
+        // contact's inward normal must penetrate.
+        let n: Vec<f64> = g["contacts"][0]["normal"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect();
         let mut pushed = penetration::bodies_of(g);
         for b in &mut pushed {
-            let [x, y, _] = b.translation;
-            let rxy = (x * x + y * y).sqrt().max(1e-9);
-            b.translation[0] -= 0.01 * x / rxy;
-            b.translation[1] -= 0.01 * y / rxy;
+            for (t, nk) in b.translation.iter_mut().zip(&n) {
+                *t -= 0.01 * nk;
+            }
         }
         assert!(penetration::deepest(&pushed, &points).0 > 0.0005);
         let eps = g["epsilon"].as_f64().unwrap();
-        assert!(eps > 0.0);
+        assert!(eps > 1e-3);
         let recomputed = grasp_checks::quality_epsilon(dir.path(), g, centre, rho);
-        assert!(recomputed > 0.0, "quality gives ε = {recomputed}");
+        assert!(recomputed > 1e-3, "quality gives ε = {recomputed}");
         // Same contacts, same model: the same ε up to the mesh centroid's discretisation.
         assert!(
             (recomputed - eps).abs() <= 0.02 * eps,
@@ -217,14 +239,20 @@ fn plan_rejects_unusable_stage_parameters() {
 /// surface scaled as the JSON says. Skipped, with the reason printed, without `../shared`.
 #[test]
 fn plan_paper_objects_give_verified_stable_grasps() {
-    for file in ["meshes/mug_laas_move3d.off", "meshes/elephant_cgal.off"] {
+    // The paper's mug with `cylindrical`: with `paper_closed` its 2 placements at 300 samples
+    // are not force closure since the SAH thumb stopped passing through the forefinger
+    // (issue 14; 2 stable `paper_closed` grasps appear at 1000 samples).
+    for (file, preshape) in [
+        ("meshes/mug_laas_move3d.off", "cylindrical"),
+        ("meshes/elephant_cgal.off", "paper_closed"),
+    ] {
         let Some(path) = graspdb_fixtures::shared_data::shared_file(file) else {
             return;
         };
         let out = graspdb()
             .args(["plan", "--json", "-k", "50", "--samples", "300"])
             .args(["--candidates", "20", "--longest-side", "0.3"])
-            .args(["--preshape", "paper_closed", "--hand"])
+            .args(["--preshape", preshape, "--hand"])
             .arg(sah())
             .arg("--mesh")
             .arg(&path)

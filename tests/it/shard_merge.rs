@@ -10,15 +10,9 @@ use realbuild::*;
 fn two_shards_merged_equal_a_single_build() {
     let t = tempfile::tempdir().unwrap();
     let objects = t.path().join("objects");
-    let mut names = write_demo_objects(&objects, None);
-    // A third object (the demo mug) so both shards are likely to own something.
-    std::fs::copy(
-        repo_file("data/objects/demo_mug.ply"),
-        objects.join("demo_mug.ply"),
-    )
-    .unwrap();
-    names.push("demo_mug".into());
-    names.sort();
+    // Three objects (the demo set includes the mug) so both shards are likely to own
+    // something.
+    let names = write_demo_objects(&objects, None);
 
     let single = t.path().join("single");
     let out = build(&single, &objects, &[]);

@@ -359,7 +359,10 @@ impl Lcg {
 
 /// Compares the model's frames with the description's for `trials` random joint vectors.
 fn check(tag: &str, model: &HandModel, d: &Desc, overlay: Option<&Overlay>, trials: usize) {
-    let kin = HandKinematics::new(model).unwrap_or_else(|e| panic!("{tag}: {e}"));
+    // `resolve`: this compares frames only. A freshly imported model has no
+    // `[[self_collision.allow]]` list yet, so `new` (which refuses self-penetrating preshapes,
+    // issue 14) can refuse it before an overlay adds one.
+    let kin = HandKinematics::resolve(model).unwrap_or_else(|e| panic!("{tag}: {e}"));
     // Every description joint between links the model keeps is in the model with the same
     // name; a link the model lacks hangs from its parent by a fixed joint (folded).
     for l in &d.links {

@@ -130,7 +130,7 @@ fn centroid_and_radius(mesh: &SurfaceMesh) -> (Point3<f64>, f64) {
 #[test]
 fn mug_with_the_cylindrical_preshape_has_verified_stable_grasps() {
     let (_, kin) = sah();
-    let mesh = graspdb_builder::mesh::demo_objects::mug();
+    let mesh = graspdb_fixtures::demo_objects::mug();
     let plan = plan_object(&mesh, &kin, "cylindrical", &params()).unwrap();
     let stable: Vec<_> = plan.grasps.iter().filter(|g| g.stable).collect();
     assert!(!stable.is_empty(), "no stable grasp: {:?}", plan.reasons);

@@ -23,11 +23,11 @@ pub const PRESHAPE: &str = "cylindrical";
 /// cannot take a trailing comment).
 pub const DEMO_OBJECTS: [&str; 3] = ["demo_bottle.off", "demo_box.obj", "demo_mug.off"];
 
-/// The demo mug (`graspdb_builder::mesh::demo_objects::mug`, the mesh of
+/// The demo mug (`graspdb_fixtures::demo_objects::mug`, the mesh of
 /// data/objects/demo_mug.ply) as OFF text.
 fn demo_mug_off() -> Vec<u8> {
     use std::fmt::Write;
-    let m = graspdb_builder::mesh::demo_objects::mug();
+    let m = graspdb_fixtures::demo_objects::mug();
     let mut s = format!("OFF\n{} {} 0\n", m.positions.len(), m.triangles.len());
     for p in &m.positions {
         let _ = writeln!(s, "{} {} {}", p.x, p.y, p.z);
