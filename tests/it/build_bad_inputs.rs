@@ -27,7 +27,7 @@ fn broken_inputs() -> Vec<(&'static str, Vec<u8>, &'static [&'static str])> {
         (
             "truncated.off",
             b"OFF\n8 12 0\n0 0 0\n1 0 0\n0 1 0\n".to_vec(),
-            &["truncated"],
+            &["truncated", "can hold at most"],
         ),
         (
             "nan.obj",
@@ -87,6 +87,12 @@ fn broken_meshes_are_reported_and_good_ones_built_with_exit_status_3() {
         );
         let line = format!("failed: {path}: {reason}");
         assert!(err.contains(&line), "stderr lacks {line:?}:\n{err}");
+        // The file is named once: the reason does not repeat it.
+        assert!(
+            !reason.contains(*name),
+            "{name}: reason {reason:?} repeats the file"
+        );
+        assert!(!err.contains("backtrace"), "{err}");
     }
 }
 

@@ -1,9 +1,12 @@
 //! Crash safety of the real `graspdb build` (real geometry stages, real sled store): SIGKILL it
-//! at seeded random moments, at least 20 times. After every kill the current generation (when
+//! at seeded random moments, at least 40 times. After every kill the current generation (when
 //! there is one) opens and is complete: `list --json` works and names every object, and
 //! `query --json` works for every listed object. Afterwards a build finishes, and its result
 //! equals a clean build's: the same `list --json` (bar generation and timings), the same
 //! `query --json` for every object, and the same store content (every key and payload byte).
+//!
+//! Each build is kept cheap rather than the test long: a round changes one of the two objects
+//! (alternately), so a killed rebuild redoes one object's descriptors and planning.
 //!
 //! Every round toggles a trailing `#` comment in every input file, so each killed build has a
 //! whole rebuild of both objects to be killed in (descriptors, planning, writes, commit); once
@@ -49,6 +52,18 @@ fn assert_served_generation_complete(store: &Path, names: &[String], round: u32)
     s.verify().unwrap();
 }
 
+/// Rewrites demo object `i` of [`DEMO_OBJECTS`] in `dir` followed by `# variant v` (the other
+/// object is left as it is), so that a build redoes that object only.
+fn change_one_object(dir: &Path, i: usize, v: u32) {
+    let f = DEMO_OBJECTS[i % DEMO_OBJECTS.len()];
+    let mut bytes = std::fs::read(repo_file(&format!("data/objects/{f}"))).unwrap();
+    if !bytes.ends_with(b"\n") {
+        bytes.push(b'\n');
+    }
+    bytes.extend_from_slice(format!("# variant {v}\n").as_bytes());
+    std::fs::write(dir.join(f), bytes).unwrap();
+}
+
 #[test]
 fn sigkill_of_real_build_at_random_moments_leaves_complete_generations() {
     let t = tempfile::tempdir().unwrap();
@@ -66,16 +81,17 @@ fn sigkill_of_real_build_at_random_moments_leaves_complete_generations() {
         total_grasps(&clean_snap.list) > 0,
         "the clean build found no grasps, so the comparison would be empty"
     );
-    // A rebuild of changed inputs (the hand patch reused) is what later rounds do.
+    // A rebuild of one changed object (the hand patch and the other object reused) is what
+    // later rounds do.
     let probe = t.path().join("probe");
     build(&probe, &objects, &[]);
-    write_demo_objects(&objects, Some(1));
+    change_one_object(&objects, 0, 1);
     let t0 = Instant::now();
     assert!(build(&probe, &objects, &[]).status.success());
     let rebuild_secs = t0.elapsed().as_secs_f64();
-    eprintln!("clean build {clean_secs:.2} s, rebuild of changed objects {rebuild_secs:.2} s");
+    eprintln!("clean build {clean_secs:.2} s, rebuild of one changed object {rebuild_secs:.2} s");
     // Kill moments spread over the whole of a build, the commit included: a first build
-    // (hand patch too) while nothing is committed, a rebuild of both objects afterwards.
+    // (hand patch too) while nothing is committed, a rebuild of one object afterwards.
     let first_window_ms = ((clean_secs * 1200.0) as u64).max(50);
     let window_ms = ((rebuild_secs * 1200.0) as u64).max(50);
 
@@ -84,11 +100,12 @@ fn sigkill_of_real_build_at_random_moments_leaves_complete_generations() {
     let (mut killed, mut finished) = (0u32, 0u32);
     let mut kill_times = Vec::new();
     let mut generations = std::collections::BTreeSet::new();
-    for round in 0..70u32 {
-        if killed >= 22 {
+    for round in 0..140u32 {
+        if killed >= 44 {
             break;
         }
-        write_demo_objects(&objects, Some(round % 2 + 1));
+        // A new variant of one object each round, so every build has work to be killed in.
+        change_one_object(&objects, round as usize, round + 2);
         // Once one build has finished (so every object is stored), every other round commits
         // a checkpoint after each object, so kills also land in and between checkpoints.
         let extra: &[&str] = if finished > 0 && round % 2 == 1 {
@@ -140,7 +157,7 @@ fn sigkill_of_real_build_at_random_moments_leaves_complete_generations() {
          finished first, generations seen {generations:?}"
     );
     assert!(
-        killed >= 20,
+        killed >= 40,
         "only {killed} kills landed ({finished} finished first)"
     );
     assert!(generations.len() >= 2, "generations seen: {generations:?}");

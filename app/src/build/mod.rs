@@ -246,6 +246,16 @@ fn one_line(reason: &str) -> String {
     parts.join("; ")
 }
 
+/// `reason` without a leading `FILE: ` (the loader's messages start with the file), because a
+/// failure record names its file beside its reason: `failed: FILE: REASON`, not the file twice.
+fn without_file(reason: &str, file: &str) -> String {
+    reason
+        .strip_prefix(file)
+        .and_then(|r| r.strip_prefix(": "))
+        .unwrap_or(reason)
+        .to_string()
+}
+
 fn build_object(
     ctx: &Ctx<'_>,
     file: &Path,
@@ -254,9 +264,10 @@ fn build_object(
     friction: f64,
 ) -> Result<ObjectOutcome, StoreError> {
     let fail = |reason: String| {
+        let file = file.display().to_string();
         Ok(ObjectOutcome::Failed(FailedInput {
-            file: file.display().to_string(),
-            reason: one_line(&reason),
+            reason: without_file(&one_line(&reason), &file),
+            file,
         }))
     };
     let t = Instant::now();
