@@ -24,4 +24,4 @@ pub use timings::StageTimings;
 
 /// Version of every persisted and shared type in this crate. Bump it when a stored record or a
 /// shared-memory message changes shape; the store refuses to open a different version.
-pub const SCHEMA_VERSION: u32 = 2;
+pub const SCHEMA_VERSION: u32 = 3;

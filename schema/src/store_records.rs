@@ -7,6 +7,7 @@
 use crate::descriptor::PatchDescriptor;
 use crate::grasp::{Grasp, HandPlacement};
 use crate::params::BuildParameters;
+use crate::timings::StageTimings;
 use serde::{Deserialize, Serialize};
 
 /// One object of the store.
@@ -36,6 +37,9 @@ pub struct ObjectRecord {
     pub warnings: Vec<String>,
     /// Hash of (mesh bytes, scale, sampling and geodesic parameters): the descriptors' inputs.
     pub input_hash: u64,
+    /// Seconds spent loading and describing this object when it was last built (`load`,
+    /// `descriptors`; the other stages are per unit, in [`GraspSet::timings`]).
+    pub timings: StageTimings,
 }
 
 /// A welded triangle mesh as stored, in the object frame, for export and rendering.
@@ -74,6 +78,9 @@ pub struct GraspSet {
     pub reasons: Vec<String>,
     /// Hash of (object input hash, hand patch input hash, friction, all parameters).
     pub input_hash: u64,
+    /// Seconds spent matching and in the final configuration of this unit when it was last
+    /// built, and its candidate count (`matching`, `final_configuration`, `candidates`).
+    pub timings: StageTimings,
 }
 
 /// The ranked placements of one (object, hand, preshape), by dissimilarity (Ds, eq. 5).

@@ -12,10 +12,13 @@ pub struct Args {
     #[arg(long)]
     store: PathBuf,
     /// Print JSON: {"generation","store_id","hands":[{"name","preshapes"}],"objects":[{"name",
-    /// "object_scale","grasps","stable"}],"failed":[{"file","reason"}],"parameters"}, plus
+    /// "object_scale","grasps","stable","timings"}],"failed":[{"file","reason"}],"parameters"},
+    /// plus
     /// "build": the last build's {"wall_seconds","units_built","units_skipped","shard",
     /// "stages":[{"stage","seconds","items"}]} (stage seconds are thread time, summed over
-    /// parallel work).
+    /// parallel work). An object's "timings" are the wall seconds of its last build per stage
+    /// ("load", "descriptors", "hand_patch", "matching", "final_configuration", summed over its
+    /// preshapes) and its "candidates", as `plan --json` reports them.
     #[arg(long)]
     json: bool,
 }
@@ -27,13 +30,16 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     let mut objects = Vec::new();
     for o in store.objects()? {
         let (mut grasps, mut stable) = (0usize, 0usize);
+        // The object's own stages (load, descriptors) plus those of each of its units.
+        let mut timings = o.timings;
         for h in &hands {
-            for g in store.grasps(&o.name, &h.name)? {
-                grasps += 1;
-                stable += usize::from(g.is_stable());
+            for set in store.grasp_sets(&o.name, &h.name)? {
+                grasps += set.grasps.len();
+                stable += set.grasps.iter().filter(|g| g.is_stable()).count();
+                timings.accumulate(&set.timings);
             }
         }
-        objects.push((o, grasps, stable));
+        objects.push((o, grasps, stable, timings));
     }
     if a.json {
         let v = json!({
@@ -43,11 +49,12 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
                 "name": h.name,
                 "preshapes": h.preshapes.iter().map(|p| p.name.clone()).collect::<Vec<_>>(),
             })).collect::<Vec<_>>(),
-            "objects": objects.iter().map(|(o, g, s)| json!({
+            "objects": objects.iter().map(|(o, g, s, t)| json!({
                 "name": o.name,
                 "object_scale": o.object_scale,
                 "grasps": g,
                 "stable": s,
+                "timings": t,
             })).collect::<Vec<_>>(),
             "failed": meta.failed.iter().map(|f| json!({"file": f.file, "reason": f.reason})).collect::<Vec<_>>(),
             "parameters": serde_json::to_value(&meta.parameters)?,
@@ -76,14 +83,16 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         let ps: Vec<&str> = h.preshapes.iter().map(|p| p.name.as_str()).collect();
         outln!("hand {}: preshapes {}", h.name, ps.join(", "))?;
     }
-    for (o, g, s) in &objects {
+    for (o, g, s, t) in &objects {
         outln!(
-            "object {}: scale {}, {} vertices, {} grasps ({} stable)",
+            "object {}: scale {}, {} vertices, {} grasps ({} stable), built in {:.2} s ({} candidates)",
             o.name,
             o.object_scale,
             o.vertex_count,
             g,
-            s
+            s,
+            t.total(),
+            t.candidates
         )?;
     }
     for f in &meta.failed {

@@ -245,7 +245,7 @@ pub fn merge_with(
                 None => meta.stages.push(StageTiming { ..st }),
             }
         }
-        for (name, tree) in store.content()? {
+        for (name, tree) in store.verified_payloads()? {
             let Some(&tname) = trees::ALL.iter().find(|t| **t == name) else {
                 continue;
             };

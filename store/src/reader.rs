@@ -423,10 +423,9 @@ impl Store {
         Ok(self.file.trees.values().map(|t| t.len()).sum())
     }
 
-    /// The verified payloads of every tree except `build`: what two stores must share to hold
-    /// the same data (used to compare a resumed, merged or sharded build with a clean one).
-    /// Keys and payload bytes, by tree.
-    pub fn content(&self) -> Result<Content, StoreError> {
+    /// The verified payloads of every tree except `build`, as stored: keys and payload bytes,
+    /// by tree (what `merge` copies).
+    pub fn verified_payloads(&self) -> Result<Content, StoreError> {
         let mut out = BTreeMap::new();
         for name in trees::ALL {
             if name == trees::BUILD {
@@ -440,6 +439,36 @@ impl Store {
                 );
             }
             out.insert(name.to_string(), m);
+        }
+        Ok(out)
+    }
+
+    /// What two stores must share to hold the same data (used to compare a resumed, merged or
+    /// sharded build with a clean one): [`Store::verified_payloads`] with the stage timings of
+    /// objects and grasp sets zeroed, since they measure how long a build took, not what it
+    /// built.
+    pub fn content(&self) -> Result<Content, StoreError> {
+        let mut out = self.verified_payloads()?;
+        for (name, tree) in out.iter_mut() {
+            for (k, payload) in tree.iter_mut() {
+                // Re-frame so the payload decodes through the one checked path.
+                let framed = record::frame(name, k, SCHEMA_VERSION, payload);
+                let path = &self.file.path;
+                let zeroed = match name.as_str() {
+                    trees::OBJECTS => {
+                        let mut o: ObjectRecord = record::decode(name, k, &framed, path)?;
+                        o.timings = Default::default();
+                        record::encode(name, k, &o)?
+                    }
+                    trees::GRASPS => {
+                        let mut g: GraspSet = record::decode(name, k, &framed, path)?;
+                        g.timings = Default::default();
+                        record::encode(name, k, &g)?
+                    }
+                    _ => continue,
+                };
+                *payload = record::verify(name, k, &zeroed, path)?.to_vec();
+            }
         }
         Ok(out)
     }

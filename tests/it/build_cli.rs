@@ -57,6 +57,7 @@ fn no_change_rebuild_summary_says_units_skipped_not_0() {
     let names = write_demo_objects(&objects, None);
     let store = t.path().join("store");
     assert!(build(&store, &objects, &[]).status.success());
+    let first = list_json(&store);
     let out = build(&store, &objects, &[]);
     assert!(out.status.success(), "{}", stderr(&out));
     let summary = String::from_utf8_lossy(&out.stdout);
@@ -69,6 +70,37 @@ fn no_change_rebuild_summary_says_units_skipped_not_0() {
     let list = list_json(&store);
     assert_eq!(list["build"]["units_skipped"], names.len());
     assert_eq!(list["build"]["units_built"], 0);
+    // Each object's timings are those of the build that made it: every stage that ran took
+    // time, every candidate is counted, and a rebuild that skipped everything keeps them.
+    for (o, again) in first["objects"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(list["objects"].as_array().unwrap())
+    {
+        let t = &o["timings"];
+        for stage in ["load", "descriptors", "matching"] {
+            assert!(
+                t[stage].as_f64().unwrap() > 0.0,
+                "{}: {stage} in {t}",
+                o["name"]
+            );
+        }
+        let candidates = t["candidates"].as_u64().unwrap();
+        let final_seconds = t["final_configuration"].as_f64().unwrap();
+        assert_eq!(candidates > 0, final_seconds > 0.0, "{}: {t}", o["name"]);
+        assert_eq!(again["timings"], *t, "{}", o["name"]);
+    }
+    let candidates: u64 = first["objects"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|o| o["timings"]["candidates"].as_u64().unwrap())
+        .sum();
+    assert!(
+        candidates > 0,
+        "no candidate reached the final configuration"
+    );
 }
 
 /// One byte of a stored grasp record flipped on disk: `query` and `list` report the damaged

@@ -68,6 +68,7 @@ fn write_store(dir: &Path) {
         grasps,
         reasons,
         input_hash: 0,
+        timings: Default::default(),
     };
     let grasps = vec![
         grasp(false, 0.0, 0.1),

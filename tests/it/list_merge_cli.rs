@@ -75,6 +75,7 @@ fn write_store(dir: &Path, objects: &[(&str, f64, usize, usize)]) {
             grasps: (0..n).map(|i| grasp(i < s)).collect(),
             reasons: vec![],
             input_hash: 3,
+            timings: Default::default(),
         };
         w.put_results(&set, &[]).unwrap();
     }

@@ -105,6 +105,7 @@ fn write_store(dir: &Path) {
             grasps: grasps(),
             reasons: vec![],
             input_hash: 0,
+            timings: Default::default(),
         },
         &[],
     )

@@ -218,6 +218,7 @@ fn ball_store(dir: &Path) -> PathBuf {
         grasps,
         reasons: vec![],
         input_hash: 3,
+        timings: Default::default(),
     };
     let w = graspdb_store::StoreWriter::begin(&store).unwrap();
     w.put_hand(&test_hand()).unwrap();

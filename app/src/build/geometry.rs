@@ -94,6 +94,7 @@ impl Stages for GeometryStages {
             placements: planned.placements,
             grasps: planned.grasps,
             reasons: planned.reasons,
+            timings: planned.timings,
         })
     }
 }

@@ -343,11 +343,13 @@ fn build_object(
             d,
         ),
         _ => {
+            let mut object_timings = graspdb_schema::StageTimings::default();
             let t = Instant::now();
             let prepared = match ctx.stages.load_object(file, &bytes, scale) {
                 Ok(p) => p,
                 Err(reason) => return fail(reason),
             };
+            object_timings.load = t.elapsed().as_secs_f64();
             ctx.timings.add("load", t);
             let t = Instant::now();
             let descriptors: Vec<PatchDescriptor> =
@@ -355,6 +357,7 @@ fn build_object(
                     Ok(d) => d,
                     Err(reason) => return fail(format!("descriptors: {reason}")),
                 };
+            object_timings.descriptors = t.elapsed().as_secs_f64();
             ctx.timings.add("descriptors", t);
             let t = Instant::now();
             let record = ObjectRecord {
@@ -371,6 +374,7 @@ fn build_object(
                 descriptors: descriptors.len() as u32,
                 warnings: prepared.warnings.clone(),
                 input_hash: ohash,
+                timings: object_timings,
             };
             if !object_current {
                 // Units of other hands/preshapes computed from the old mesh are stale now.
@@ -427,6 +431,7 @@ fn build_object(
             grasps: out.grasps,
             reasons: out.reasons,
             input_hash: uhash,
+            timings: out.timings,
         };
         ctx.writer.put_results(&set, &out.placements)?;
         ctx.timings.add("write", t);

@@ -21,6 +21,8 @@ pub struct PlanOutput {
     pub grasps: Vec<Grasp>,
     /// Why no (stable) grasp exists, when none does.
     pub reasons: Vec<String>,
+    /// Matching and final-configuration seconds of this unit, and its candidates.
+    pub timings: graspdb_schema::StageTimings,
 }
 
 /// The per-object and per-hand computations the driver schedules.

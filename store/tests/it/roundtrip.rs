@@ -90,3 +90,39 @@ fn second_writer_is_refused() {
     let e = StoreWriter::begin(dir.path()).unwrap_err();
     assert!(matches!(e, StoreError::Busy { .. }), "{e}");
 }
+
+/// Two builds of the same inputs differ only in how long they took: `content` (what resumed,
+/// merged and sharded builds are compared by) must call them equal, and `verified_payloads`
+/// (what `merge` copies) must keep the timings. Regression: adding per-object timings made
+/// every kill-9, checkpoint and shard comparison fail.
+#[test]
+fn content_ignores_build_timings_and_payloads_keep_them() {
+    let write = |dir: &std::path::Path, seconds: f64| {
+        let w = StoreWriter::begin(dir).unwrap();
+        w.put_hand(&hand("sah")).unwrap();
+        let (mut rec, mesh, d) = object("mug", 5);
+        rec.timings.descriptors = seconds;
+        w.put_object(&rec, &mesh, &d).unwrap();
+        let mut s = set("mug", "sah", "open", 2);
+        s.timings.final_configuration = 2.0 * seconds;
+        s.timings.candidates = 7;
+        w.put_results(&s, &[placement(0)]).unwrap();
+        w.commit(&metadata()).unwrap();
+    };
+    let (a, b) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    write(a.path(), 0.25);
+    write(b.path(), 0.5);
+    let (a, b) = (
+        Store::open(a.path()).unwrap(),
+        Store::open(b.path()).unwrap(),
+    );
+    assert_eq!(a.content().unwrap(), b.content().unwrap());
+    assert_ne!(
+        a.verified_payloads().unwrap(),
+        b.verified_payloads().unwrap()
+    );
+    assert_eq!(a.object("mug").unwrap().unwrap().timings.descriptors, 0.25);
+    let sets = a.grasp_sets("mug", "sah").unwrap();
+    assert_eq!(sets[0].timings.final_configuration, 0.5);
+    assert_eq!(sets[0].timings.candidates, 7);
+}

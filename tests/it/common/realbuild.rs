@@ -158,9 +158,14 @@ pub fn object_names(list: &Value) -> Vec<String> {
 pub fn snapshot(store: &Path) -> Snapshot {
     let mut list = list_json(store);
     let obj = list.as_object_mut().unwrap();
+    // What a build produced, not when or how fast: the generation, the build's metadata and
+    // each object's stage timings differ between equal stores.
     obj.remove("generation");
     obj.remove("store_id");
     obj.remove("build");
+    for o in obj["objects"].as_array_mut().unwrap() {
+        o.as_object_mut().unwrap().remove("timings");
+    }
     let mut queries = BTreeMap::new();
     for name in object_names(&list) {
         queries.insert(name.clone(), query_content(store, &name));

@@ -98,6 +98,7 @@ pub fn write_store(dir: &Path, objects: usize, salt: f64) -> u64 {
                     grasps: grasps(o, &p.name, 30, salt),
                     reasons: vec![],
                     input_hash: 0,
+                    timings: Default::default(),
                 },
                 &[],
             )

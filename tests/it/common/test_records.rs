@@ -20,6 +20,7 @@ pub fn object_record(name: &str) -> ObjectRecord {
         descriptors: 0,
         warnings: vec![],
         input_hash: 1,
+        timings: Default::default(),
     }
 }
 

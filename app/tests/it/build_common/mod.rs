@@ -208,6 +208,7 @@ impl Stages for CountingStages {
             placements,
             grasps,
             reasons: vec![],
+            timings: Default::default(),
         })
     }
 }

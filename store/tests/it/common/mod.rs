@@ -63,6 +63,7 @@ pub fn object(name: &str, n: u32) -> (ObjectRecord, StoredMesh, Vec<PatchDescrip
         descriptors: n,
         warnings: vec![],
         input_hash: 7,
+        timings: Default::default(),
     };
     let mesh = StoredMesh {
         positions: vec![[0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
@@ -112,6 +113,7 @@ pub fn set(object: &str, hand: &str, preshape: &str, n: u32) -> GraspSet {
         grasps: (0..n).map(|r| grasp(preshape, r)).collect(),
         reasons: vec![],
         input_hash: 99,
+        timings: Default::default(),
     }
 }
 
