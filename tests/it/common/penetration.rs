@@ -147,35 +147,6 @@ pub fn surface_points(
     out
 }
 
-/// Points on the analytic surface of the closed cylinder of radius `r` about the z axis,
-/// z ∈ [0, h], at most `spacing` apart: the side, and both caps on concentric rings.
-pub fn cylinder_points(r: f64, h: f64, spacing: f64) -> Vec<[f64; 3]> {
-    let tau = std::f64::consts::TAU;
-    let mut out = Vec::new();
-    let around = ((tau * r / spacing).ceil() as usize).max(3);
-    let rows = ((h / spacing).ceil() as usize).max(1);
-    for k in 0..=rows {
-        let z = h * k as f64 / rows as f64;
-        for i in 0..around {
-            let t = tau * i as f64 / around as f64;
-            out.push([r * t.cos(), r * t.sin(), z]);
-        }
-    }
-    let rings = ((r / spacing).ceil() as usize).max(1);
-    for z in [0.0, h] {
-        out.push([0.0, 0.0, z]);
-        for k in 1..=rings {
-            let rk = r * k as f64 / rings as f64;
-            let n = ((tau * rk / spacing).ceil() as usize).max(3);
-            for i in 0..n {
-                let t = tau * i as f64 / n as f64;
-                out.push([rk * t.cos(), rk * t.sin(), z]);
-            }
-        }
-    }
-    out
-}
-
 /// The deepest point of `points` inside any of `bodies`: (depth, link, point).
 pub fn deepest(bodies: &[Body], points: &[[f64; 3]]) -> (f64, String, [f64; 3]) {
     let mut worst = (0.0, String::new(), [0.0; 3]);
