@@ -74,7 +74,10 @@ pub struct GripperTranslation {
 /// `moveit_msgs/Grasp` (the fields graspdb knows).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Grasp {
-    /// `OBJECT/HAND/GRASP_ID` (the wire `grasp_id`, docs/protocol.md).
+    /// `OBJECT/HAND/GRASP_ID` (the wire `grasp_id`, docs/protocol.md), followed by
+    /// `@STORE_ID:GENERATION` when the grasps come from a store: `moveit_msgs/Grasp` has no
+    /// other field that can say which store generation a grasp id belongs to, and a message
+    /// filled field for field refuses extra keys.
     pub id: String,
     /// The preshape's joint values (the hand opened before the approach).
     pub pre_grasp_posture: JointTrajectory,
@@ -98,6 +101,10 @@ pub fn moveit_grasps(
     let header = || Header {
         frame_id: grasps.frame_id.clone(),
     };
+    let provenance = match (&grasps.store_id, grasps.generation) {
+        (Some(id), Some(generation)) => format!("@{id}:{generation}"),
+        _ => String::new(),
+    };
     grasps
         .grasps
         .iter()
@@ -111,11 +118,12 @@ pub fn moveit_grasps(
                 .collect();
             Grasp {
                 id: format!(
-                    "{}/{}/{}",
+                    "{}/{}/{}{}",
                     grasps.object,
                     grasps.hand,
                     g.grasp_id
-                        .map_or_else(|| format!("rank{}", g.rank), |i| i.to_string())
+                        .map_or_else(|| format!("rank{}", g.rank), |i| i.to_string()),
+                    provenance
                 ),
                 pre_grasp_posture: JointTrajectory {
                     joint_names: joint_names.to_vec(),

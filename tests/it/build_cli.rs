@@ -86,9 +86,10 @@ fn no_change_rebuild_summary_says_units_skipped_not_0() {
                 o["name"]
             );
         }
+        // The final stage is timed even when matching leaves it no candidate.
         let candidates = t["candidates"].as_u64().unwrap();
         let final_seconds = t["final_configuration"].as_f64().unwrap();
-        assert_eq!(candidates > 0, final_seconds > 0.0, "{}: {t}", o["name"]);
+        assert!(candidates == 0 || final_seconds > 0.0, "{}: {t}", o["name"]);
         assert_eq!(again["timings"], *t, "{}", o["name"]);
     }
     let candidates: u64 = first["objects"]

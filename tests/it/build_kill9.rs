@@ -56,7 +56,8 @@ fn assert_served_generation_complete(store: &Path, names: &[String], round: u32)
 /// object is left as it is), so that a build redoes that object only.
 fn change_one_object(dir: &Path, i: usize, v: u32) {
     let f = DEMO_OBJECTS[i % DEMO_OBJECTS.len()];
-    let mut bytes = std::fs::read(repo_file(&format!("data/objects/{f}"))).unwrap();
+    // Regression: this read data/objects/{f}, and the demo mug is generated, not a file there.
+    let mut bytes = demo_object_bytes(f);
     if !bytes.ends_with(b"\n") {
         bytes.push(b'\n');
     }

@@ -124,9 +124,15 @@ fn moveit_output_validates_against_the_schema_and_matches_the_json() {
         let hand = served_store::hand();
         let names: Vec<&str> = hand.joints.iter().map(|x| x.name.as_str()).collect();
         for (m, g) in ms.iter().zip(js) {
+            // The id names the store generation the grasp id belongs to.
             assert_eq!(
                 m["id"],
-                format!("thing1/duo/{}", g["grasp_id"].as_u64().unwrap())
+                format!(
+                    "thing1/duo/{}@{}:{}",
+                    g["grasp_id"].as_u64().unwrap(),
+                    j["store_id"].as_str().unwrap(),
+                    j["generation"].as_u64().unwrap()
+                )
             );
             assert_eq!(m["grasp_pose"]["header"]["frame_id"], j["frame_id"]);
             let p = &m["grasp_pose"]["pose"];

@@ -38,6 +38,16 @@ fn demo_mug_off() -> Vec<u8> {
     s.into_bytes()
 }
 
+/// The bytes of demo object `f` (one of [`DEMO_OBJECTS`]): the file in `data/objects`, or the
+/// generated OFF of the demo mug.
+pub fn demo_object_bytes(f: &str) -> Vec<u8> {
+    if f == "demo_mug.off" {
+        demo_mug_off()
+    } else {
+        std::fs::read(repo_file(&format!("data/objects/{f}"))).unwrap()
+    }
+}
+
 pub fn repo_file(rel: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join(rel)
 }
@@ -48,11 +58,7 @@ pub fn write_demo_objects(dir: &Path, variant: Option<u32>) -> Vec<String> {
     std::fs::create_dir_all(dir).unwrap();
     let mut names = Vec::new();
     for f in DEMO_OBJECTS {
-        let mut bytes = if f == "demo_mug.off" {
-            demo_mug_off()
-        } else {
-            std::fs::read(repo_file(&format!("data/objects/{f}"))).unwrap()
-        };
+        let mut bytes = demo_object_bytes(f);
         if let Some(v) = variant {
             if !bytes.ends_with(b"\n") {
                 bytes.push(b'\n');
