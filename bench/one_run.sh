@@ -40,12 +40,25 @@ log "IPC matrix ($(load))"
 rm -rf "$OUT/qs"
 "$BIN" build --store "$OUT/qs" --objects data/objects --samples 1500 >"$OUT/qs-build.txt" 2>&1
 load_ipc="$(cat /proc/loadavg | cut -d' ' -f1-3)"
-"$BIN" bench query --store "$OUT/qs" --seconds "$SECONDS_PER_RUN" --clients 1,4,8 --json >"$OUT/ipc.json"
+# One run per client count and mode, so that one failing cell (a reply slower than the
+# client's 1 s timeout) is reported as such instead of ending the matrix.
+rm -f "$OUT"/ipc-*.json
+for c in 1 4 8; do
+    for m in spin block hybrid; do
+        f="$OUT/ipc-$c-$m"
+        if ! "$BIN" bench query --store "$OUT/qs" --seconds "$SECONDS_PER_RUN" --clients "$c" \
+            --modes "$m" --json >"$f.json" 2>"$f.err"; then
+            jq -n --argjson c "$c" --arg m "$m" --arg e "$(grep -v -i config "$f.err" | tail -1)" \
+                '{clients: $c, failed_mode: $m, error: $e}' >"$f.json"
+        fi
+    done
+done
+jq -s . "$OUT"/ipc-*.json >"$OUT/ipc.json"
 
 # 3. The nightly build.
 log "nightly build ($(load))"
 load_nightly="$(cat /proc/loadavg | cut -d' ' -f1-3)"
-BIN="$BIN" bench/nightly_build.sh "$OUT/nightly" >"$OUT/nightly.txt" 2>&1
+MESHES="${MESHES:-$here/../shared/data/meshes}" BIN="$BIN" bench/nightly_build.sh "$OUT/nightly" >"$OUT/nightly.txt" 2>&1
 load_end="$(cat /proc/loadavg | cut -d' ' -f1-3)"
 
 echo "Measured in one run by \`bench/one_run.sh\`, $started, on $(nproc) cores; load average"
@@ -69,11 +82,12 @@ for obj in cylinder demo_mug paper_mug; do
         before_ms="—"
     fi
     after_ms=$(jq -n "$after / $n / 1e6 * 100 | round / 100")
-    met=$(jq -n "if $after / $n / 1e6 <= 10 then \"met\" else \"**not met**\" end")
+    met=$(jq -rn "if $after / $n / 1e6 <= 10 then \"met\" else \"**not met**\" end")
     echo "| per candidate, $obj ($n candidates) | ≤ 10 ms median | before (whole hull) $before_ms ms, after **$after_ms ms** — $met | $load_cand | \`cargo bench -p graspdb-builder --bench final_configuration -- per_candidate/$obj\` |"
 done
 jq -r --arg load "$load_ipc" '
-  (if type == "array" then . else [.] end)[] as $r
+  (.[] | select(.failed_mode) | "| IPC, \(.clients) client(s), iceoryx2 \(.failed_mode) | faster at p50 and p99 | **failed**: \(.error) — **not met** | \($load) | `graspdb bench query --store DIR --clients \(.clients) --modes \(.failed_mode)` |"),
+  (.[] | select(.failed_mode | not)) as $r
   | ($r | to_entries | map(select(.key | startswith("iceoryx2_"))) | .[].value) as $m
   | "| IPC, \($r.clients) client(s), iceoryx2 \($m.mode) vs \($m.compared_with) | faster at p50 and p99 | iceoryx2 p50 \($m.p50_us * 100 | round / 100) / p99 \($m.p99_us * 100 | round / 100) / p99.9 \($m.p999_us * 100 | round / 100) µs; \($m.compared_with) p50 \((if $m.compared_with == "uds busy-poll" then $r.uds_busy_poll else $r.uds_blocking end) as $u | "\($u.p50_us * 100 | round / 100) / p99 \($u.p99_us * 100 | round / 100) / p99.9 \($u.p999_us * 100 | round / 100)") µs — \(if $m.ratio_p50 > 1 and $m.ratio_p99 > 1 then "met" else "**not met**" end) | \($load) | `graspdb bench query --store DIR --seconds '"$SECONDS_PER_RUN"' --clients 1,4,8 --json` |"
 ' "$OUT/ipc.json"
