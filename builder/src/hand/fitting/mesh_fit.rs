@@ -209,7 +209,7 @@ fn slab_bodies(
         let (_, b) = principal_axis_guesses(&pts, [1.0, 1.0])
             .iter()
             .map(|g| fit_superellipsoid(&pts, g, &opts.lsq).to_schema())
-            .map(|b| (iou_on(&target, std::slice::from_ref(&b)), b))
+            .map(|b| (refine::sample_iou(&target, std::slice::from_ref(&b)), b))
             .max_by(|a, b| a.0.total_cmp(&b.0))?;
         bodies.push(b);
     }
@@ -269,25 +269,5 @@ fn volume_iou(
         (vi / denom).clamp(0.0, 1.0)
     } else {
         0.0
-    }
-}
-
-/// IoU of the union of `bodies` against the flagged samples.
-fn iou_on(samples: &[(Point3<f64>, bool)], bodies: &[Superellipsoid]) -> f64 {
-    let posed: Vec<PosedSuperellipsoid> = bodies
-        .iter()
-        // Fitted bodies always carry valid poses; one that did not would simply not count.
-        .filter_map(|b| Some(PosedSuperellipsoid::new(b, &b.pose.to_isometry()?)))
-        .collect();
-    let (mut both, mut either) = (0usize, 0usize);
-    for (p, inside) in samples {
-        let f = posed.iter().any(|b| b.contains(p));
-        both += usize::from(*inside && f);
-        either += usize::from(*inside || f);
-    }
-    if either == 0 {
-        0.0
-    } else {
-        both as f64 / either as f64
     }
 }
