@@ -1,7 +1,9 @@
 //! The four robot descriptions the project ships hands for, imported with the default fitter
 //! and their overlays: every link's volume IoU against its collision geometry (the importer's
 //! report: 20 000 uniform samples, whose estimator `hand_fitting.rs` checks against analytic
-//! volumes) is at least 0.8. Skipped with a printed reason when `../shared/data` is absent.
+//! volumes) is at least 0.8, and the hand file written is byte for byte the one shipped in
+//! `data/hands/` (so a shipped hand needs nothing but its overlay: issue 13). Skipped with a
+//! printed reason when `../shared/data` is absent.
 
 use graspdb_builder::hand::import::{self, ImportOptions, ImportedHand, Overlay};
 use std::path::Path;
@@ -36,7 +38,7 @@ fn check(tag: &str, hand: &ImportedHand) {
     assert!(hand.worst_iou() >= MIN_IOU);
 }
 
-fn run(description: &str, urdf: bool, overlay_file: &str) {
+fn run(description: &str, urdf: bool, overlay_file: &str, shipped: &str) {
     let Some(path) = graspdb_fixtures::shared_data::shared_file(description) else {
         return;
     };
@@ -55,6 +57,19 @@ fn run(description: &str, urdf: bool, overlay_file: &str) {
         started.elapsed().as_secs_f64()
     );
     check(description, &hand);
+    let source = Path::new(description)
+        .file_name()
+        .map_or_else(String::new, |n| n.to_string_lossy().into_owned());
+    let written = hand.to_toml(&source).unwrap();
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../data/hands")
+        .join(shipped);
+    let on_disk = std::fs::read_to_string(&path).unwrap();
+    assert!(
+        written == on_disk,
+        "data/hands/{shipped} is not what `graspdb hand-import` makes from {description} with \
+         {overlay_file}; regenerate it with that command"
+    );
 }
 
 #[test]
@@ -63,6 +78,7 @@ fn barrett_links_fit_with_iou_above_0_8() {
         "hands/barrett_bh8/urdf/bh282_flat.urdf",
         true,
         "barrett_bh8_urdf.overlay.toml",
+        "barrett_bh8_urdf.toml",
     );
 }
 
@@ -72,6 +88,7 @@ fn allegro_links_fit_with_iou_above_0_8() {
         "hands/allegro_menagerie/right_hand.xml",
         false,
         "allegro.overlay.toml",
+        "allegro.toml",
     );
 }
 
@@ -81,6 +98,7 @@ fn shadow_links_fit_with_iou_above_0_8() {
         "hands/shadow_hand_menagerie/right_hand.xml",
         false,
         "shadow.overlay.toml",
+        "shadow.toml",
     );
 }
 
@@ -90,5 +108,6 @@ fn franka_links_fit_with_iou_above_0_8() {
         "hands/franka_hand_menagerie/hand.xml",
         false,
         "franka_hand.overlay.toml",
+        "franka_hand.toml",
     );
 }

@@ -3,14 +3,14 @@
 //! size (the files are in metres: the banana is 18 cm long, the bottle 25 cm tall), with the
 //! default parameters. Each hand's preshapes are tried in the order of its file until one
 //! gives a stable grasp. Every stable grasp's ε is recomputed from its contacts by the
-//! stability code and must agree. Skipped with a printed reason when `../shared/data` is
-//! absent.
+//! stability code and must agree. The hand files are the shipped ones, which
+//! `hand_import_fit.rs` checks are exactly what `hand-import` makes from the descriptions with
+//! the shipped overlays. Skipped with a printed reason when `../shared/data` is absent.
 //!
-//! The Allegro hand passes. The Barrett (since issue 14's 1 mm contacts and ε > 1e-3), the
-//! Shadow and the Franka hands do not, on the banana: matching keeps a single placement
-//! (BENCHMARKS.md, "Imported hands on the YCB objects", has the measurement), so they are not
-//! asserted here.
-
+//! The Allegro, the Barrett and the Shadow pass. The Franka hand does not, and is not
+//! asserted here: its hand patch (a 17 mm pad, or the 40 mm-thick palm ridge between the
+//! fingers) is convex at R = 30 mm, so matching keeps 0–4 placements (docs/design/matching.md,
+//! "Imported hands").
 use graspdb_builder::collision::ObjectModel;
 use graspdb_builder::hand::HandKinematics;
 use graspdb_builder::mesh::io::load_mesh;
@@ -83,4 +83,14 @@ fn run(hand_file: &str) {
 #[test]
 fn allegro_plans_stable_grasps_on_the_banana_and_the_bleach_bottle() {
     run("allegro.toml");
+}
+
+#[test]
+fn barrett_plans_stable_grasps_on_the_banana_and_the_bleach_bottle() {
+    run("barrett_bh8_urdf.toml");
+}
+
+#[test]
+fn shadow_plans_stable_grasps_on_the_banana_and_the_bleach_bottle() {
+    run("shadow.toml");
 }

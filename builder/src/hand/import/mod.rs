@@ -341,7 +341,7 @@ pub fn import_description(
         fingers,
         preshapes,
         contact_zone,
-        self_collision: Default::default(),
+        self_collision: ov.self_collision.clone().unwrap_or_default(),
     };
     model.validate()?;
     let mut model = model;

@@ -21,11 +21,13 @@
 //! [[preshapes]]                     # default: open, half, closed from the finger limits
 //! name = "open"
 //! joints = { finger_joint2 = 0.04 }
+//! [[self_collision.allow]]          # link pairs that may overlap (a knuckle's housing)
+//! links = ["rh_thproximal", "rh_thmiddle"]
 //! [fit]                             # fitter settings
 //! max_bodies = 3
 //! ```
 
-use graspdb_schema::hand::{ContactZone, Finger, Preshape};
+use graspdb_schema::hand::{ContactZone, Finger, Preshape, SelfCollision};
 use serde::Deserialize;
 
 /// An overlay file. Unknown keys are refused.
@@ -43,6 +45,10 @@ pub struct Overlay {
     pub couplings: Vec<Coupling>,
     #[serde(default)]
     pub preshapes: Vec<Preshape>,
+    /// Link pairs allowed to overlap, copied into the hand file: a description's collision
+    /// geometry says nothing about which overlaps are a joint's housing, and without them the
+    /// imported hand would fail its self-collision check (issue 14).
+    pub self_collision: Option<SelfCollision>,
     pub fit: Option<FitOverlay>,
 }
 
