@@ -1,8 +1,9 @@
-//! The scaling flags of every command that reads a mesh file (`build`, `plan`, `match`,
-//! `inspect`, and `export`/`render --mesh`): one definition, flattened into each, and one rule,
-//! [`graspdb_app::input::LoadOptions::from_flags`].
+//! The scaling and memory flags of every command that reads a mesh file (`build`, `plan`,
+//! `match`, `inspect`, and `export`/`render --mesh`): one definition, flattened into each, and
+//! one rule, [`graspdb_app::input::LoadOptions::from_flags`].
 
 use graspdb_app::input::{LoadOptions, Unit};
+use graspdb_builder::budget::{MemoryBudget, DEFAULT_BYTES};
 
 fn parse_unit(s: &str) -> Result<Unit, String> {
     s.parse()
@@ -19,6 +20,12 @@ pub struct MeshScale {
     /// 5 m after scaling are refused with a hint at this flag.
     #[arg(long, value_name = "UNIT", value_parser = parse_unit)]
     pub unit: Option<Unit>,
+    /// Memory budget per object (MiB): every allocation the input sizes (mesh parsing,
+    /// surface points, fast marching and descriptors, wrench hulls, hand meshes) is estimated
+    /// first, and an object over it fails alone, naming what was too big and the fix.
+    #[arg(long, value_name = "MIB", default_value_t = DEFAULT_BYTES >> 20,
+          value_parser = clap::value_parser!(u64).range(1..))]
+    pub max_memory_mib: u64,
 }
 
 impl MeshScale {
@@ -31,10 +38,15 @@ impl MeshScale {
                 "--longest-side {l}: must be a positive length (m)"
             );
         }
-        Ok(LoadOptions::from_flags(
-            self.longest_side,
-            self.unit.unwrap_or_default(),
-        ))
+        Ok(
+            LoadOptions::from_flags(self.longest_side, self.unit.unwrap_or_default())
+                .with_budget(self.budget()),
+        )
+    }
+
+    /// The memory budget of `--max-memory-mib`.
+    pub fn budget(&self) -> MemoryBudget {
+        MemoryBudget::from_mib(self.max_memory_mib)
     }
 
     /// The unit, `m` when not given.

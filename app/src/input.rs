@@ -10,7 +10,10 @@
 //! directory. Commands that read a store also accept a stored hand's name
 //! ([`crate::lookup::stored_hand`]).
 
-use graspdb_builder::mesh::io::{format_of, load_mesh, load_mesh_bytes, LoadedMesh, MeshError};
+use graspdb_builder::budget::MemoryBudget;
+use graspdb_builder::mesh::io::{
+    format_of, load_mesh_bytes_within, load_mesh_within, LoadedMesh, MeshError,
+};
 use graspdb_builder::mesh::scale::scale_to_longest_side;
 use graspdb_builder::mesh::SurfaceMesh;
 use graspdb_schema::HandModel;
@@ -88,8 +91,8 @@ impl std::str::FromStr for Unit {
 pub const MAX_OBJECT_SIDE: f64 = 5.0;
 
 /// How to load an object mesh. This is the one place for options that every mesh-reading
-/// command shares (`--longest-side`, `--unit`, the size limit), so that every command gets
-/// them alike: [`LoadOptions::from_flags`] is the one rule.
+/// command shares (`--longest-side`, `--unit`, the size limit, `--max-memory-mib`), so that
+/// every command gets them alike: [`LoadOptions::from_flags`] is the one rule.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LoadOptions {
     pub scale: ScaleSpec,
@@ -98,6 +101,9 @@ pub struct LoadOptions {
     pub unit: Unit,
     /// Objects longer than this after scaling are refused (m).
     pub max_side: f64,
+    /// The per-object memory budget: the mesh's parse and clean-up here, and every later
+    /// input-driven allocation of the commands that load it (`--max-memory-mib`).
+    pub budget: MemoryBudget,
 }
 
 impl Default for LoadOptions {
@@ -106,6 +112,7 @@ impl Default for LoadOptions {
             scale: ScaleSpec::AS_GIVEN,
             unit: Unit::M,
             max_side: MAX_OBJECT_SIDE,
+            budget: MemoryBudget::default(),
         }
     }
 }
@@ -131,7 +138,13 @@ impl LoadOptions {
             },
             unit,
             max_side: MAX_OBJECT_SIDE,
+            budget: MemoryBudget::default(),
         }
+    }
+
+    /// These options with `budget`.
+    pub fn with_budget(self, budget: MemoryBudget) -> LoadOptions {
+        LoadOptions { budget, ..self }
     }
 }
 
@@ -206,7 +219,7 @@ pub fn object_name(path: &Path) -> String {
 /// Reads, parses, cleans and scales a mesh file (OBJ, OFF, PLY, STL).
 pub fn load_object(path: &Path, opts: &LoadOptions) -> Result<LoadedObject, InputError> {
     check_scale(path, opts.scale)?;
-    let loaded = load_mesh(path)?;
+    let loaded = load_mesh_within(path, &opts.budget)?;
     Ok(LoadedObject {
         name: object_name(path),
         prepared: prepare(path, loaded, opts)?,
@@ -221,7 +234,12 @@ pub fn load_object_bytes(
     opts: &LoadOptions,
 ) -> Result<PreparedObject, InputError> {
     check_scale(path, opts.scale)?;
-    let loaded = load_mesh_bytes(bytes, format_of(path)?, &path.display().to_string())?;
+    let loaded = load_mesh_bytes_within(
+        bytes,
+        format_of(path)?,
+        &path.display().to_string(),
+        &opts.budget,
+    )?;
     prepare(path, loaded, opts)
 }
 

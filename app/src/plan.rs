@@ -3,7 +3,7 @@
 //! prints; new figures (per-stage timings, ...) go into the report.
 
 use crate::input::{self, LoadOptions, LoadedHand, LoadedObject};
-use graspdb_builder::descriptor::patch::describe_samples;
+use graspdb_builder::descriptor::patch::{check_describe, describe_samples_within};
 use graspdb_builder::hand::kinematics::HandKinematics;
 use graspdb_builder::matching::hand_patch::descriptor_params;
 use graspdb_builder::matching::{match_object, MatchOutcome};
@@ -81,6 +81,7 @@ pub fn plan(
         &inputs.kinematics,
         preshape,
         params,
+        &load.budget,
     )
     .map_err(|e| PlanFailure::Pipeline {
         file: mesh.display().to_string(),
@@ -122,21 +123,24 @@ pub fn match_placements(
         file: mesh.display().to_string(),
         reason,
     };
-    let (hand_descriptor, _) = describe_hand_patch(&inputs.kinematics, preshape, params)
-        .map_err(|e| pipeline(e.to_string()))?;
+    let (hand_descriptor, _) =
+        describe_hand_patch(&inputs.kinematics, preshape, params, &load.budget)
+            .map_err(|e| pipeline(e.to_string()))?;
     let object = &inputs.object.prepared.mesh;
+    let dp = descriptor_params(&params.geodesic);
+    // Before the sampler: it and the descriptors are sized by the mesh and --samples.
+    check_describe(object, params.sampling.samples as usize, &dp, &load.budget)
+        .map_err(|e| pipeline(e.to_string()))?;
     let samples = sample_vertices(
         object,
         params.sampling.samples as usize,
         params.sampling.seed,
     );
+    let described = describe_samples_within(object, &samples, &dp, &load.budget)
+        .map_err(|e| pipeline(e.to_string()))?;
     let mut descriptors = Vec::with_capacity(samples.len());
     let mut undescribed = 0;
-    for (vertex, d) in samples.iter().zip(describe_samples(
-        object,
-        &samples,
-        &descriptor_params(&params.geodesic),
-    )) {
+    for (vertex, d) in samples.iter().zip(described) {
         match d {
             Ok(d) => descriptors.push(d),
             Err(e) => {

@@ -267,7 +267,8 @@ fn select_from_mesh(
         }
         params.sampling.samples = n;
     }
-    let descriptors = describe_object(&mesh, &params);
+    let descriptors = describe_object(&mesh, &params, &load.budget)
+        .map_err(|e| other(format!("{}: {e}", path.display())))?;
     notes.push(format!(
         "{name}: hand {} ({origin}), {} of {} sampled patches described",
         model.name,
@@ -278,16 +279,24 @@ fn select_from_mesh(
     let mut grasps: Vec<Grasp> = Vec::new();
     let file = path.display();
     for p in &preshapes {
-        let (hand_patch, _) =
-            describe_hand_patch(&kin, p, &params).map_err(|e| other(e.to_string()))?;
+        let (hand_patch, _) = describe_hand_patch(&kin, p, &params, &load.budget)
+            .map_err(|e| other(e.to_string()))?;
         if req.placements {
             let matched = match_object(&hand_patch, &descriptors, &params.matching)
                 .map_err(|e| other(format!("{file}: matching preshape {p:?}: {e}")))?;
             notes.push(format!("  {p}: {} placements", matched.placements.len()));
             placements.extend(matched.placements.into_iter().map(|m| (p.clone(), m)));
         } else {
-            let plan = plan_with_descriptors(&mesh, &descriptors, &hand_patch, &kin, p, &params)
-                .map_err(|e| other(format!("{file}: preshape {p:?}: {e}")))?;
+            let plan = plan_with_descriptors(
+                &mesh,
+                &descriptors,
+                &hand_patch,
+                &kin,
+                p,
+                &params,
+                &load.budget,
+            )
+            .map_err(|e| other(format!("{file}: preshape {p:?}: {e}")))?;
             let stable = plan.grasps.iter().filter(|g| g.is_stable()).count();
             notes.push(format!(
                 "  {p}: {} placements, {} finished ({} penetration-free grasps, {stable} stable)",

@@ -92,8 +92,8 @@ fn prepare(
     kin: &HandKinematics,
     params: &BuildParameters,
 ) -> Prepared {
-    let (hand, _) = describe_hand_patch(kin, PRESHAPE, params).unwrap();
-    let descriptors = describe_object(mesh, params);
+    let (hand, _) = describe_hand_patch(kin, PRESHAPE, params, &Default::default()).unwrap();
+    let descriptors = describe_object(mesh, params, &Default::default()).unwrap();
     let matched =
         graspdb_builder::matching::match_object(&hand, &descriptors, &params.matching).unwrap();
     let placements = matched

@@ -30,8 +30,8 @@ const REPEAT: usize = 5;
 fn run(name: &str, mesh: &SurfaceMesh, kin: &HandKinematics, params: &BuildParameters) {
     let structure = HandStructure::new(kin.model()).unwrap();
     let joints = kin.preshape(PRESHAPE).unwrap();
-    let (hand, _) = describe_hand_patch(kin, PRESHAPE, params).unwrap();
-    let descriptors = describe_object(mesh, params);
+    let (hand, _) = describe_hand_patch(kin, PRESHAPE, params, &Default::default()).unwrap();
+    let descriptors = describe_object(mesh, params, &Default::default()).unwrap();
     let matched =
         graspdb_builder::matching::match_object(&hand, &descriptors, &params.matching).unwrap();
     let object = ObjectModel::new(mesh, params.adjustment.surface_spacing).unwrap();

@@ -90,7 +90,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             let mut params = BuildParameters::default();
             params.sampling.samples = samples;
             let t = std::time::Instant::now();
-            let plan = plan_object(&mesh, &kin, preshape, &params)?;
+            let plan = plan_object(&mesh, &kin, preshape, &params, &Default::default())?;
             let secs = t.elapsed().as_secs_f64();
             let tried = plan
                 .placements

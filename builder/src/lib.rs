@@ -6,9 +6,11 @@
 //! [`mesh`] (object mesh input, clean-up, sampling), [`geodesic`] (fast marching, geodesic
 //! circles), [`descriptor`] (QSD shape index, symmetry distance), [`matching`] (filters,
 //! dissimilarity, placements), [`collision`], [`adjustment`] (penetration-free configuration),
-//! [`stability`] (contacts, Ferrari–Canny ε) and [`scene`] (export and render).
+//! [`stability`] (contacts, Ferrari–Canny ε) and [`scene`] (export and render). [`budget`] is
+//! the per-object memory budget every input-driven allocation is checked against first.
 
 pub mod adjustment;
+pub mod budget;
 pub mod collision;
 pub mod descriptor;
 pub mod geodesic;

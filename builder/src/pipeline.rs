@@ -11,10 +11,11 @@ use crate::adjustment::{
     adjust_fingers, adjust_palm, free_threshold, hand_self_overlap, links_penetration,
     palm_neighbourhood, ArticulatedHand, HandStructure, PalmStart,
 };
+use crate::budget::{BudgetError, MemoryBudget, Site};
 use crate::collision::ObjectModel;
 use crate::hand::self_penetration::SELF_PENETRATION_LIMIT;
 use crate::stability::contacts::hand_contacts;
-use crate::stability::{grasp_quality, FrictionModel};
+use crate::stability::{grasp_quality_within, hull_bytes, FrictionModel};
 use graspdb_schema::grasp::{BodyPose, Contact, Grasp, HandPlacement};
 use graspdb_schema::params::BuildParameters;
 use graspdb_schema::{Pose, StageTimings};
@@ -70,7 +71,8 @@ pub fn contact_pairs(contacts: &[Contact]) -> Vec<(Point3<f64>, Vector3<f64>)> {
         .collect()
 }
 
-/// One placement → one grasp (stable or not), or the reason it has none.
+/// One placement → one grasp (stable or not), or the reason it has none (default memory
+/// budget for the wrench hull).
 pub fn final_configuration(
     hand: &impl ArticulatedHand,
     structure: &HandStructure,
@@ -78,6 +80,27 @@ pub fn final_configuration(
     preshape: (&str, &[f64]),
     candidate: &Candidate<'_>,
     params: &BuildParameters,
+) -> Result<Grasp, Rejection> {
+    final_configuration_within(
+        hand,
+        structure,
+        object,
+        preshape,
+        candidate,
+        params,
+        &MemoryBudget::default(),
+    )
+}
+
+/// [`final_configuration`] with the wrench hull within `budget`.
+pub fn final_configuration_within(
+    hand: &impl ArticulatedHand,
+    structure: &HandStructure,
+    object: &ObjectModel,
+    preshape: (&str, &[f64]),
+    candidate: &Candidate<'_>,
+    params: &BuildParameters,
+    budget: &MemoryBudget,
 ) -> Result<Grasp, Rejection> {
     let adj = &params.adjustment;
     let pose = candidate
@@ -128,8 +151,12 @@ pub fn final_configuration(
         st.contact_distance,
         st.contacts_per_link as usize,
     );
-    let q = grasp_quality(&contact_pairs(&contacts), &friction_model(params, object))
-        .map_err(|e| Rejection::Quality(e.to_string()))?;
+    let q = grasp_quality_within(
+        &contact_pairs(&contacts),
+        &friction_model(params, object),
+        budget,
+    )
+    .map_err(|e| Rejection::Quality(e.to_string()))?;
     Ok(Grasp {
         preshape: preshape.0.to_string(),
         placement_rank: candidate.rank,
@@ -171,7 +198,8 @@ pub struct Finalized {
     pub reasons: Vec<String>,
 }
 
-/// Runs [`final_configuration`] on every candidate (in parallel) and tallies the outcomes.
+/// Runs [`final_configuration_within`] on every candidate (in parallel) and tallies the
+/// outcomes.
 pub fn finalize_placements<H: ArticulatedHand + Sync>(
     hand: &H,
     structure: &HandStructure,
@@ -179,10 +207,11 @@ pub fn finalize_placements<H: ArticulatedHand + Sync>(
     preshape: (&str, &[f64]),
     candidates: &[Candidate<'_>],
     params: &BuildParameters,
+    budget: &MemoryBudget,
 ) -> Finalized {
     let results: Vec<Result<Grasp, Rejection>> = candidates
         .par_iter()
-        .map(|c| final_configuration(hand, structure, object, preshape, c, params))
+        .map(|c| final_configuration_within(hand, structure, object, preshape, c, params, budget))
         .collect();
     let mut grasps = Vec::new();
     let mut tally: std::collections::BTreeMap<String, usize> = Default::default();
@@ -261,6 +290,33 @@ pub enum PlanError {
     Collision(#[from] crate::collision::CollisionError),
     #[error(transparent)]
     Structure(#[from] crate::adjustment::StructureError),
+    /// An allocation the input drives would exceed the memory budget (nothing of its size was
+    /// allocated).
+    #[error(transparent)]
+    Budget(#[from] BudgetError),
+}
+
+/// Checks the largest wrench hull a grasp of a hand with `links` links can need: contacts are
+/// clustered to at most `contacts_per_link` per link, each with `cone_edges` primitive
+/// wrenches, so no hull of this plan has more than links × contacts_per_link × cone_edges
+/// points ([`crate::stability::hull_bytes`] grows with the points). Checked once, before any
+/// candidate runs, so a plan over budget fails as a whole rather than one rejection per
+/// candidate.
+pub fn check_hull(
+    links: usize,
+    params: &BuildParameters,
+    budget: &MemoryBudget,
+) -> Result<(), BudgetError> {
+    let st = &params.stability;
+    let contacts = links.saturating_mul(st.contacts_per_link as usize);
+    let points = contacts.saturating_mul(st.cone_edges as usize);
+    budget.check_f64(Site::Hull, hull_bytes(points), || {
+        format!(
+            "up to {contacts} contacts ({links} links × {} per link) × {} cone edges = {points} \
+             wrench points",
+            st.contacts_per_link, st.cone_edges
+        )
+    })
 }
 
 /// The object's smallest width: its extent along the principal axis of least spread.
@@ -333,55 +389,75 @@ fn descriptor_params(params: &BuildParameters) -> crate::descriptor::patch::Desc
 /// The object half of the descriptors: `sampling.samples` vertices spread over the surface,
 /// each described by its geodesic circles (paper §IV-A to §IV-C). Patches that cannot be
 /// described (a degenerate neighbourhood) are left out; the returned list is what
-/// `HandPlacement::sample` indexes.
+/// `HandPlacement::sample` indexes. The sampling, fast marching and descriptors are checked
+/// against `budget` ([`crate::descriptor::patch::describe_bytes`]) before any of them runs.
 pub fn describe_object(
     mesh: &crate::mesh::SurfaceMesh,
     params: &BuildParameters,
-) -> Vec<graspdb_schema::PatchDescriptor> {
-    let samples = crate::mesh::sampling::sample_vertices(
-        mesh,
-        params.sampling.samples as usize,
-        params.sampling.seed,
-    );
-    crate::descriptor::patch::describe_samples(mesh, &samples, &descriptor_params(params))
-        .into_iter()
-        .filter_map(Result::ok)
-        .collect()
+    budget: &MemoryBudget,
+) -> Result<Vec<graspdb_schema::PatchDescriptor>, BudgetError> {
+    let dp = descriptor_params(params);
+    let samples = params.sampling.samples as usize;
+    crate::descriptor::patch::check_describe(mesh, samples, &dp, budget)?;
+    let samples = crate::mesh::sampling::sample_vertices(mesh, samples, params.sampling.seed);
+    let topo = crate::geodesic::MeshTopology::new(mesh);
+    Ok(
+        crate::descriptor::patch::describe_samples_with(mesh, &topo, &samples, &dp, false)
+            .into_iter()
+            .filter_map(Result::ok)
+            .collect(),
+    )
 }
 
 /// The hand patch of one preshape (paper §IV-B): the contact-zone patch of the preshape's hand
 /// mesh, with normals negated (`matching::hand_patch`). Returns the descriptor and the hand
-/// mesh it was computed on.
+/// mesh it was computed on. The hand mesh is checked against `budget` before its grid is
+/// allocated.
 pub fn describe_hand_patch(
     kin: &crate::hand::kinematics::HandKinematics,
     preshape: &str,
     params: &BuildParameters,
+    budget: &MemoryBudget,
 ) -> Result<(graspdb_schema::PatchDescriptor, crate::hand::HandMesh), PlanError> {
-    let patch =
-        crate::matching::hand_patch::hand_patch(kin, preshape, &params.hand_mesh, &params.geodesic)
-            .map_err(|e| PlanError::HandPatch {
-                preshape: preshape.to_string(),
-                reason: e.to_string(),
-            })?;
+    let patch = crate::matching::hand_patch::hand_patch_within(
+        kin,
+        preshape,
+        &params.hand_mesh,
+        &params.geodesic,
+        budget,
+    )
+    .map_err(|e| PlanError::HandPatch {
+        preshape: preshape.to_string(),
+        reason: e.to_string(),
+    })?;
     Ok((patch.descriptor, patch.mesh))
 }
 
 /// The whole per-object flow for one preshape: hand patch, object descriptors, matching, then
-/// the final configuration of the top `matching.top_candidates` placements.
+/// the final configuration of the top `matching.top_candidates` placements, every
+/// input-driven allocation within `budget`.
 pub fn plan_object(
     mesh: &crate::mesh::SurfaceMesh,
     kin: &crate::hand::kinematics::HandKinematics,
     preshape: &str,
     params: &BuildParameters,
+    budget: &MemoryBudget,
 ) -> Result<PlanResult, PlanError> {
     let t = Instant::now();
-    let (hand_descriptor, _) = describe_hand_patch(kin, preshape, params)?;
+    let (hand_descriptor, _) = describe_hand_patch(kin, preshape, params, budget)?;
     let hand_patch = t.elapsed().as_secs_f64();
     let t = Instant::now();
-    let descriptors = describe_object(mesh, params);
+    let descriptors = describe_object(mesh, params, budget)?;
     let described = t.elapsed().as_secs_f64();
-    let mut plan =
-        plan_with_descriptors(mesh, &descriptors, &hand_descriptor, kin, preshape, params)?;
+    let mut plan = plan_with_descriptors(
+        mesh,
+        &descriptors,
+        &hand_descriptor,
+        kin,
+        preshape,
+        params,
+        budget,
+    )?;
     plan.timings.hand_patch = hand_patch;
     plan.timings.descriptors = described;
     Ok(plan)
@@ -389,7 +465,9 @@ pub fn plan_object(
 
 /// [`plan_object`] from descriptors computed earlier (the batch build reuses stored object
 /// descriptors and hand patches): matching, then the final configuration of the top
-/// candidates, with the reasons when no stable grasp exists.
+/// candidates, with the reasons when no stable grasp exists. The object's surface points and
+/// the largest wrench hull a grasp can have ([`check_hull`]) are checked against `budget`
+/// before anything of their size is allocated.
 pub fn plan_with_descriptors(
     mesh: &crate::mesh::SurfaceMesh,
     descriptors: &[graspdb_schema::PatchDescriptor],
@@ -397,13 +475,15 @@ pub fn plan_with_descriptors(
     kin: &crate::hand::kinematics::HandKinematics,
     preshape: &str,
     params: &BuildParameters,
+    budget: &MemoryBudget,
 ) -> Result<PlanResult, PlanError> {
     let joints = kin.preshape(preshape)?;
+    check_hull(kin.model().links.len(), params, budget)?;
     let t = Instant::now();
     let matched = crate::matching::match_object(hand_descriptor, descriptors, &params.matching)?;
     let matching = t.elapsed().as_secs_f64();
     let t = Instant::now();
-    let object = ObjectModel::new(mesh, params.adjustment.surface_spacing)?;
+    let object = ObjectModel::within(mesh, params.adjustment.surface_spacing, budget)?;
     let structure = HandStructure::new(kin.model())?;
     let top = (params.matching.top_candidates as usize).min(matched.placements.len());
     let candidates: Vec<Candidate<'_>> = matched.placements[..top]
@@ -426,6 +506,7 @@ pub fn plan_with_descriptors(
         (preshape, &joints),
         &candidates,
         params,
+        budget,
     );
     if !done.grasps.iter().any(|g| g.stable) {
         let width = object_min_width(mesh);

@@ -115,7 +115,10 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         max_input_bytes: a.max_input_mib.saturating_mul(1024 * 1024),
     };
     let progress = TerminalProgress::default();
-    let build = || run_build_reporting(&opts, &GeometryStages, &progress);
+    let stages = GeometryStages {
+        budget: a.scale.budget(),
+    };
+    let build = || run_build_reporting(&opts, &stages, &progress);
     let s = match &pool {
         Some(pool) => pool.install(build)?,
         None => build()?,

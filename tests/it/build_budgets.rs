@@ -206,3 +206,156 @@ fn zero_samples_and_zero_timeout_are_refused_as_flags() {
     assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
     assert!(stderr(&out).contains("--timeout-ms"), "{}", stderr(&out));
 }
+
+/// The demo box with a separate 4.4 m × 4.4 m × 1 cm slab beside it, as OBJ: under the 5 m
+/// size limit and describable (the box's patches), but its surface at the 2 mm contact
+/// spacing is ~4·10⁷ points (~2.5 GiB), over the default 2 GiB budget.
+fn box_and_slab_obj() -> String {
+    let mut s = String::from_utf8(demo_object_bytes("demo_box.obj")).unwrap();
+    let first = s.lines().filter(|l| l.starts_with("v ")).count() + 1;
+    s.push('\n');
+    let (x0, w, t) = (0.2, 4.4, 0.01);
+    for z in [0.0, t] {
+        for (x, y) in [(x0, 0.0), (x0 + w, 0.0), (x0 + w, w), (x0, w)] {
+            s.push_str(&format!("v {x} {y} {z}\n"));
+        }
+    }
+    for f in [
+        [1, 3, 2],
+        [1, 4, 3],
+        [5, 6, 7],
+        [5, 7, 8],
+        [1, 2, 6],
+        [1, 6, 5],
+        [2, 3, 7],
+        [2, 7, 6],
+        [3, 4, 8],
+        [3, 8, 7],
+        [4, 1, 5],
+        [4, 5, 8],
+    ] {
+        s.push_str(&format!(
+            "f {} {} {}\n",
+            f[0] + first - 1,
+            f[1] + first - 1,
+            f[2] + first - 1
+        ));
+    }
+    s
+}
+
+/// An object whose surface points are over the memory budget fails alone in a batch, named,
+/// with the fix (`--unit`, `--longest-side`); the other objects are built; peak RSS stays
+/// under 2 GiB (the points are counted, not made).
+#[test]
+fn object_over_the_surface_point_budget_fails_alone_in_a_batch() {
+    let t = tempfile::tempdir().unwrap();
+    let objects = t.path().join("objects");
+    write_demo_objects(&objects, None);
+    std::fs::write(objects.join("slab.obj"), box_and_slab_obj()).unwrap();
+    let store = t.path().join("store");
+    let out = build(&store, &objects, &[]);
+    let e = stderr(&out);
+    assert_eq!(out.status.code(), Some(3), "{e}");
+    let failed: Vec<&str> = e.lines().filter(|l| l.starts_with("failed:")).collect();
+    assert_eq!(failed.len(), 1, "{e}");
+    for part in [
+        "slab.obj",
+        "over the memory budget",
+        "surface points",
+        "2048 MiB",
+        "--longest-side",
+        "--unit mm",
+    ] {
+        assert!(failed[0].contains(part), "{part:?} in {e}");
+    }
+    assert_eq!(
+        object_names(&list_json(&store)),
+        vec!["demo_bottle", "demo_box", "demo_mug"]
+    );
+    let rss = children_peak_rss();
+    assert!(rss < 2 << 30, "peak RSS {rss} bytes");
+}
+
+/// A hand whose mesh is over the budget fails the build (exit 1) before anything is computed
+/// or committed, naming the hand, the grid and `hand_mesh.grid_spacing`; the store is as it
+/// was. (The SAH's mesh is estimated at about 0.5 GiB, so a 256 MiB budget refuses it.)
+#[test]
+fn hand_over_the_mesh_budget_fails_the_build_and_leaves_the_store() {
+    let t = tempfile::tempdir().unwrap();
+    let objects = t.path().join("objects");
+    write_demo_objects(&objects, None);
+    let store = t.path().join("store");
+    assert!(build(&store, &objects, &[]).status.success());
+    let before = snapshot(&store);
+    let out = build(&store, &objects, &["--max-memory-mib", "256"]);
+    let e = stderr(&out);
+    assert_eq!(out.status.code(), Some(1), "{e}");
+    for part in [
+        "sah",
+        "over the memory budget",
+        "hand mesh",
+        "hand_mesh.grid_spacing",
+        "nothing was published",
+    ] {
+        assert!(e.contains(part), "{part:?} in {e}");
+    }
+    assert_eq!(snapshot(&store), before);
+}
+
+/// `plan` with contacts that make the wrench hull too big is a clear exit-1 error naming the
+/// file and the fix, before any hull is built; `inspect` of a mesh over the budget's clean-up
+/// estimate likewise.
+#[test]
+fn plan_and_inspect_over_budget_exit_1_naming_the_file() {
+    let t = tempfile::tempdir().unwrap();
+    let objects = t.path().join("objects");
+    write_demo_objects(&objects, None);
+    let mesh = objects.join("demo_box.obj");
+    let mesh = mesh.to_str().unwrap();
+    let out = graspdb(&[
+        "plan",
+        "--mesh",
+        mesh,
+        "--hand",
+        "sah",
+        "--preshape",
+        PRESHAPE,
+        "--samples",
+        SAMPLES,
+        "--contacts-per-link",
+        "100000",
+        "--cone-edges",
+        "1024",
+    ]);
+    let e = stderr(&out);
+    assert_eq!(out.status.code(), Some(1), "{e}");
+    for part in [
+        "demo_box.obj",
+        "wrench hull",
+        "fewer contacts",
+        "--cone-edges",
+    ] {
+        assert!(e.contains(part), "{part:?} in {e}");
+    }
+    let out = graspdb(&[
+        "inspect",
+        "--mesh",
+        mesh,
+        "--vertex",
+        "0",
+        "--max-memory-mib",
+        "1",
+    ]);
+    let e = stderr(&out);
+    assert_eq!(out.status.code(), Some(1), "{e}");
+    for part in [
+        "demo_box.obj",
+        "over the memory budget",
+        "simplify the mesh",
+    ] {
+        assert!(e.contains(part), "{part:?} in {e}");
+    }
+    let rss = children_peak_rss();
+    assert!(rss < 2 << 30, "peak RSS {rss} bytes");
+}

@@ -7,6 +7,7 @@
 
 use super::stages::{PlanOutput, PreparedObject, ScaleSpec, Stages};
 use crate::input;
+use graspdb_builder::budget::MemoryBudget;
 use graspdb_builder::hand::kinematics::HandKinematics;
 use graspdb_builder::pipeline;
 use graspdb_schema::store_records::HandPatchRecord;
@@ -18,13 +19,36 @@ use std::path::Path;
 /// that grows with size.
 pub const MAX_OBJECT_SIDE: f64 = input::MAX_OBJECT_SIDE;
 
-/// The production stages.
+/// The production stages, every input-driven allocation of an object (or a hand preshape)
+/// within `budget`.
 #[derive(Debug, Default, Clone, Copy)]
-pub struct GeometryStages;
+pub struct GeometryStages {
+    pub budget: MemoryBudget,
+}
 
 impl Stages for GeometryStages {
     fn load_hand(&self, path: &Path, text: &str) -> Result<HandModel, String> {
         input::parse_hand(text, &path.display().to_string()).map_err(|e| e.to_string())
+    }
+
+    fn check_hand(
+        &self,
+        hand: &HandModel,
+        preshape: &str,
+        params: &BuildParameters,
+    ) -> Result<(), String> {
+        let kin = HandKinematics::new(hand).map_err(|e| e.to_string())?;
+        let joints = kin.preshape(preshape).map_err(|e| e.to_string())?;
+        match graspdb_builder::hand::check_hand_mesh(
+            &kin,
+            &joints,
+            params.hand_mesh.grid_spacing,
+            &self.budget,
+        ) {
+            Err(e @ graspdb_builder::hand::HandError::Budget(_)) => Err(e.to_string()),
+            // Other faults (no bodies, ...) are the hand patch stage's to report, as before.
+            _ => Ok(()),
+        }
     }
 
     fn load_object(
@@ -35,7 +59,8 @@ impl Stages for GeometryStages {
     ) -> Result<PreparedObject, String> {
         // The loader refuses an object over MAX_OBJECT_SIDE before any size-driven
         // allocation (surface points, descriptors), naming it and suggesting --unit.
-        input::load_object_bytes(path, bytes, &scale.into()).map_err(|e| e.to_string())
+        let opts = input::LoadOptions::from(scale).with_budget(self.budget);
+        input::load_object_bytes(path, bytes, &opts).map_err(|e| e.to_string())
     }
 
     fn describe_object(
@@ -43,7 +68,8 @@ impl Stages for GeometryStages {
         object: &PreparedObject,
         params: &BuildParameters,
     ) -> Result<Vec<PatchDescriptor>, String> {
-        let descriptors = pipeline::describe_object(&object.mesh, params);
+        let descriptors = pipeline::describe_object(&object.mesh, params, &self.budget)
+            .map_err(|e| e.to_string())?;
         if descriptors.is_empty() {
             return Err(
                 "no surface patch could be described (mesh too small or degenerate)".into(),
@@ -60,7 +86,8 @@ impl Stages for GeometryStages {
     ) -> Result<HandPatchRecord, String> {
         let kin = HandKinematics::new(hand).map_err(|e| e.to_string())?;
         let (descriptor, hmesh) =
-            pipeline::describe_hand_patch(&kin, preshape, params).map_err(|e| e.to_string())?;
+            pipeline::describe_hand_patch(&kin, preshape, params, &self.budget)
+                .map_err(|e| e.to_string())?;
         Ok(HandPatchRecord {
             hand: hand.name.clone(),
             preshape: preshape.to_string(),
@@ -88,6 +115,7 @@ impl Stages for GeometryStages {
             &kin,
             &hand_patch.preshape,
             params,
+            &self.budget,
         )
         .map_err(|e| e.to_string())?;
         Ok(PlanOutput {

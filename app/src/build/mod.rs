@@ -539,6 +539,18 @@ pub fn run_build_reporting(
     let mut writer = StoreWriter::begin(&opts.store)?;
     writer.set_keep(opts.keep);
     let hands = load_hands(opts, stages, &writer)?;
+    // Hands over the memory budget fail the build here, before any hand patch is computed
+    // and before anything is committed.
+    for hj in &hands {
+        for p in &hj.preshapes {
+            stages
+                .check_hand(&hj.model, p, &opts.params)
+                .map_err(|reason| BuildError::Hand {
+                    path: PathBuf::from(&hj.model.name),
+                    reason: format!("preshape {p}: {reason}; nothing was published"),
+                })?;
+        }
+    }
 
     // Hand patches, in parallel, reused when their hash is unchanged.
     let mut failed: Vec<FailedInput> = Vec::new();

@@ -30,6 +30,18 @@ pub trait Stages: Sync {
     /// Reads and validates a hand file.
     fn load_hand(&self, path: &Path, text: &str) -> Result<HandModel, String>;
 
+    /// Checks, before anything is computed or committed, that the hand can be meshed in
+    /// `preshape` within the stages' memory budget (the grid from the posed bodies' bounding
+    /// boxes, nothing allocated). A hand that fails fails the build. The default accepts.
+    fn check_hand(
+        &self,
+        _hand: &HandModel,
+        _preshape: &str,
+        _params: &BuildParameters,
+    ) -> Result<(), String> {
+        Ok(())
+    }
+
     /// Parses, cleans and scales a mesh file whose bytes the driver has already read (and
     /// hashed). `path` is for messages and the format (by extension).
     fn load_object(

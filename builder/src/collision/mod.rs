@@ -30,4 +30,6 @@ pub enum CollisionError {
     Mesh(String),
     #[error("surface spacing {0} m is not a finite value > 0")]
     Spacing(f64),
+    #[error(transparent)]
+    Budget(#[from] crate::budget::BudgetError),
 }

@@ -3,13 +3,24 @@
 
 use super::convert::{point_from_parry, point_to_parry};
 use super::CollisionError;
+use crate::budget::{MemoryBudget, Site};
 use crate::mesh::SurfaceMesh;
 use nalgebra::{Point3, Vector3};
 use parry3d_f64::query::{PointQuery, PointQueryWithLocation};
 use parry3d_f64::shape::{TriMesh, TriMeshFlags};
 
-/// Surface points beyond this count are refused (a 0.3 m object at 2 mm has ~10⁵).
-const MAX_SURFACE_POINTS: usize = 20_000_000;
+/// Surface points beyond this count are refused whatever the budget: the grid indexes
+/// points with `u32` (a 0.3 m object at 2 mm has ~10⁵).
+const MAX_SURFACE_POINTS: usize = u32::MAX as usize;
+
+/// Bytes per surface point: position and normal (2 × 24), the grid's cell key (8) and its
+/// sorted index (4); 64 with round-up.
+pub const SURFACE_POINT_BYTES: f64 = 64.0;
+
+/// Bytes per face of the parry `TriMesh` built for inside tests: its copy of the vertices and
+/// indices, the BVH (about two nodes of 40–60 bytes per leaf) and the pseudo-normals of
+/// ORIENTED (face, edge and vertex normals); 256 bounds them.
+pub const TRIMESH_FACE_BYTES: f64 = 256.0;
 
 /// The object as the final configuration sees it (object frame).
 #[derive(Clone)]
@@ -43,8 +54,18 @@ impl std::fmt::Debug for ObjectModel {
 
 impl ObjectModel {
     /// Builds the model of a welded, outward-oriented mesh with surface points ≤ `spacing`
-    /// apart along edges and across faces.
+    /// apart along edges and across faces, within the default [`MemoryBudget`].
     pub fn new(mesh: &SurfaceMesh, spacing: f64) -> Result<ObjectModel, CollisionError> {
+        ObjectModel::within(mesh, spacing, &MemoryBudget::default())
+    }
+
+    /// [`ObjectModel::new`] within `budget`: the surface points are counted (exactly, as
+    /// they will be made) before anything of their size, or the `TriMesh`, is allocated.
+    pub fn within(
+        mesh: &SurfaceMesh,
+        spacing: f64,
+        budget: &MemoryBudget,
+    ) -> Result<ObjectModel, CollisionError> {
         if !(spacing.is_finite() && spacing > 0.0) {
             return Err(CollisionError::Spacing(spacing));
         }
@@ -78,6 +99,7 @@ impl ObjectModel {
         let (lower, upper) = mesh
             .bounding_box()
             .ok_or_else(|| CollisionError::Mesh("no vertices".into()))?;
+        let count = surface_point_count(mesh, spacing, budget)?;
         let verts = mesh.positions.iter().map(point_to_parry).collect();
         let trimesh = TriMesh::with_flags(
             verts,
@@ -93,7 +115,7 @@ impl ObjectModel {
             .map(|p| (p - centroid).norm())
             .fold(0.0, f64::max);
 
-        let (points, normals) = sample_surface(mesh, spacing)?;
+        let (points, normals) = sample_surface(mesh, spacing, count);
         let grid = PointGrid::new(&points, (3.0 * spacing).max(1e-4));
         Ok(ObjectModel {
             trimesh,
@@ -316,23 +338,50 @@ fn unit_or(n: Vector3<f64>, fallback: Vector3<f64>) -> Vector3<f64> {
     }
 }
 
-/// Vertices, plus points along each edge (once per edge) and inside each face, so that no
-/// point of the surface is further than `spacing` from a sample along edges and across faces.
-fn sample_surface(mesh: &SurfaceMesh, spacing: f64) -> Result<SurfaceSamples, CollisionError> {
+/// Bytes of an [`ObjectModel`] whose surface holds `points` points, whose mesh has `faces`
+/// faces and whose point grid has `cells` cells (two `u32` tables of cells + 1), for the
+/// budget.
+pub fn model_bytes(points: f64, faces: usize, cells: f64) -> f64 {
+    points * SURFACE_POINT_BYTES + faces as f64 * TRIMESH_FACE_BYTES + (cells + 1.0) * 8.0
+}
+
+/// Cells of the point grid [`ObjectModel::new`] makes over a mesh of extent `lo`..`hi`: 3 ×
+/// spacing cells over the box, at most [`MAX_GRID_CELLS`] (the grid coarsens beyond).
+fn grid_cells(lo: &Point3<f64>, hi: &Point3<f64>, spacing: f64) -> f64 {
+    let cell = (3.0 * spacing).max(1e-4);
+    let cells: f64 = (0..3)
+        .map(|a| ((hi[a] - lo[a]) / cell).floor() + 2.0)
+        .product();
+    cells.min(MAX_GRID_CELLS as f64)
+}
+
+/// How many points [`ObjectModel::within`] puts on the surface at `spacing`: every vertex,
+/// ⌈len/spacing⌉ − 1 per edge (each edge once), and (n − 1)(n − 2)/2 inside each face with
+/// n = ⌈longest side/spacing⌉. Counted before anything of that size is allocated, and refused
+/// as soon as the running count is over `budget` (a 100 mm cube read as 100 m asks for ~10¹⁰
+/// points; one triangle alone can be over).
+pub fn surface_point_count(
+    mesh: &SurfaceMesh,
+    spacing: f64,
+    budget: &MemoryBudget,
+) -> Result<usize, CollisionError> {
     let pos = &mesh.positions;
-    let nor = &mesh.normals;
-    let mut points: Vec<Point3<f64>> = pos.clone();
-    let mut normals: Vec<Vector3<f64>> = nor.clone();
-    let too_many = || {
-        CollisionError::Mesh(format!(
-            "more than {MAX_SURFACE_POINTS} surface points at spacing {spacing} m"
-        ))
+    let faces = mesh.triangles.len();
+    let cells = mesh
+        .bounding_box()
+        .map_or(1.0, |(lo, hi)| grid_cells(&lo, &hi, spacing));
+    let over = |total: f64| {
+        budget
+            .check_f64(
+                Site::SurfacePoints,
+                model_bytes(total, faces, cells),
+                || format!("{total:.3e} points at spacing {spacing} m, {faces} faces"),
+            )
+            .map_err(CollisionError::Budget)
     };
-    // Count first, allocate after: a mesh in the wrong unit (a 100 mm cube written in
-    // millimetres reads as 100 m) asks for billions of points from one triangle, so the cap
-    // must hold before any point is pushed, not once per triangle.
     let mut edges = std::collections::HashSet::new();
     let mut total = pos.len() as f64;
+    over(total)?;
     for t in &mesh.triangles {
         let p3 = [pos[t[0] as usize], pos[t[1] as usize], pos[t[2] as usize]];
         let mut longest: f64 = 0.0;
@@ -346,13 +395,27 @@ fn sample_surface(mesh: &SurfaceMesh, spacing: f64) -> Result<SurfaceSamples, Co
         }
         let n = (longest / spacing).ceil();
         total += ((n - 1.0) * (n - 2.0) / 2.0).max(0.0);
-        if !total.is_finite() || total > MAX_SURFACE_POINTS as f64 {
-            return Err(too_many());
+        over(total)?;
+        if total > MAX_SURFACE_POINTS as f64 {
+            return Err(CollisionError::Mesh(format!(
+                "more than {MAX_SURFACE_POINTS} surface points at spacing {spacing} m"
+            )));
         }
     }
-    points.reserve(total as usize - pos.len());
-    normals.reserve(total as usize - pos.len());
-    edges.clear();
+    Ok(total as usize)
+}
+
+/// Vertices, plus points along each edge (once per edge) and inside each face, so that no
+/// point of the surface is further than `spacing` from a sample along edges and across faces.
+/// `total` is [`surface_point_count`]'s count (checked against the budget).
+fn sample_surface(mesh: &SurfaceMesh, spacing: f64, total: usize) -> SurfaceSamples {
+    let pos = &mesh.positions;
+    let nor = &mesh.normals;
+    let mut points: Vec<Point3<f64>> = Vec::with_capacity(total);
+    let mut normals: Vec<Vector3<f64>> = Vec::with_capacity(total);
+    points.extend_from_slice(pos);
+    normals.extend_from_slice(nor);
+    let mut edges = std::collections::HashSet::new();
     for (f, t) in mesh.triangles.iter().enumerate() {
         let fnormal = unit_or(mesh.face_normal(f), Vector3::z());
         for e in 0..3 {
@@ -395,7 +458,7 @@ fn sample_surface(mesh: &SurfaceMesh, spacing: f64) -> Result<SurfaceSamples, Co
             }
         }
     }
-    Ok((points, normals))
+    (points, normals)
 }
 
 #[cfg(test)]

@@ -15,6 +15,7 @@ use graspdb_schema::PatchDescriptor;
 use super::quadric::{Curvatures, Quadric};
 use super::shape_index::{curvedness, shape_index};
 use super::symmetry::{symmetry_distance_circles, SymmetryScratch};
+use crate::budget::{BudgetError, MemoryBudget, Site};
 use crate::geodesic::circles::{
     contour_levels_into, resample_levels_flat, ContourLevel, ContourScratch, FlatCircles,
     GeodesicCircles,
@@ -75,6 +76,8 @@ pub enum DescriptorError {
     NoContour { vertex: u32 },
     #[error("the quadric fit around vertex {vertex} is degenerate (the circle points do not span the tangent plane)")]
     DegenerateFit { vertex: u32 },
+    #[error(transparent)]
+    Budget(#[from] BudgetError),
 }
 
 /// Reusable per-worker buffers of [`describe_patch_in`]: the contour levels, both resamplings,
@@ -261,14 +264,89 @@ pub fn describe_patch_in(
 }
 
 /// Describes every vertex of `samples` in parallel (rayon, one [`FastMarching`] workspace per
-/// worker), building the topology once. Results are in `samples` order.
+/// worker), building the topology once. Results are in `samples` order. Within the default
+/// [`MemoryBudget`]; over it, every sample is [`DescriptorError::Budget`].
 pub fn describe_samples(
     mesh: &SurfaceMesh,
     samples: &[u32],
     params: &DescriptorParams,
 ) -> Vec<Result<PatchDescriptor, DescriptorError>> {
+    describe_samples_within(mesh, samples, params, &MemoryBudget::default())
+        .unwrap_or_else(|e| vec![Err(DescriptorError::Budget(e)); samples.len()])
+}
+
+/// [`describe_samples`] within `budget`: [`describe_bytes`] is checked before the topology,
+/// the marching workspaces or the descriptors are allocated.
+pub fn describe_samples_within(
+    mesh: &SurfaceMesh,
+    samples: &[u32],
+    params: &DescriptorParams,
+    budget: &MemoryBudget,
+) -> Result<Vec<Result<PatchDescriptor, DescriptorError>>, BudgetError> {
+    check_describe(mesh, samples.len(), params, budget)?;
     let topo = MeshTopology::new(mesh);
-    describe_samples_with(mesh, &topo, samples, params, false)
+    Ok(describe_samples_with(mesh, &topo, samples, params, false))
+}
+
+/// Checks [`describe_bytes`] of describing `samples` vertices of `mesh` (with as many
+/// marching workspaces as rayon has threads) against `budget`.
+pub fn check_describe(
+    mesh: &SurfaceMesh,
+    samples: usize,
+    params: &DescriptorParams,
+    budget: &MemoryBudget,
+) -> Result<(), BudgetError> {
+    let (n, f) = (mesh.vertex_count(), mesh.triangles.len());
+    let samples = samples.min(n);
+    let workers = rayon::current_num_threads();
+    budget.check_f64(
+        Site::Geodesic,
+        describe_bytes(n, f, samples, params, workers),
+        || {
+            format!(
+                "{samples} samples of a mesh of {n} vertices and {f} faces, {} circles × {} \
+                 points, {workers} workers",
+                params.circles, params.points
+            )
+        },
+    )
+}
+
+/// Bytes of describing `samples` vertices of a mesh of `vertices` and `faces` with `workers`
+/// parallel workspaces, counted from the data structures themselves:
+/// - the farthest-point sampler that picks the samples: index, position, distance and area
+///   weight per vertex (4 + 24 + 8 + 8) and its blocks (≈ 1 per 64 vertices);
+/// - the [`MeshTopology`]: 24 per vertex (offsets and flags), and per face its corner
+///   incidences (12), neighbours (12), the edge list it sorts (36), three virtual vertices,
+///   three corner frames (3 × 40) and up to three virtual users (12);
+/// - per worker, one [`FastMarching`] (distance and state per vertex, 9) whose heap and
+///   touched list can hold every vertex (16 + 4), and the per-patch scratch (M·K points and
+///   normals, twice, ≈ 128 per circle point);
+/// - per sample, the [`PatchDescriptor`] with its M·K normal variations (f32), M flags and
+///   two allocations' overhead (2 × 32), inside a `Result`.
+pub fn describe_bytes(
+    vertices: usize,
+    faces: usize,
+    samples: usize,
+    params: &DescriptorParams,
+    workers: usize,
+) -> f64 {
+    let (n, f, s, w) = (
+        vertices as f64,
+        faces as f64,
+        samples as f64,
+        workers.max(1) as f64,
+    );
+    let mk = params.circles as f64 * params.points as f64;
+    let sampler = n * 44.0 + (n / 64.0).ceil() * 72.0;
+    let virtual_vertex = std::mem::size_of::<Option<crate::geodesic::topology::VirtualVertex>>();
+    let topology = n * 24.0 + f * (12.0 + 12.0 + 36.0 + 3.0 * virtual_vertex as f64 + 120.0 + 12.0);
+    let marching = n * (9.0 + 16.0 + 4.0) + mk * 128.0;
+    let descriptor = std::mem::size_of::<Result<PatchDescriptor, DescriptorError>>() as f64
+        + mk * 4.0
+        + params.circles as f64
+        + 64.0;
+    sampler + topology + w * marching + s * descriptor
 }
 
 /// [`describe_samples`] with a prebuilt topology and the normal-negation flag (for the hand).

@@ -2,8 +2,9 @@
 
 use super::contact_zone::contact_centre;
 use super::marching::{largest_component, marching_tetrahedra};
-use super::signed_distance::signed_distance_grid;
+use super::signed_distance::{check_grid, signed_distance_grid_within, GridLayout};
 use super::{HandError, HandKinematics};
+use crate::budget::MemoryBudget;
 use crate::mesh::SurfaceMesh;
 use nalgebra::Vector3;
 
@@ -25,11 +26,29 @@ pub struct HandMesh {
 ///
 /// Only the largest surface component is kept; a hand modelled with overlapping bodies has
 /// exactly one, otherwise the number dropped is reported in `dropped_components` and logged.
+/// Within the default [`MemoryBudget`].
 pub fn hand_mesh(
     kin: &HandKinematics,
     joints: &[f64],
     spacing: f64,
 ) -> Result<HandMesh, HandError> {
+    hand_mesh_within(kin, joints, spacing, &MemoryBudget::default())
+}
+
+/// Checks the hand mesh of `joints` at `spacing` against `budget` without making it (the
+/// grid's size from the posed bodies' bounding boxes): how a hand is validated before a
+/// build commits anything.
+pub fn check_hand_mesh(
+    kin: &HandKinematics,
+    joints: &[f64],
+    spacing: f64,
+    budget: &MemoryBudget,
+) -> Result<GridLayout, HandError> {
+    check_joints(kin, joints)?;
+    check_grid(&kin.bodies(joints), spacing, budget)
+}
+
+fn check_joints(kin: &HandKinematics, joints: &[f64]) -> Result<(), HandError> {
     if joints.len() != kin.joint_count() {
         return Err(HandError::JointCount {
             hand: kin.model().name.clone(),
@@ -37,8 +56,19 @@ pub fn hand_mesh(
             got: joints.len(),
         });
     }
+    Ok(())
+}
+
+/// [`hand_mesh`] within `budget` (checked before the grid is allocated).
+pub fn hand_mesh_within(
+    kin: &HandKinematics,
+    joints: &[f64],
+    spacing: f64,
+    budget: &MemoryBudget,
+) -> Result<HandMesh, HandError> {
+    check_joints(kin, joints)?;
     let bodies = kin.bodies(joints);
-    let grid = signed_distance_grid(&bodies, spacing)?;
+    let grid = signed_distance_grid_within(&bodies, spacing, budget)?;
     let (positions, triangles) = marching_tetrahedra(&grid);
     let (positions, triangles, dropped) = largest_component(&positions, &triangles);
     if triangles.is_empty() {

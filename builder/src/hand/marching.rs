@@ -305,3 +305,34 @@ mod tests {
         }
     }
 }
+#[cfg(test)]
+mod budget_tests {
+    use super::super::signed_distance::{DistanceGrid, TRIANGLES_PER_CELL_AREA};
+
+    /// Triangles per h² of surface (the hand-mesh budget's figure) against a sphere's analytic
+    /// area 4πr²: measured 8.8–9.0 at 2.2 mm for r = 1–4 cm, under the budget's 12.
+    #[test]
+    fn triangles_per_cell_area_bounds_a_sphere() {
+        let h = 0.0022;
+        for r in [0.01f64, 0.02, 0.04] {
+            let n = (2.0 * r / h).ceil() as usize + 5;
+            let origin = nalgebra::Point3::new(-r - 2.0 * h, -r - 2.0 * h, -r - 2.0 * h);
+            let mut g = DistanceGrid {
+                origin,
+                spacing: h,
+                dims: [n, n, n],
+                values: vec![0.0; n * n * n],
+            };
+            for i in 0..n * n * n {
+                let v = g.point_of_index(i).coords.norm() - r;
+                g.values[i] = if v == 0.0 { f64::MIN_POSITIVE } else { v };
+            }
+            let (_, t) = super::marching_tetrahedra(&g);
+            let per = t.len() as f64 * h * h / (4.0 * std::f64::consts::PI * r * r);
+            assert!(
+                (8.0..TRIANGLES_PER_CELL_AREA).contains(&per),
+                "r {r}: {per}"
+            );
+        }
+    }
+}

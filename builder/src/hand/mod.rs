@@ -19,7 +19,7 @@ pub mod self_penetration;
 pub mod signed_distance;
 pub mod superellipsoid;
 
-pub use hand_mesh::{hand_mesh, HandMesh};
+pub use hand_mesh::{check_hand_mesh, hand_mesh, hand_mesh_within, HandMesh};
 pub use kinematics::{HandKinematics, PosedBody};
 pub use signed_distance::DEFAULT_SPACING;
 
@@ -60,6 +60,9 @@ pub enum HandError {
         "the hand has no surface at spacing {spacing} m (no bodies, or bodies below one grid cell)"
     )]
     EmptyMesh { spacing: f64 },
+    /// The grid or mesh would exceed the memory budget (checked before allocating).
+    #[error(transparent)]
+    Budget(#[from] crate::budget::BudgetError),
     /// No hand-mesh vertex faces the palmar direction of the contact-zone anchor.
     #[error("no hand-mesh vertex faces the palmar direction of contact_zone (link \"{link}\")")]
     NoPalmarVertex { link: String },

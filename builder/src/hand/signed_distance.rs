@@ -11,6 +11,7 @@
 
 use super::superellipsoid::PosedSuperellipsoid;
 use super::{HandError, PosedBody};
+use crate::budget::{MemoryBudget, Site};
 use nalgebra::Point3;
 use rayon::prelude::*;
 
@@ -66,16 +67,59 @@ pub fn check_spacing(spacing: f64) -> Result<(), HandError> {
     }
 }
 
-/// The signed distance of the union of `bodies` on a grid of the given spacing. Exact zeros
-/// are nudged to a tiny positive value so that no sample lies on the surface (they count as
-/// outside), which keeps every iso-surface vertex strictly inside a grid edge.
-pub fn signed_distance_grid(bodies: &[PosedBody], spacing: f64) -> Result<DistanceGrid, HandError> {
+/// Bytes per grid point: the `f64` sample.
+pub const GRID_POINT_BYTES: f64 = 8.0;
+
+/// Bytes per hand-mesh triangle from the grid to the hand patch: marching tetrahedra's
+/// triangle (12, in a doubling `Vec`) and half a vertex (position, its edge-map entry), the
+/// largest-component copy, the `SurfaceMesh` normals, and the hand patch's geodesic topology
+/// (≈ 260 per face) with its marching workspace; 512 bounds the sum.
+pub const HAND_TRIANGLE_BYTES: f64 = 512.0;
+
+/// Triangles marching tetrahedra makes per h² of surface (h the spacing): 8.8–9.0 measured on
+/// spheres against their analytic area (`marching::budget_tests`); 12 leaves room for less
+/// favourable orientations. With the bodies' bounding-box areas in place of the union's area
+/// (a sphere's box has 1.9× its area, overlapping bodies count twice) the estimate is 3.7–4.3×
+/// the SAH's real meshes (`budgets::hand_mesh_estimate_bounds_the_mesh`).
+pub const TRIANGLES_PER_CELL_AREA: f64 = 12.0;
+
+/// Where the grid of [`signed_distance_grid`] lies and how big it is.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GridLayout {
+    pub origin: Point3<f64>,
+    pub dims: [usize; 3],
+    /// nx · ny · nz.
+    pub points: usize,
+    /// Σ over bodies of their bounding box's surface area (m²): a bound on the union's
+    /// surface, since a convex body's surface is at most that of any convex set around it.
+    pub box_area: f64,
+}
+
+impl GridLayout {
+    /// Bytes of the grid and of the mesh marched from it (for the memory budget).
+    pub fn bytes(&self, spacing: f64) -> f64 {
+        self.points as f64 * GRID_POINT_BYTES
+            + self.estimated_triangles(spacing) * HAND_TRIANGLE_BYTES
+    }
+
+    /// An upper estimate of the marched mesh's triangles.
+    pub fn estimated_triangles(&self, spacing: f64) -> f64 {
+        TRIANGLES_PER_CELL_AREA * self.box_area / (spacing * spacing)
+    }
+}
+
+/// The grid layout of `bodies` at `spacing`, computed from their bounding boxes without
+/// allocating the grid.
+pub fn grid_layout(bodies: &[PosedBody], spacing: f64) -> Result<GridLayout, HandError> {
     check_spacing(spacing)?;
-    let posed: Vec<PosedSuperellipsoid> = bodies
+    let boxes: Vec<(Point3<f64>, Point3<f64>)> = bodies
         .iter()
-        .map(|b| PosedSuperellipsoid::new(&b.shape, &b.pose))
+        .map(|b| PosedSuperellipsoid::new(&b.shape, &b.pose).aabb())
         .collect();
-    let boxes: Vec<(Point3<f64>, Point3<f64>)> = posed.iter().map(|p| p.aabb()).collect();
+    layout_of(&boxes, spacing)
+}
+
+fn layout_of(boxes: &[(Point3<f64>, Point3<f64>)], spacing: f64) -> Result<GridLayout, HandError> {
     let Some((lo, hi)) = boxes
         .iter()
         .copied()
@@ -107,13 +151,80 @@ pub fn signed_distance_grid(bodies: &[PosedBody], spacing: f64) -> Result<Distan
         *dim = cells as usize + 1;
         points = points.saturating_mul(*dim);
     }
-    if points > MAX_GRID_POINTS {
+    let box_area = boxes
+        .iter()
+        .map(|(a, b)| {
+            let e = b - a;
+            2.0 * (e.x * e.y + e.y * e.z + e.z * e.x)
+        })
+        .sum();
+    Ok(GridLayout {
+        origin,
+        dims,
+        points,
+        box_area,
+    })
+}
+
+/// Checks the grid and mesh of `bodies` at `spacing` against `budget` (and the grid against
+/// [`MAX_GRID_POINTS`]) without allocating either.
+pub fn check_grid(
+    bodies: &[PosedBody],
+    spacing: f64,
+    budget: &MemoryBudget,
+) -> Result<GridLayout, HandError> {
+    let layout = grid_layout(bodies, spacing)?;
+    check_layout(&layout, spacing, budget)?;
+    Ok(layout)
+}
+
+fn check_layout(layout: &GridLayout, spacing: f64, budget: &MemoryBudget) -> Result<(), HandError> {
+    budget.check_f64(Site::HandMesh, layout.bytes(spacing), || {
+        let [nx, ny, nz] = layout.dims;
+        format!(
+            "a {nx} × {ny} × {nz} grid at spacing {spacing} m and about {:.2e} triangles",
+            layout.estimated_triangles(spacing)
+        )
+    })?;
+    if layout.points > MAX_GRID_POINTS {
         return Err(HandError::GridTooLarge {
-            points,
+            points: layout.points,
             spacing,
             limit: MAX_GRID_POINTS,
         });
     }
+    Ok(())
+}
+
+/// The signed distance of the union of `bodies` on a grid of the given spacing. Exact zeros
+/// are nudged to a tiny positive value so that no sample lies on the surface (they count as
+/// outside), which keeps every iso-surface vertex strictly inside a grid edge. Within the
+/// default [`MemoryBudget`].
+pub fn signed_distance_grid(bodies: &[PosedBody], spacing: f64) -> Result<DistanceGrid, HandError> {
+    signed_distance_grid_within(bodies, spacing, &MemoryBudget::default())
+}
+
+/// [`signed_distance_grid`] within `budget`: the grid's and the mesh's bytes
+/// ([`GridLayout::bytes`]) are checked before the grid is allocated.
+pub fn signed_distance_grid_within(
+    bodies: &[PosedBody],
+    spacing: f64,
+    budget: &MemoryBudget,
+) -> Result<DistanceGrid, HandError> {
+    check_spacing(spacing)?;
+    let posed: Vec<PosedSuperellipsoid> = bodies
+        .iter()
+        .map(|b| PosedSuperellipsoid::new(&b.shape, &b.pose))
+        .collect();
+    let boxes: Vec<(Point3<f64>, Point3<f64>)> = posed.iter().map(|p| p.aabb()).collect();
+    let layout = layout_of(&boxes, spacing)?;
+    check_layout(&layout, spacing, budget)?;
+    let GridLayout {
+        origin,
+        dims,
+        points,
+        ..
+    } = layout;
     let band = BAND_CELLS * spacing;
     let [nx, ny, _] = dims;
     let mut values = vec![band; points];

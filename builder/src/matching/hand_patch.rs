@@ -9,7 +9,7 @@
 use crate::descriptor::patch::{describe_patch, DescriptorError, DescriptorParams};
 use crate::geodesic::fast_marching::FastMarching;
 use crate::geodesic::topology::MeshTopology;
-use crate::hand::hand_mesh::{hand_mesh, HandMesh};
+use crate::hand::hand_mesh::{hand_mesh_within, HandMesh};
 use crate::hand::kinematics::HandKinematics;
 use crate::hand::HandError;
 use graspdb_schema::params::{GeodesicParams, HandMeshParams};
@@ -68,12 +68,31 @@ pub fn describe_hand_patch(
     Ok(described.descriptor)
 }
 
-/// Builds the hand mesh of `preshape` and describes its contact-zone patch.
+/// Builds the hand mesh of `preshape` and describes its contact-zone patch, within the
+/// default memory budget.
 pub fn hand_patch(
     kin: &HandKinematics,
     preshape: &str,
     mesh_params: &HandMeshParams,
     geodesic: &GeodesicParams,
+) -> Result<HandPatch, HandPatchError> {
+    hand_patch_within(
+        kin,
+        preshape,
+        mesh_params,
+        geodesic,
+        &crate::budget::MemoryBudget::default(),
+    )
+}
+
+/// [`hand_patch`] within `budget`: the hand mesh (grid, mesh and the patch's topology) is
+/// checked before its grid is allocated.
+pub fn hand_patch_within(
+    kin: &HandKinematics,
+    preshape: &str,
+    mesh_params: &HandMeshParams,
+    geodesic: &GeodesicParams,
+    budget: &crate::budget::MemoryBudget,
 ) -> Result<HandPatch, HandPatchError> {
     let hand = kin.model().name.clone();
     let wrap = |source| HandPatchError::Hand {
@@ -82,7 +101,7 @@ pub fn hand_patch(
         source,
     };
     let joints = kin.preshape(preshape).map_err(wrap)?;
-    let mesh = hand_mesh(kin, &joints, mesh_params.grid_spacing).map_err(wrap)?;
+    let mesh = hand_mesh_within(kin, &joints, mesh_params.grid_spacing, budget).map_err(wrap)?;
     let descriptor =
         describe_hand_patch(&mesh, geodesic).map_err(|source| HandPatchError::Descriptor {
             hand: hand.clone(),

@@ -222,6 +222,18 @@ pub fn clean_with_tolerance(
     })
 }
 
+/// Bytes [`clean`] may hold at once for a raw mesh of `vertices` positions and `triangles`
+/// faces, for the memory budget ([`crate::budget`]), counted before it runs. Per vertex: the
+/// raw position (24), the exact-weld map entry and the tolerance grid's entry with its small
+/// `Vec` (hash maps reserve up to twice their length in buckets: 2 × (32 + 56) + 32), the
+/// unique, kept and final positions and the normals (4 × 24) and five index or flag arrays
+/// (≤ 4 each); 384 bounds the sum. Per triangle: raw, kept and final faces (3 × 12), the
+/// duplicate set (2 × 16), the edge list (3 × 16), the adjacency (≈ 1.5 pairs × 2 × 8) and
+/// four per-face arrays; 192 bounds the sum.
+pub fn clean_bytes(vertices: usize, triangles: usize) -> u64 {
+    crate::budget::bytes(vertices, 384).saturating_add(crate::budget::bytes(triangles, 192))
+}
+
 /// Bit pattern of a coordinate with −0 folded onto +0, for exact hashing.
 fn key_bits(c: f64) -> u64 {
     if c == 0.0 {

@@ -127,4 +127,12 @@ pub enum MeshError {
     /// Every face was degenerate (repeated index or zero area) after welding.
     #[error("{file}: all {faces} faces are degenerate (zero area or repeated vertex)")]
     AllDegenerate { file: String, faces: usize },
+    /// Parsing or cleaning the mesh would take more memory than the budget allows (checked
+    /// from the header's counts, or the parsed counts, before allocating).
+    #[error("{file}: {source}")]
+    Budget {
+        file: String,
+        #[source]
+        source: crate::budget::BudgetError,
+    },
 }

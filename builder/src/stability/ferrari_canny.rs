@@ -13,6 +13,7 @@
 
 use super::wrench::{primitive_wrenches, FrictionModel, Wrench};
 use super::StabilityError;
+use crate::budget::{MemoryBudget, Site};
 use nalgebra::{Matrix6, Point3, SymmetricEigen, Vector3, Vector6};
 
 /// The result of a quality evaluation.
@@ -46,8 +47,18 @@ const BOUNDARY_TOLERANCE: f64 = 1e-9;
 /// beyond each facet nearer than the first valid one joins S and the hull is rebuilt. S ends
 /// far smaller than W (a facet count that grows steeply with the points in 6-D), and a grasp
 /// that is not force-closure stops as soon as a valid facet leaves the origin outside. The
-/// result equals [`epsilon_l1_full_hull`] up to [`SUPPORT_TOLERANCE`].
+/// result equals [`epsilon_l1_full_hull`] up to [`SUPPORT_TOLERANCE`]. Within the default
+/// [`MemoryBudget`].
 pub fn epsilon_l1(wrenches: &[Wrench]) -> Result<f64, StabilityError> {
+    epsilon_l1_within(wrenches, &MemoryBudget::default())
+}
+
+/// [`epsilon_l1`] within `budget`: every hull is checked ([`hull_bytes`]) before qhull builds
+/// it.
+pub fn epsilon_l1_within(
+    wrenches: &[Wrench],
+    budget: &MemoryBudget,
+) -> Result<f64, StabilityError> {
     if let Some(early) = trivial_epsilon(wrenches)? {
         return Ok(early);
     }
@@ -62,14 +73,14 @@ pub fn epsilon_l1(wrenches: &[Wrench]) -> Result<f64, StabilityError> {
     }
     loop {
         if subset.len() + 7 >= n {
-            return epsilon_l1_full_hull(wrenches);
+            return epsilon_l1_full_hull_within(wrenches, budget);
         }
         let points: Vec<Wrench> = subset.iter().map(|&i| wrenches[i]).collect();
         if points.len() < 7 || affine_rank_deficient(&points) {
-            return epsilon_l1_full_hull(wrenches);
+            return epsilon_l1_full_hull_within(wrenches, budget);
         }
-        let Some(mut facets) = hull_facets(&points)? else {
-            return epsilon_l1_full_hull(wrenches);
+        let Some(mut facets) = hull_facets(&points, budget)? else {
+            return epsilon_l1_full_hull_within(wrenches, budget);
         };
         facets.sort_by(|a, b| a.0.total_cmp(&b.0));
         let mut added = false;
@@ -102,7 +113,7 @@ pub fn epsilon_l1(wrenches: &[Wrench]) -> Result<f64, StabilityError> {
         }
         if !added {
             // Every facet was valid except none at all: an empty hull (qhull gave no facet).
-            return epsilon_l1_full_hull(wrenches);
+            return epsilon_l1_full_hull_within(wrenches, budget);
         }
     }
 }
@@ -115,12 +126,20 @@ pub const SUPPORT_TOLERANCE: f64 = 1e-10;
 
 /// ε by the whole hull of every wrench: qhull enumerates all facets and ε is the smallest
 /// facet distance. The reference for [`epsilon_l1`] (same value, far slower for the 100–150
-/// wrenches of a pipeline grasp).
+/// wrenches of a pipeline grasp). Within the default [`MemoryBudget`].
 pub fn epsilon_l1_full_hull(wrenches: &[Wrench]) -> Result<f64, StabilityError> {
+    epsilon_l1_full_hull_within(wrenches, &MemoryBudget::default())
+}
+
+/// [`epsilon_l1_full_hull`] within `budget`.
+pub fn epsilon_l1_full_hull_within(
+    wrenches: &[Wrench],
+    budget: &MemoryBudget,
+) -> Result<f64, StabilityError> {
     if let Some(early) = trivial_epsilon(wrenches)? {
         return Ok(early);
     }
-    let Some(facets) = hull_facets(wrenches)? else {
+    let Some(facets) = hull_facets(wrenches, budget)? else {
         return Ok(0.0);
     };
     let eps = facets.iter().map(|f| f.0).fold(f64::INFINITY, f64::min);
@@ -171,10 +190,42 @@ fn seed_points(wrenches: &[Wrench]) -> Vec<usize> {
 /// A hull facet: (distance of the origin below its hyperplane, outward unit normal).
 type Facet = (f64, [f64; 6]);
 
+/// Bytes qhull keeps per facet of a 6-D hull, with our copy of its hyperplane: ~300 measured
+/// (resident-set growth over the facet count of hulls of 1 362 to 1 313 816 facets, all
+/// within 295–306 bytes, `QJ`), plus the 56-byte [`Facet`] we collect; 384 with margin.
+pub const HULL_FACET_BYTES: f64 = 384.0;
+
+/// Estimated facets of the joggled (`QJ`) 6-D hull of `n` primitive wrenches: 30·n^1.5, an
+/// envelope of measured counts for friction-cone wrenches (4–64 contacts × 8 and 32 cone
+/// edges, 32–2048 points: 1 362 to 1 313 816 facets, at most 0.82 of the estimate, the local
+/// growth exponent 1.3–1.7; tested by `facet_estimate_bounds_qhull`). The upper bound
+/// theorem (O(n³) facets in 6-D) is far above what cone wrenches give, and would refuse every
+/// real grasp.
+pub fn hull_facets_estimate(n: usize) -> f64 {
+    30.0 * (n as f64).powf(1.5)
+}
+
+/// Bytes of the 6-D hull of `n` points: the coordinates twice (ours and qhull's copy) and
+/// [`hull_facets_estimate`] facets of [`HULL_FACET_BYTES`].
+pub fn hull_bytes(n: usize) -> f64 {
+    2.0 * 48.0 * n as f64 + hull_facets_estimate(n) * HULL_FACET_BYTES
+}
+
 /// The 6-D hull of `points`, or `None` when qhull finds the input flat. Qhull reports flat or
 /// near-flat input (QH6154, QH6271 ...) as precision errors: that is a hull of rank < 6, which
-/// the rank test let through only at the margin. Anything else is a genuine failure.
-fn build_hull(points: &[Wrench]) -> Result<Option<qhull::Qh<'static>>, StabilityError> {
+/// the rank test let through only at the margin. Anything else is a genuine failure. The hull
+/// is refused before qhull starts when [`hull_bytes`] is over `budget`.
+fn build_hull(
+    points: &[Wrench],
+    budget: &MemoryBudget,
+) -> Result<Option<qhull::Qh<'static>>, StabilityError> {
+    budget.check_f64(Site::Hull, hull_bytes(points.len()), || {
+        format!(
+            "{} wrench points in 6-D, about {:.2e} facets",
+            points.len(),
+            hull_facets_estimate(points.len())
+        )
+    })?;
     let coords: Vec<f64> = points.iter().flatten().copied().collect();
     match hull_builder()?.build_managed(6, coords) {
         Ok(qh) => Ok(Some(qh)),
@@ -193,8 +244,11 @@ fn build_hull(points: &[Wrench]) -> Result<Option<qhull::Qh<'static>>, Stability
 /// unit normal): the hyperplane is normal·x = distance, interior points have normal·x <
 /// distance, so the distance is negative when the origin is outside. `None` when qhull finds
 /// the input flat (rank < 6 at its precision) or gives no facet.
-fn hull_facets(points: &[Wrench]) -> Result<Option<Vec<Facet>>, StabilityError> {
-    let Some(qh) = build_hull(points)? else {
+fn hull_facets(
+    points: &[Wrench],
+    budget: &MemoryBudget,
+) -> Result<Option<Vec<Facet>>, StabilityError> {
+    let Some(qh) = build_hull(points, budget)? else {
         return Ok(None);
     };
     let mut out = Vec::with_capacity(qh.num_facets());
@@ -272,11 +326,14 @@ pub const LINF_MAX_POINTS: usize = 20_000;
 
 /// Reduces `points` to the vertices of their convex hull; returns them unchanged when the
 /// hull is flat (rank < 6) or too small to build.
-fn hull_vertices(points: Vec<Wrench>) -> Result<Vec<Wrench>, StabilityError> {
+fn hull_vertices(
+    points: Vec<Wrench>,
+    budget: &MemoryBudget,
+) -> Result<Vec<Wrench>, StabilityError> {
     if points.len() < 7 || affine_rank_deficient(&points) {
         return Ok(points);
     }
-    let Some(qh) = build_hull(&points)? else {
+    let Some(qh) = build_hull(&points, budget)? else {
         return Ok(points);
     };
     let mut out = Vec::with_capacity(qh.num_vertices());
@@ -299,8 +356,17 @@ fn hull_vertices(points: Vec<Wrench>) -> Result<Vec<Wrench>, StabilityError> {
 /// is computed as for L1. `per_contact[i]` is contact i's primitive wrenches.
 ///
 /// The sum's hull can have O(nᵈ) vertices, so this is for a handful to a few dozen contacts:
-/// a step that would form more than [`LINF_MAX_POINTS`] points is an error.
+/// a step that would form more than [`LINF_MAX_POINTS`] points is an error. Within the
+/// default [`MemoryBudget`].
 pub fn epsilon_linf(per_contact: &[Vec<Wrench>]) -> Result<f64, StabilityError> {
+    epsilon_linf_within(per_contact, &MemoryBudget::default())
+}
+
+/// [`epsilon_linf`] within `budget` (every hull checked before it is built).
+pub fn epsilon_linf_within(
+    per_contact: &[Vec<Wrench>],
+    budget: &MemoryBudget,
+) -> Result<f64, StabilityError> {
     let mut sets = per_contact.iter().filter(|w| !w.is_empty());
     let Some(first) = sets.next() else {
         return Ok(0.0);
@@ -321,15 +387,25 @@ pub fn epsilon_linf(per_contact: &[Vec<Wrench>]) -> Result<f64, StabilityError> 
                 sum.push(std::array::from_fn(|k| a[k] + b[k]));
             }
         }
-        acc = hull_vertices(sum)?;
+        acc = hull_vertices(sum, budget)?;
     }
-    epsilon_l1(&acc)
+    epsilon_l1_within(&acc, budget)
 }
 
-/// ε∞ and the stability verdict of contacts `(point, outward normal)` under `model`.
+/// ε∞ and the stability verdict of contacts `(point, outward normal)` under `model`, within
+/// the default [`MemoryBudget`].
 pub fn grasp_quality_linf(
     contacts: &[(Point3<f64>, Vector3<f64>)],
     model: &FrictionModel,
+) -> Result<GraspQuality, StabilityError> {
+    grasp_quality_linf_within(contacts, model, &MemoryBudget::default())
+}
+
+/// [`grasp_quality_linf`] within `budget`.
+pub fn grasp_quality_linf_within(
+    contacts: &[(Point3<f64>, Vector3<f64>)],
+    model: &FrictionModel,
+    budget: &MemoryBudget,
 ) -> Result<GraspQuality, StabilityError> {
     let wrenches = primitive_wrenches(contacts, model)?;
     let per = if contacts.is_empty() {
@@ -338,22 +414,99 @@ pub fn grasp_quality_linf(
         wrenches.len() / contacts.len()
     };
     let sets: Vec<Vec<Wrench>> = wrenches.chunks(per.max(1)).map(<[_]>::to_vec).collect();
-    let epsilon = epsilon_linf(&sets)?;
+    let epsilon = epsilon_linf_within(&sets, budget)?;
     Ok(GraspQuality {
         epsilon,
         stable: super::is_stable(epsilon),
     })
 }
 
-/// ε and the stability verdict of contacts `(point, outward normal)` under `model`.
+/// ε and the stability verdict of contacts `(point, outward normal)` under `model`, within
+/// the default [`MemoryBudget`].
 pub fn grasp_quality(
     contacts: &[(Point3<f64>, Vector3<f64>)],
     model: &FrictionModel,
 ) -> Result<GraspQuality, StabilityError> {
+    grasp_quality_within(contacts, model, &MemoryBudget::default())
+}
+
+/// [`grasp_quality`] within `budget`.
+pub fn grasp_quality_within(
+    contacts: &[(Point3<f64>, Vector3<f64>)],
+    model: &FrictionModel,
+    budget: &MemoryBudget,
+) -> Result<GraspQuality, StabilityError> {
     let wrenches = primitive_wrenches(contacts, model)?;
-    let epsilon = epsilon_l1(&wrenches)?;
+    let epsilon = epsilon_l1_within(&wrenches, budget)?;
     Ok(GraspQuality {
         epsilon,
         stable: super::is_stable(epsilon),
     })
+}
+
+#[cfg(test)]
+mod budget_tests {
+    use super::*;
+
+    fn random_contacts(n: usize, seed: u64) -> Vec<(Point3<f64>, Vector3<f64>)> {
+        let mut rng = crate::rng::SplitMix64::new(seed);
+        let mut r = || rng.next_f64() * 2.0 - 1.0;
+        (0..n)
+            .map(|_| {
+                let d = Vector3::new(r(), r(), r()).normalize();
+                (Point3::from(d * 0.05), d)
+            })
+            .collect()
+    }
+
+    fn model(edges: u32) -> FrictionModel {
+        FrictionModel {
+            mu: 0.5,
+            edges,
+            torque_scale: 0.05,
+            centre: Point3::origin(),
+        }
+    }
+
+    /// The facet estimate is above what qhull really makes for cone wrenches (small cases;
+    /// the doc comment lists the measured large ones).
+    #[test]
+    fn facet_estimate_bounds_qhull() {
+        for (contacts, edges) in [(4, 8), (8, 8), (16, 8), (4, 32)] {
+            let w = primitive_wrenches(&random_contacts(contacts, 7), &model(edges)).unwrap();
+            let qh = build_hull(&w, &MemoryBudget::default()).unwrap().unwrap();
+            let est = hull_facets_estimate(w.len());
+            assert!(
+                (qh.num_facets() as f64) < est,
+                "{contacts} × {edges}: {} facets, estimate {est}",
+                qh.num_facets()
+            );
+        }
+    }
+
+    /// Over the budget, the hull is refused before qhull runs, naming the points and the fix;
+    /// the same contacts fit the default budget.
+    #[test]
+    fn hull_over_budget_is_refused_naming_the_fix() {
+        let c = random_contacts(16, 3);
+        let tiny = MemoryBudget::from_mib(1);
+        for e in [
+            grasp_quality_within(&c, &model(8), &tiny).unwrap_err(),
+            grasp_quality_linf_within(&c[..3], &model(8), &tiny).unwrap_err(),
+        ] {
+            let StabilityError::Budget(b) = &e else {
+                panic!("{e}")
+            };
+            assert_eq!(b.site, Site::Hull);
+            assert!(b.estimate > b.limit);
+            let s = e.to_string();
+            assert!(
+                s.contains("wrench points") && s.contains("fewer contacts"),
+                "{s}"
+            );
+        }
+        assert!(grasp_quality(&c, &model(8)).is_ok());
+        // quality's largest input (64 contacts × 32 edges) fits the default budget.
+        assert!(hull_bytes(64 * 32) < crate::budget::DEFAULT_BYTES as f64);
+    }
 }

@@ -43,7 +43,7 @@ fn run(hand_file: &str) {
         let mut found = None;
         let mut tried = Vec::new();
         for p in &kin.model().preshapes {
-            let plan = plan_object(&mesh, &kin, &p.name, &params).unwrap();
+            let plan = plan_object(&mesh, &kin, &p.name, &params, &Default::default()).unwrap();
             let stable: Vec<_> = plan.grasps.iter().filter(|g| g.stable).collect();
             println!(
                 "{hand_file} on {object}, preshape {}: {} placements, {} grasps, {} stable; {}",

@@ -131,7 +131,7 @@ fn centroid_and_radius(mesh: &SurfaceMesh) -> (Point3<f64>, f64) {
 fn mug_with_the_cylindrical_preshape_has_verified_stable_grasps() {
     let (_, kin) = sah();
     let mesh = graspdb_fixtures::demo_objects::mug();
-    let plan = plan_object(&mesh, &kin, "cylindrical", &params()).unwrap();
+    let plan = plan_object(&mesh, &kin, "cylindrical", &params(), &Default::default()).unwrap();
     let stable: Vec<_> = plan.grasps.iter().filter(|g| g.stable).collect();
     assert!(!stable.is_empty(), "no stable grasp: {:?}", plan.reasons);
     let (centroid, rho) = centroid_and_radius(&mesh);
@@ -169,7 +169,7 @@ fn oversized_object_has_no_stable_grasp_and_says_why() {
     let (_, kin) = sah();
     // A 1.2 m thick drum: the hand spans ~0.25 m.
     let mesh = cylinder(0.6, 1.2, 96, 48);
-    let plan = plan_object(&mesh, &kin, "paper_closed", &params()).unwrap();
+    let plan = plan_object(&mesh, &kin, "paper_closed", &params(), &Default::default()).unwrap();
     assert!(plan.grasps.iter().all(|g| !g.stable));
     let first = plan.reasons.first().expect("a reason");
     assert!(

@@ -12,6 +12,7 @@ mod off;
 mod ply;
 mod stl;
 
+use crate::budget::{MemoryBudget, Site};
 use std::path::Path;
 
 pub use super::cleanup::{LoadedMesh, MeshReport};
@@ -22,8 +23,14 @@ pub use super::raw::{MeshError, MeshFormat, RawMesh};
 pub const MAX_FILE_BYTES: u64 = 1 << 30;
 
 /// Loads and cleans the mesh at `path`, choosing the parser by the extension
-/// (case-insensitive).
+/// (case-insensitive), within the default [`MemoryBudget`].
 pub fn load_mesh(path: &Path) -> Result<LoadedMesh, MeshError> {
+    load_mesh_within(path, &MemoryBudget::default())
+}
+
+/// [`load_mesh`] within `budget`: the parse (from the header's counts, where the format has
+/// a header) and the clean-up (from the parsed counts) are estimated before they allocate.
+pub fn load_mesh_within(path: &Path, budget: &MemoryBudget) -> Result<LoadedMesh, MeshError> {
     let file = path.display().to_string();
     let format = format_of(path)?;
     let io_err = |source| MeshError::Io {
@@ -39,7 +46,7 @@ pub fn load_mesh(path: &Path) -> Result<LoadedMesh, MeshError> {
         });
     }
     let data = std::fs::read(path).map_err(io_err)?;
-    load_mesh_bytes(&data, format, &file)
+    load_mesh_bytes_within(&data, format, &file, budget)
 }
 
 /// The format of `path` by its extension, or the error naming the file.
@@ -54,11 +61,21 @@ pub fn format_of(path: &Path) -> Result<MeshFormat, MeshError> {
 }
 
 /// Parses `bytes` as `format` and cleans the result; `origin` names the input in errors and
-/// warnings (usually the file path).
+/// warnings (usually the file path). Within the default [`MemoryBudget`].
 pub fn load_mesh_bytes(
     bytes: &[u8],
     format: MeshFormat,
     origin: &str,
+) -> Result<LoadedMesh, MeshError> {
+    load_mesh_bytes_within(bytes, format, origin, &MemoryBudget::default())
+}
+
+/// [`load_mesh_bytes`] within `budget` (see [`load_mesh_within`]).
+pub fn load_mesh_bytes_within(
+    bytes: &[u8],
+    format: MeshFormat,
+    origin: &str,
+    budget: &MemoryBudget,
 ) -> Result<LoadedMesh, MeshError> {
     if bytes.len() as u64 > MAX_FILE_BYTES {
         return Err(MeshError::TooLarge {
@@ -73,18 +90,55 @@ pub fn load_mesh_bytes(
             reason: "the file holds no data".to_string(),
         });
     }
-    let raw = parse_raw(bytes, format, origin)?;
+    let raw = parse_raw_within(bytes, format, origin, budget)?;
+    let (nv, nt) = (raw.positions.len(), raw.triangles.len());
+    budget
+        .check(
+            Site::MeshCleanup,
+            super::cleanup::clean_bytes(nv, nt),
+            || format!("{nv} vertices, {nt} triangles"),
+        )
+        .map_err(|source| budget_error(origin, source))?;
     super::cleanup::clean(raw, origin)
 }
 
-/// Parses `bytes` into a [`RawMesh`] without cleaning it up.
+/// Parses `bytes` into a [`RawMesh`] without cleaning it up (default budget).
 pub fn parse_raw(bytes: &[u8], format: MeshFormat, origin: &str) -> Result<RawMesh, MeshError> {
+    parse_raw_within(bytes, format, origin, &MemoryBudget::default())
+}
+
+/// [`parse_raw`] within `budget`: OFF and PLY check their header's counts against it before
+/// reserving; OBJ and STL have no counts up front, and their parsers' memory is bounded by the
+/// input's size (the clean-up check then sees the parsed counts).
+pub fn parse_raw_within(
+    bytes: &[u8],
+    format: MeshFormat,
+    origin: &str,
+    budget: &MemoryBudget,
+) -> Result<RawMesh, MeshError> {
     match format {
         MeshFormat::Obj => obj::parse(bytes, origin),
-        MeshFormat::Off => off::parse(bytes, origin),
-        MeshFormat::Ply => ply::parse(bytes, origin),
+        MeshFormat::Off => off::parse(bytes, origin, budget),
+        MeshFormat::Ply => ply::parse(bytes, origin, budget),
         MeshFormat::Stl => stl::parse(bytes, origin),
     }
+}
+
+/// The [`MeshError`] of an input over the budget.
+fn budget_error(origin: &str, source: crate::budget::BudgetError) -> MeshError {
+    MeshError::Budget {
+        file: origin.to_string(),
+        source,
+    }
+}
+
+/// Bytes of a raw mesh of `vertices` positions and `triangles` faces.
+fn raw_bytes(vertices: u64, triangles: u64) -> u64 {
+    let v = std::mem::size_of::<nalgebra::Point3<f64>>() as u64;
+    let t = std::mem::size_of::<[u32; 3]>() as u64;
+    vertices
+        .saturating_mul(v)
+        .saturating_add(triangles.saturating_mul(t))
 }
 
 /// Converts a file index to `u32`, or reports it out of range.

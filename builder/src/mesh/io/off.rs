@@ -15,7 +15,11 @@ const MIN_VERTEX_BYTES: u64 = 6;
 /// Fewest bytes a face line can take (`"1 0\n"`), to bound the claimed face count.
 const MIN_FACE_BYTES: u64 = 4;
 
-pub(super) fn parse(bytes: &[u8], origin: &str) -> Result<RawMesh, MeshError> {
+pub(super) fn parse(
+    bytes: &[u8],
+    origin: &str,
+    budget: &crate::budget::MemoryBudget,
+) -> Result<RawMesh, MeshError> {
     let malformed = |reason: String| MeshError::Malformed {
         file: origin.to_string(),
         format: MeshFormat::Off,
@@ -94,6 +98,14 @@ pub(super) fn parse(bytes: &[u8], origin: &str) -> Result<RawMesh, MeshError> {
     if nf > left / MIN_FACE_BYTES {
         return Err(absurd("faces", nf, left / MIN_FACE_BYTES));
     }
+    // The header's counts, before they size anything (a face is at least one triangle).
+    budget
+        .check(
+            crate::budget::Site::MeshFile,
+            super::raw_bytes(nv, nf),
+            || format!("the OFF header claims {nv} vertices and {nf} faces"),
+        )
+        .map_err(|e| super::budget_error(origin, e))?;
     let (nv, nf) = (nv as usize, nf as usize);
 
     let mut raw = RawMesh {

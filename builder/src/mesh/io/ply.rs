@@ -120,7 +120,11 @@ fn min_element_bytes<'a>(
     bytes.max(1)
 }
 
-pub(super) fn parse(bytes: &[u8], origin: &str) -> Result<RawMesh, MeshError> {
+pub(super) fn parse(
+    bytes: &[u8],
+    origin: &str,
+    budget: &crate::budget::MemoryBudget,
+) -> Result<RawMesh, MeshError> {
     let malformed = |reason: String| MeshError::Malformed {
         file: origin.to_string(),
         format: MeshFormat::Ply,
@@ -158,6 +162,23 @@ pub(super) fn parse(bytes: &[u8], origin: &str) -> Result<RawMesh, MeshError> {
         }
         need += def.count as u64 * per;
     }
+
+    // The header's counts, before the payload is read: each vertex is parsed into a
+    // `PlyVertex` and then a position; each face into a `PlyFace` (a corner list of at least
+    // three i64 on the heap) and then at least one triangle.
+    let count = |name: &str| header.elements.get(name).map_or(0, |d| d.count as u64);
+    let (nv, nf) = (count("vertex"), count("face"));
+    let per_vertex = std::mem::size_of::<PlyVertex>() as u64;
+    let per_face = std::mem::size_of::<PlyFace>() as u64 + 3 * 8 + 16;
+    budget
+        .check(
+            crate::budget::Site::MeshFile,
+            super::raw_bytes(nv, nf)
+                .saturating_add(nv.saturating_mul(per_vertex))
+                .saturating_add(nf.saturating_mul(per_face)),
+            || format!("the PLY header claims {nv} vertices and {nf} faces"),
+        )
+        .map_err(|e| super::budget_error(origin, e))?;
 
     let vertex_def = header
         .elements
