@@ -39,7 +39,7 @@ fn main() {
             let mesh = load_mesh(p)
                 .unwrap_or_else(|e| panic!("{}: {e}", p.display()))
                 .mesh;
-            let d = describe_object(&mesh, &params);
+            let d = describe_object(&mesh, &params, &Default::default()).unwrap();
             (
                 p.file_stem().unwrap().to_string_lossy().to_string(),
                 mesh,
@@ -69,7 +69,7 @@ fn main() {
         let model = HandModel::from_toml_str(&text, file).unwrap();
         let kin = HandKinematics::new(&model).unwrap();
         for p in &model.preshapes {
-            let (hd, hm) = match describe_hand_patch(&kin, &p.name, &params) {
+            let (hd, hm) = match describe_hand_patch(&kin, &p.name, &params, &Default::default()) {
                 Ok(x) => x,
                 Err(e) => {
                     println!("{file} {}: hand patch: {e}", p.name);
@@ -92,7 +92,16 @@ fn main() {
             );
             for (name, mesh, d) in &meshes {
                 let t = std::time::Instant::now();
-                let plan = plan_with_descriptors(mesh, d, &hd, &kin, &p.name, &params).unwrap();
+                let plan = plan_with_descriptors(
+                    mesh,
+                    d,
+                    &hd,
+                    &kin,
+                    &p.name,
+                    &params,
+                    &Default::default(),
+                )
+                .unwrap();
                 let m = graspdb_builder::matching::match_object(&hd, d, &params.matching).unwrap();
                 let stable: Vec<_> = plan.grasps.iter().filter(|g| g.stable).collect();
                 let best = plan
@@ -205,7 +214,16 @@ fn scan(
                 .and_then(|s| s.parse::<usize>().ok());
             if full.is_some_and(|min| counts.iter().all(|&c| c >= min)) {
                 for (_, mesh, od) in meshes {
-                    let plan = plan_with_descriptors(mesh, od, &d, &kin, &p.name, params).unwrap();
+                    let plan = plan_with_descriptors(
+                        mesh,
+                        od,
+                        &d,
+                        &kin,
+                        &p.name,
+                        params,
+                        &Default::default(),
+                    )
+                    .unwrap();
                     let stable = plan.grasps.iter().filter(|g| g.stable).count();
                     let best = plan.grasps.iter().map(|g| g.epsilon).fold(0.0, f64::max);
                     finished.push(format!(
