@@ -45,6 +45,11 @@ pub enum Site {
     Hull,
     /// The hand's signed distance grid and its marching-tetrahedra mesh (`hand`).
     HandMesh,
+    /// The palm neighbourhood poses of the final configuration (`adjustment::palm`), one set
+    /// per candidate in flight.
+    PalmSamples,
+    /// A rendered picture's colour, depth and x-ray buffers (`scene::raster`).
+    Picture,
 }
 
 impl Site {
@@ -57,6 +62,8 @@ impl Site {
             Site::Geodesic => "the geodesic descriptors (fast marching)",
             Site::Hull => "the 6-D wrench hull",
             Site::HandMesh => "the hand mesh (distance grid)",
+            Site::PalmSamples => "the palm neighbourhood samples",
+            Site::Picture => "the picture",
         }
     }
 
@@ -83,6 +90,8 @@ impl Site {
                 "use a coarser hand_mesh.grid_spacing, or a smaller hand, or raise \
                  --max-memory-mib"
             }
+            Site::PalmSamples => "give fewer --palm-samples",
+            Site::Picture => "give a smaller --size",
         }
     }
 }

@@ -479,6 +479,19 @@ pub fn plan_with_descriptors(
 ) -> Result<PlanResult, PlanError> {
     let joints = kin.preshape(preshape)?;
     check_hull(kin.model().links.len(), params, budget)?;
+    // One palm neighbourhood per candidate in flight (one per rayon worker).
+    let workers = rayon::current_num_threads() as u64;
+    budget.check(
+        Site::PalmSamples,
+        crate::adjustment::palm::palm_neighbourhood_bytes(&params.adjustment)
+            .saturating_mul(workers),
+        || {
+            format!(
+                "{} samples per candidate, {workers} candidates at once",
+                params.adjustment.palm_samples
+            )
+        },
+    )?;
     let t = Instant::now();
     let matched = crate::matching::match_object(hand_descriptor, descriptors, &params.matching)?;
     let matching = t.elapsed().as_secs_f64();

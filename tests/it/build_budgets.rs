@@ -303,9 +303,9 @@ fn hand_over_the_mesh_budget_fails_the_build_and_leaves_the_store() {
     assert_eq!(snapshot(&store), before);
 }
 
-/// `plan` with contacts that make the wrench hull too big is a clear exit-1 error naming the
-/// file and the fix, before any hull is built; `inspect` of a mesh over the budget's clean-up
-/// estimate likewise.
+/// `plan` with contacts that make the wrench hull too big, or with 4·10⁹ palm samples (224 GB
+/// of poses), is a clear exit-1 error naming the file and the fix, before any of it is
+/// allocated; `inspect` of a mesh over the budget's clean-up estimate likewise.
 #[test]
 fn plan_and_inspect_over_budget_exit_1_naming_the_file() {
     let t = tempfile::tempdir().unwrap();
@@ -336,6 +336,24 @@ fn plan_and_inspect_over_budget_exit_1_naming_the_file() {
         "fewer contacts",
         "--cone-edges",
     ] {
+        assert!(e.contains(part), "{part:?} in {e}");
+    }
+    let out = graspdb(&[
+        "plan",
+        "--mesh",
+        mesh,
+        "--hand",
+        "sah",
+        "--preshape",
+        PRESHAPE,
+        "--samples",
+        SAMPLES,
+        "--palm-samples",
+        "4000000000",
+    ]);
+    let e = stderr(&out);
+    assert_eq!(out.status.code(), Some(1), "{e}");
+    for part in ["demo_box.obj", "palm neighbourhood", "fewer --palm-samples"] {
         assert!(e.contains(part), "{part:?} in {e}");
     }
     let out = graspdb(&[

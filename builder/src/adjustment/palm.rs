@@ -19,6 +19,15 @@ use crate::rng::SplitMix64;
 use graspdb_schema::params::AdjustmentParams;
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 
+/// Bytes of the palm neighbourhood [`palm_neighbourhood`] makes for `params` (its random
+/// samples, the unperturbed pose and the retreats), for the memory budget.
+pub fn palm_neighbourhood_bytes(params: &AdjustmentParams) -> u64 {
+    crate::budget::bytes(
+        (params.palm_samples as usize).saturating_add(1 + RETREAT_STEPS),
+        std::mem::size_of::<PalmSample>(),
+    )
+}
+
 /// A sampled palm perturbation.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PalmSample {

@@ -56,6 +56,8 @@ pub enum SceneError {
     },
     #[error("unknown view {0:?}: expected iso, front, side or top")]
     UnknownView(String),
+    #[error(transparent)]
+    Budget(#[from] crate::budget::BudgetError),
     #[error("could not write {path}: {source}")]
     Io {
         path: PathBuf,

@@ -325,6 +325,15 @@ pub fn check_size(width: u32, height: u32, supersample: u32) -> Result<(), Scene
             "a side times the supersampling ({ss}) exceeds {MAX_SIDE} pixels"
         )));
     }
+    // Colour (4), depth (8) and x-ray owner (4) per supersampled pixel, and the colour of the
+    // picture itself (4 per pixel): 4.3 GiB at the largest side.
+    let (w, h) = (u64::from(width), u64::from(height));
+    let sampled = w * u64::from(ss) * h * u64::from(ss);
+    crate::budget::MemoryBudget::default().check(
+        crate::budget::Site::Picture,
+        sampled * 16 + w * h * 4,
+        || format!("{width}×{height} pixels supersampled {ss}×"),
+    )?;
     Ok(())
 }
 

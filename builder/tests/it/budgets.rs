@@ -250,3 +250,29 @@ fn mesh_file_and_cleanup_over_budget_name_the_file() {
         assert!(load_mesh_bytes_within(bytes, f, "ok", &MemoryBudget::default()).is_ok());
     }
 }
+
+/// The palm neighbourhood's estimate is what `palm_neighbourhood` makes (samples, the
+/// unperturbed pose, the 16 retreats); a picture over the budget is refused by its size check.
+#[test]
+fn palm_samples_and_picture_estimates() {
+    use graspdb_builder::adjustment::palm::{palm_neighbourhood, palm_neighbourhood_bytes};
+    use graspdb_builder::adjustment::PalmSample;
+    let params = graspdb_schema::params::AdjustmentParams {
+        palm_samples: 1000,
+        ..Default::default()
+    };
+    let hood = palm_neighbourhood(&params, &nalgebra::Vector3::z());
+    assert_eq!(
+        palm_neighbourhood_bytes(&params),
+        (hood.len() * std::mem::size_of::<PalmSample>()) as u64
+    );
+    use graspdb_builder::scene::raster::check_size;
+    use graspdb_builder::scene::SceneError;
+    assert!(check_size(4096, 4096, 2).is_ok());
+    let e = check_size(8192, 8192, 2).unwrap_err();
+    assert!(
+        matches!(&e, SceneError::Budget(b) if b.site == Site::Picture),
+        "{e}"
+    );
+    assert!(e.to_string().contains("smaller --size"), "{e}");
+}
