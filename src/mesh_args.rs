@@ -1,9 +1,11 @@
 //! The scaling and memory flags of every command that reads a mesh file (`build`, `plan`,
 //! `match`, `inspect`, and `export`/`render --mesh`): one definition, flattened into each, and
-//! one rule, [`graspdb_app::input::LoadOptions::from_flags`].
+//! one rule, [`graspdb_app::input::LoadOptions::from_flags`]. The commands of one object mesh
+//! flatten [`MeshFile`], the mesh path with these flags.
 
 use graspdb_app::input::{LoadOptions, Unit};
 use graspdb_builder::budget::{MemoryBudget, DEFAULT_BYTES};
+use std::path::PathBuf;
 
 fn parse_unit(s: &str) -> Result<Unit, String> {
     s.parse()
@@ -53,4 +55,14 @@ impl MeshScale {
     pub fn unit(&self) -> Unit {
         self.unit.unwrap_or_default()
     }
+}
+
+/// `--mesh FILE` with its scaling flags: the one object mesh of `plan`, `match` and `inspect`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct MeshFile {
+    /// Object mesh file (OBJ, OFF, PLY or STL).
+    #[arg(long)]
+    pub mesh: PathBuf,
+    #[command(flatten)]
+    pub scale: MeshScale,
 }

@@ -15,6 +15,7 @@ pub mod collision;
 pub mod descriptor;
 pub mod geodesic;
 pub mod hand;
+pub mod kmeans;
 pub mod matching;
 pub mod mesh;
 pub mod pipeline;

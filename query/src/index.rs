@@ -878,16 +878,10 @@ pub(crate) mod tests {
             "the damaged pair's intact preshape is not indexed"
         );
         assert_eq!(idx.damaged().len(), 1);
-        let q = |object| Query {
-            object,
-            hand: None,
-            preshape: None,
-            stable_only: false,
-            min_epsilon: f64::NEG_INFINITY,
-            object_pose: Isometry3::identity(),
-            approach: None,
-        };
-        assert_eq!(idx.select(&q("cup")).err(), Some(LookupError::Damaged));
-        assert_eq!(idx.select(&q("mug")).unwrap().iter().count(), 1);
+        assert_eq!(
+            idx.select(&Query::new("cup")).err(),
+            Some(LookupError::Damaged)
+        );
+        assert_eq!(idx.select(&Query::new("mug")).unwrap().iter().count(), 1);
     }
 }

@@ -16,11 +16,8 @@ use serde_json::json;
 /// Describe one surface patch of a mesh.
 #[derive(clap::Args)]
 pub struct Args {
-    /// Mesh file (OBJ, OFF, PLY or STL).
-    #[arg(long)]
-    pub mesh: PathBuf,
     #[command(flatten)]
-    pub scale: crate::mesh_args::MeshScale,
+    pub input: crate::mesh_args::MeshFile,
     /// Index of the centre vertex in the welded mesh.
     #[arg(long, value_name = "I")]
     pub vertex: u32,
@@ -38,10 +35,10 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    let load = args.scale.load_options()?;
-    let loaded = graspdb_app::input::load_object(&args.mesh, &load)?.prepared;
+    let load = args.input.scale.load_options()?;
+    let loaded = graspdb_app::input::load_object(&args.input.mesh, &load)?.prepared;
     for w in &loaded.warnings {
-        tracing::warn!("{}: {w}", args.mesh.display());
+        tracing::warn!("{}: {w}", args.input.mesh.display());
     }
     let (mesh, object_scale) = (loaded.mesh, loaded.object_scale);
     let defaults = GeodesicParams::default();
@@ -55,7 +52,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let topo = MeshTopology::new(&mesh);
     let mut fm = FastMarching::new(mesh.vertex_count());
     let patch = describe_patch(&mesh, &topo, &mut fm, args.vertex, &params, false)
-        .with_context(|| format!("{}: vertex {}", args.mesh.display(), args.vertex))?;
+        .with_context(|| format!("{}: vertex {}", args.input.mesh.display(), args.vertex))?;
 
     if let Some(path) = &args.distances {
         // The patch's own run left the field of this vertex at this radius in `fm`.
@@ -101,7 +98,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         });
         outln!("{}", serde_json::to_string_pretty(&value)?)?;
     } else {
-        outln!("{} vertex {}", args.mesh.display(), d.vertex)?;
+        outln!("{} vertex {}", args.input.mesh.display(), d.vertex)?;
         outln!(
             "  position   {:.6} {:.6} {:.6} (object scale {object_scale})",
             d.position[0],

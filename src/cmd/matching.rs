@@ -4,16 +4,12 @@
 use crate::out::outln;
 use graspdb_schema::BuildParameters;
 use serde_json::json;
-use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[derive(clap::Args)]
 pub struct Args {
-    /// Object mesh (OBJ, OFF, PLY or STL).
-    #[arg(long)]
-    pub mesh: PathBuf,
     #[command(flatten)]
-    pub scale: crate::mesh_args::MeshScale,
+    pub input: crate::mesh_args::MeshFile,
     /// A hand file (TOML) or a built-in hand name (default: sah).
     #[arg(long, value_name = "FILE|NAME", default_value = graspdb_app::input::DEFAULT_HAND)]
     pub hand: String,
@@ -45,9 +41,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     params.matching.shape_index_tolerance = args.shape_index_tolerance;
     params.matching.symmetry_keep = args.symmetry_keep;
 
-    let load = args.scale.load_options()?;
+    let load = args.input.scale.load_options()?;
     let report = graspdb_app::plan::match_placements(
-        &args.mesh,
+        &args.input.mesh,
         &load,
         &args.hand,
         &args.preshape,

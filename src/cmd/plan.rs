@@ -8,17 +8,15 @@
 //! exit status is 0 either way: "no stable grasp" is an answer, not a failure.
 
 use graspdb_app::json::{GraspJson, GraspsJson};
-use graspdb_schema::params::BuildParameters;
-use std::path::PathBuf;
+use graspdb_schema::params::{
+    AdjustmentParams, BuildParameters, MatchingParams, SamplingParams, StabilityParams,
+};
 use std::process::ExitCode;
 
 #[derive(clap::Args)]
 pub struct Args {
-    /// Object mesh (OBJ, OFF, PLY, STL).
-    #[arg(long)]
-    mesh: PathBuf,
     #[command(flatten)]
-    scale: crate::mesh_args::MeshScale,
+    input: crate::mesh_args::MeshFile,
     /// A hand file (TOML) or a built-in hand name (default: sah).
     #[arg(long, value_name = "FILE|NAME", default_value = graspdb_app::input::DEFAULT_HAND)]
     hand: String,
@@ -98,27 +96,40 @@ impl Args {
             self.contacts_per_link >= 1,
             "--contacts-per-link 0: must be ≥ 1"
         );
-        let mut p = BuildParameters::default();
-        p.sampling.samples = self.samples;
-        p.sampling.seed = self.seed;
-        p.adjustment.seed = self.seed;
-        p.matching.top_candidates = self.candidates;
-        p.matching.shape_index_tolerance = self.shape_index_tolerance;
-        p.stability.friction = self.mu;
-        p.stability.cone_edges = self.cone_edges;
-        p.stability.contact_distance = self.contact_distance;
-        p.stability.contacts_per_link = self.contacts_per_link;
-        p.adjustment.palm_translation = self.palm_translation;
-        p.adjustment.palm_rotation = self.palm_rotation;
-        p.adjustment.palm_samples = self.palm_samples;
-        Ok(p)
+        let d = BuildParameters::default();
+        Ok(BuildParameters {
+            sampling: SamplingParams {
+                samples: self.samples,
+                seed: self.seed,
+            },
+            matching: MatchingParams {
+                top_candidates: self.candidates,
+                shape_index_tolerance: self.shape_index_tolerance,
+                ..d.matching
+            },
+            stability: StabilityParams {
+                friction: self.mu,
+                cone_edges: self.cone_edges,
+                contact_distance: self.contact_distance,
+                contacts_per_link: self.contacts_per_link,
+            },
+            adjustment: AdjustmentParams {
+                seed: self.seed,
+                palm_translation: self.palm_translation,
+                palm_rotation: self.palm_rotation,
+                palm_samples: self.palm_samples,
+                ..d.adjustment
+            },
+            ..d
+        })
     }
 }
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let params = args.parameters()?;
-    let load = args.scale.load_options()?;
-    let report = graspdb_app::plan::plan(&args.mesh, &load, &args.hand, &args.preshape, &params)?;
+    let load = args.input.scale.load_options()?;
+    let report =
+        graspdb_app::plan::plan(&args.input.mesh, &load, &args.hand, &args.preshape, &params)?;
     let (object, plan) = (&report.inputs.object, &report.result);
     let model = &report.inputs.hand.model;
     for r in &plan.reasons {

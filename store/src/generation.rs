@@ -22,6 +22,7 @@
 use crate::gen_file::{self, GenFile};
 use crate::identity::StoreId;
 use crate::StoreError;
+use graspdb_schema::SCHEMA_VERSION;
 use std::fs::{self, File, OpenOptions};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -41,6 +42,21 @@ pub struct Pointer {
     pub generation: u64,
     pub schema: u32,
     pub store_id: StoreId,
+}
+
+impl Pointer {
+    /// [`StoreError::SchemaVersion`] when the pointer names a schema other than this build's:
+    /// readers and writers refuse such a store before touching its generations.
+    pub fn check_schema(&self, dir: &Path) -> Result<(), StoreError> {
+        if self.schema != SCHEMA_VERSION {
+            return Err(StoreError::SchemaVersion {
+                path: dir.to_path_buf(),
+                found: self.schema,
+                expected: SCHEMA_VERSION,
+            });
+        }
+        Ok(())
+    }
 }
 
 /// Reads `CURRENT`. `Ok(None)` when the directory exists but has no pointer;

@@ -89,14 +89,8 @@ fn choose_once(dir: &Path, intact_only: bool) -> Result<(GenFile, Option<String>
         }
         Err(e) => return Err(e),
     };
-    if let Some(p) = pointer {
-        if p.schema != SCHEMA_VERSION {
-            return Err(StoreError::SchemaVersion {
-                path: dir.to_path_buf(),
-                found: p.schema,
-                expected: SCHEMA_VERSION,
-            });
-        }
+    if let Some(p) = &pointer {
+        p.check_schema(dir)?;
     }
     let problems = if pointer.is_none() && !generation::list_generations(dir)?.is_empty() {
         vec![format!(

@@ -84,14 +84,8 @@ impl StoreWriter {
             }
             Err(e) => return Err(e),
         };
-        if let Some(p) = pointer {
-            if p.schema != SCHEMA_VERSION {
-                return Err(StoreError::SchemaVersion {
-                    path: dir.to_path_buf(),
-                    found: p.schema,
-                    expected: SCHEMA_VERSION,
-                });
-            }
+        if let Some(p) = &pointer {
+            p.check_schema(dir)?;
         }
         let removed = generation::remove_unfinished(dir, pointer.map(|p| p.generation))?;
         if !removed.is_empty() {
@@ -433,26 +427,14 @@ impl StoreWriter {
     /// On any error nothing readers see has changed. Returns the new generation number.
     pub fn commit(self, metadata: &BuildMetadata) -> Result<u64, StoreError> {
         let result = self.publish(metadata);
-        let StoreWriter {
-            dir,
-            path,
-            generation,
-            keep,
-            db,
-            trees,
-            _lock,
-            ..
-        } = self;
-        drop(trees);
-        drop(db);
-        let _ = std::fs::remove_dir_all(&path);
+        // The lock, in what is left of `self`, stays held until the old generations are pruned.
+        let _ = remove_work(self.db, self.trees, &self.path);
         result?;
-        let pruned = generation::prune(&dir, generation, keep)?;
+        let pruned = generation::prune(&self.dir, self.generation, self.keep)?;
         if !pruned.is_empty() {
             tracing::info!(?pruned, "pruned old generations");
         }
-        drop(_lock);
-        Ok(generation)
+        Ok(self.generation)
     }
 
     fn publish(&self, metadata: &BuildMetadata) -> Result<(), StoreError> {
@@ -514,15 +496,18 @@ impl StoreWriter {
 
     /// Abandons the generation: removes the working database. `CURRENT` is untouched.
     pub fn abort(self) -> Result<(), StoreError> {
-        let StoreWriter {
-            path,
-            db,
-            trees,
-            _lock,
-            ..
-        } = self;
-        drop(trees);
-        drop(db);
-        std::fs::remove_dir_all(&path).map_err(|e| StoreError::io(&path, e))
+        remove_work(self.db, self.trees, &self.path)
     }
+}
+
+/// Closes the working sled database (its trees first, so sled flushes and lets go of the
+/// files) and removes its directory.
+fn remove_work(
+    db: sled::Db,
+    trees: BTreeMap<&'static str, sled::Tree>,
+    path: &Path,
+) -> Result<(), StoreError> {
+    drop(trees);
+    drop(db);
+    std::fs::remove_dir_all(path).map_err(|e| StoreError::io(path, e))
 }

@@ -54,39 +54,7 @@ fn kmeans_representatives(pts: &[Point3<f64>], k: usize) -> Vec<usize> {
         return Vec::new();
     }
     // Farthest-point seeding from the first point.
-    let mut centres = vec![pts[0]];
-    let mut dist: Vec<f64> = pts.iter().map(|p| (p - pts[0]).norm_squared()).collect();
-    while centres.len() < k {
-        let (far, d) =
-            dist.iter().enumerate().fold(
-                (0, -1.0),
-                |acc, (i, &d)| if d > acc.1 { (i, d) } else { acc },
-            );
-        if d <= 0.0 {
-            break; // all remaining points coincide with a centre
-        }
-        centres.push(pts[far]);
-        for (i, p) in pts.iter().enumerate() {
-            dist[i] = dist[i].min((p - pts[far]).norm_squared());
-        }
-    }
-    let mut assign = vec![0usize; pts.len()];
-    for _ in 0..LLOYD_ITERATIONS {
-        for (i, p) in pts.iter().enumerate() {
-            assign[i] = nearest(&centres, p);
-        }
-        let mut sum = vec![Vector3::zeros(); centres.len()];
-        let mut count = vec![0usize; centres.len()];
-        for (i, p) in pts.iter().enumerate() {
-            sum[assign[i]] += p.coords;
-            count[assign[i]] += 1;
-        }
-        for c in 0..centres.len() {
-            if count[c] > 0 {
-                centres[c] = Point3::from(sum[c] / count[c] as f64);
-            }
-        }
-    }
+    let (centres, assign) = crate::kmeans::cluster(pts, 0, k, LLOYD_ITERATIONS);
     // The member closest to each non-empty cluster's mean.
     let mut reps: Vec<Option<(usize, f64)>> = vec![None; centres.len()];
     for (i, p) in pts.iter().enumerate() {
@@ -97,17 +65,6 @@ fn kmeans_representatives(pts: &[Point3<f64>], k: usize) -> Vec<usize> {
         }
     }
     reps.into_iter().flatten().map(|(i, _)| i).collect()
-}
-
-fn nearest(centres: &[Point3<f64>], p: &Point3<f64>) -> usize {
-    let mut best = (0, f64::INFINITY);
-    for (c, q) in centres.iter().enumerate() {
-        let d = (p - q).norm_squared();
-        if d < best.1 {
-            best = (c, d);
-        }
-    }
-    best.0
 }
 
 #[cfg(test)]

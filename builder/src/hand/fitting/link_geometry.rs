@@ -233,7 +233,7 @@ pub use crate::rng::SplitMix64 as SplitMix;
 
 /// The surface of a shape as triangles in the shape frame (primitives tessellated with
 /// [`SEGMENTS`] around).
-fn tessellate(shape: &CollisionShape) -> (Vec<Point3<f64>>, Vec<[u32; 3]>) {
+pub(super) fn tessellate(shape: &CollisionShape) -> (Vec<Point3<f64>>, Vec<[u32; 3]>) {
     match shape {
         CollisionShape::Mesh {
             positions,

@@ -206,29 +206,19 @@ impl AxisBins {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::hand::fitting::link_geometry::{tessellate, CollisionShape};
 
+    /// The ±1 cube as the link geometry tessellates a box (two triangles a face, face by
+    /// face), every other face wound inward when `flip_some`.
     fn cube(flip_some: bool) -> (Vec<Point3<f64>>, Vec<[u32; 3]>) {
-        let mut pos = Vec::new();
-        for c in 0..8u8 {
-            let s = |bit: u8| if c & bit != 0 { 1.0 } else { -1.0 };
-            pos.push(Point3::new(s(1), s(2), s(4)));
-        }
-        let quads = [
-            [0, 2, 3, 1],
-            [4, 5, 7, 6],
-            [0, 1, 5, 4],
-            [2, 6, 7, 3],
-            [0, 4, 6, 2],
-            [1, 3, 7, 5],
-        ];
-        let mut tris = Vec::new();
-        for (k, q) in quads.iter().enumerate() {
-            if flip_some && k % 2 == 0 {
-                tris.push([q[0], q[2], q[1]]);
-                tris.push([q[0], q[3], q[2]]);
-            } else {
-                tris.push([q[0], q[1], q[2]]);
-                tris.push([q[0], q[2], q[3]]);
+        let (pos, mut tris) = tessellate(&CollisionShape::Cuboid {
+            half_extents: [1.0; 3],
+        });
+        if flip_some {
+            for (k, t) in tris.iter_mut().enumerate() {
+                if (k / 2) % 2 == 0 {
+                    t.swap(1, 2);
+                }
             }
         }
         (pos, tris)

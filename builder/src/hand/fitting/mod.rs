@@ -139,19 +139,7 @@ pub fn fit_link(
             }
         }
     }
-    let report = FitReport {
-        volume_iou: fit_report::volume_iou(&link, &bodies, opts.iou_samples, &mut rng),
-        max_surface_distance: fit_report::max_surface_distance(
-            &link,
-            &bodies,
-            opts.surface_samples,
-            &mut rng,
-        ),
-        bodies: bodies.len(),
-        methods,
-        iou_samples: opts.iou_samples,
-        surface_samples: opts.surface_samples,
-    };
+    let report = FitReport::measure(&link, &bodies, methods, opts, &mut rng);
     Ok((bodies, report))
 }
 

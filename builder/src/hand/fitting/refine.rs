@@ -183,49 +183,9 @@ fn kmeans_cells(
         .enumerate()
         .min_by(|a, b| frame.coords(a.1).x.total_cmp(&frame.coords(b.1).x))
         .map(|(i, _)| i)?;
-    let mut centres = vec![inside[first]];
-    let mut dist: Vec<f64> = inside
-        .iter()
-        .map(|p| (p - inside[first]).norm_squared())
-        .collect();
-    while centres.len() < k {
-        let (far, d) =
-            dist.iter().enumerate().fold(
-                (0, -1.0),
-                |acc, (i, &d)| if d > acc.1 { (i, d) } else { acc },
-            );
-        if d <= 0.0 {
-            return None;
-        }
-        centres.push(inside[far]);
-        for (i, p) in inside.iter().enumerate() {
-            dist[i] = dist[i].min((p - inside[far]).norm_squared());
-        }
-    }
-    let nearest = |centres: &[Point3<f64>], p: &Point3<f64>| {
-        centres
-            .iter()
-            .enumerate()
-            .map(|(i, c)| (i, (p - c).norm_squared()))
-            .fold((0, f64::INFINITY), |a, b| if b.1 < a.1 { b } else { a })
-            .0
-    };
-    let mut assign = vec![0usize; inside.len()];
-    for _ in 0..LLOYD_ITERATIONS {
-        for (a, p) in assign.iter_mut().zip(inside) {
-            *a = nearest(&centres, p);
-        }
-        let mut sum = vec![Vector3::zeros(); k];
-        let mut count = vec![0usize; k];
-        for (a, p) in assign.iter().zip(inside) {
-            sum[*a] += p.coords;
-            count[*a] += 1;
-        }
-        for c in 0..k {
-            if count[c] > 0 {
-                centres[c] = Point3::from(sum[c] / count[c] as f64);
-            }
-        }
+    let (centres, assign) = crate::kmeans::cluster(inside, first, k, LLOYD_ITERATIONS);
+    if centres.len() < k {
+        return None; // fewer than k distinct points
     }
     let mut bodies = Vec::with_capacity(k);
     for c in 0..k {
