@@ -11,7 +11,7 @@
 //! `store_id` and `grasp_id` (docs/protocol.md "Grasp id") are null where no store is involved
 //! (`plan`), `store_id` also while the store records no identity.
 
-use graspdb_schema::grasp::Grasp;
+use graspdb_schema::grasp::{BodyPose, Contact, Grasp};
 use graspdb_schema::hand::HandModel;
 use graspdb_schema::pose::Pose;
 use serde::{Deserialize, Serialize};
@@ -56,23 +56,11 @@ pub struct GraspJson {
     pub bodies: Vec<BodyJson>,
 }
 
-/// A contact: point on the object, the object's outward normal, the touching link.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct ContactJson {
-    pub point: [f64; 3],
-    pub normal: [f64; 3],
-    pub link: String,
-}
+/// A contact: point on the object, the object's outward normal, the touching link by name.
+pub type ContactJson = Contact<String>;
 
-/// A hand superellipsoid in the object frame.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct BodyJson {
-    pub link: String,
-    /// Object ← body.
-    pub pose: Pose,
-    pub semi_axes: [f64; 3],
-    pub exponents: [f64; 2],
-}
+/// A hand superellipsoid in the object frame (object ← body), its link by name.
+pub type BodyJson = BodyPose<String>;
 
 fn link_name(hand: &HandModel, link: u16) -> String {
     hand.links
@@ -111,7 +99,7 @@ impl GraspJson {
             contacts: grasp
                 .contacts
                 .iter()
-                .map(|c| ContactJson {
+                .map(|c| Contact {
                     point: c.point,
                     normal: c.normal,
                     link: link_name(hand, c.link),
@@ -120,7 +108,7 @@ impl GraspJson {
             bodies: grasp
                 .bodies
                 .iter()
-                .map(|b| BodyJson {
+                .map(|b| BodyPose {
                     link: link_name(hand, b.link),
                     pose: b.pose,
                     semi_axes: b.semi_axes,
@@ -134,7 +122,6 @@ impl GraspJson {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use graspdb_schema::grasp::{BodyPose, Contact};
     use graspdb_schema::hand::{ContactZone, Joint, Link};
 
     #[test]

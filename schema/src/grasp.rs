@@ -18,15 +18,16 @@ pub struct HandPlacement {
     pub symmetry_distance: f64,
 }
 
-/// A contact between hand and object.
+/// A contact between hand and object. `L` is how the touching link is named: its index (into
+/// `HandModel::links`) as stored, or its name in the CLI's grasp JSON (`graspdb_app::json`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Contact {
+pub struct Contact<L = u16> {
     /// Point on the object surface, object frame.
     pub point: [f64; 3],
     /// Object's outward normal at the point.
     pub normal: [f64; 3],
-    /// Index of the hand link (into `HandModel::links`).
-    pub link: u16,
+    /// The touching hand link.
+    pub link: L,
 }
 
 /// A final, checked grasp.
@@ -59,11 +60,11 @@ pub struct Grasp {
     pub bodies: Vec<BodyPose>,
 }
 
-/// One hand superellipsoid posed in the object frame.
+/// One hand superellipsoid posed in the object frame. `L` names its link as in [`Contact`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct BodyPose {
-    /// Index of the hand link (into `HandModel::links`).
-    pub link: u16,
+pub struct BodyPose<L = u16> {
+    /// The hand link.
+    pub link: L,
     /// Object ← body.
     pub pose: Pose,
     /// a1, a2, a3 (m).

@@ -48,7 +48,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     };
     // One patch: the topology and one marching workspace, sized by the mesh.
     graspdb_builder::descriptor::patch::check_describe(&mesh, 1, &params, &load.budget)
-        .with_context(|| args.mesh.display().to_string())?;
+        .with_context(|| args.input.mesh.display().to_string())?;
     let topo = MeshTopology::new(&mesh);
     let mut fm = FastMarching::new(mesh.vertex_count());
     let patch = describe_patch(&mesh, &topo, &mut fm, args.vertex, &params, false)
