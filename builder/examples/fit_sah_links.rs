@@ -1,22 +1,24 @@
-//! Fits one superellipsoid to each LAAS Move3D link mesh of the SAH
-//! (`../shared/data/hands/sah_laas_move3d/links/*.off`) and prints the `[[links.bodies]]`
-//! entries for `data/hands/sah.toml`.
+//! Fits superellipsoids to each LAAS Move3D link mesh of the SAH
+//! (`../shared/data/hands/sah_laas_move3d/links/*.off`) and prints the `[[links]]` entries
+//! of `data/hands/sah.toml`, which were made with it.
 //!
 //! The meshes are in the hand root frame at the zero configuration, so each mesh is taken
-//! into its link's frame by the forward kinematics of the hand file at q = 0 and fitted by
-//! the builder's `hand::fitting::fit_link` (least squares on the inside-outside function,
-//! split into at most `MAX_BODIES` bodies when one fits poorly). Prints the volume IoU and the
-//! largest surface distance of each link's fit.
+//! into its link's frame by the forward kinematics of the hand file at q = 0. Its convex hull
+//! (the phalanx meshes are open shells, whose inside is undefined) is fitted by the builder's
+//! `hand::fitting::fit_link` (least squares on the inside-outside function, split into at most
+//! `MAX_BODIES` bodies when one fits poorly). Prints the volume IoU against the hull and the
+//! largest surface distance of each fit.
 //!
 //! `cargo run --release -p graspdb-builder --example fit_sah_links -- data/hands/sah.toml`
 
+use graspdb_builder::collision::convert;
 use graspdb_builder::hand::fitting::{fit_link, FitOptions, LinkGeometry};
 use graspdb_builder::hand::kinematics::HandKinematics;
 use graspdb_schema::HandModel;
 use nalgebra::Point3;
 
 /// Most bodies per link mesh.
-const MAX_BODIES: usize = 2;
+const MAX_BODIES: usize = 3;
 
 /// (mesh stem, link, unused).
 const LINKS: &[(&str, &str, bool)] = &[
@@ -62,7 +64,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let mesh = graspdb_builder::mesh::io::load_mesh(&file)?.mesh;
         let to_link = poses[li].inverse();
         let pts: Vec<Point3<f64>> = mesh.positions.iter().map(|p| to_link * p).collect();
-        let (bodies, report) = fit_link(&LinkGeometry::from_mesh(pts, mesh.triangles), &opts)?;
+        // The phalanx meshes are open shells (600–1100 boundary edges each), so their inside is
+        // not defined; their convex hull is closed and, for these near-convex parts, close.
+        let parry: Vec<_> = pts.iter().map(convert::point_to_parry).collect();
+        let (hull, triangles) = parry3d_f64::transformation::convex_hull(&parry);
+        let hull = hull.into_iter().map(convert::point_from_parry).collect();
+        let (bodies, report) = fit_link(&LinkGeometry::from_mesh(hull, triangles), &opts)?;
         if link != last_link {
             println!("[[links]]\nname = \"{link}\"");
             last_link = link;

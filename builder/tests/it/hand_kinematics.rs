@@ -117,13 +117,14 @@ fn sah_middle_finger_matches_hand_computation() {
         q[joint("middle_prox")] = t1;
         q[joint("middle_mid")] = t2;
         let poses = kin.link_poses(&q);
-        // Flexion about −x turns +y towards −z (palmar); abduction turns about +z.
+        // Flexion about −x turns +y towards −z (palmar); abduction turns about −z, the LAAS
+        // macro's sense (positive turns +y towards +x).
         let planar = Vector3::new(
             0.0,
             l1 * t1.cos() + l2 * (t1 + t2).cos(),
             -l1 * t1.sin() - l2 * (t1 + t2).sin(),
         );
-        let rz = Rotation3::from_axis_angle(&Vector3::z_axis(), a);
+        let rz = Rotation3::from_axis_angle(&-Vector3::z_axis(), a);
         let expected = Point3::from(base + rz * planar);
         let got = Point3::from(poses[link("middle_distal")].translation.vector);
         assert!((got - expected).norm() < 1e-12, "{got} vs {expected}");

@@ -105,8 +105,8 @@ fn multiple_parents() {
 fn nan_value() {
     let t = replace_once(
         &sah_text(),
-        "semi_axes = [0.06, 0.053, 0.039]",
-        "semi_axes = [0.06, nan, 0.039]",
+        "semi_axes = [0.0599, 0.0358, 0.0795]",
+        "semi_axes = [0.0599, nan, 0.0795]",
     );
     let e = error_of(&t);
     assert!(
@@ -130,8 +130,8 @@ fn exponent_zero_and_three() {
     for bad in ["0.0", "3.0"] {
         let t = replace_once(
             &sah_text(),
-            "exponents = [0.3, 0.3]",
-            &format!("exponents = [{bad}, 0.3]"),
+            "exponents = [0.456, 0.545]",
+            &format!("exponents = [{bad}, 0.545]"),
         );
         let e = error_of(&t);
         assert!(e.contains("links[0] \"palm\": bodies[0].exponents"), "{e}");
@@ -143,8 +143,8 @@ fn exponent_zero_and_three() {
 fn non_positive_semi_axis_and_zero_axis() {
     let t = replace_once(
         &sah_text(),
-        "semi_axes = [0.06, 0.053, 0.039]",
-        "semi_axes = [0.06, -0.053, 0.039]",
+        "semi_axes = [0.0599, 0.0358, 0.0795]",
+        "semi_axes = [0.0599, -0.0358, 0.0795]",
     );
     assert!(error_of(&t).contains("> 0"));
     let t = replace_once(

@@ -29,6 +29,7 @@ mod mesh_fuzz;
 mod mesh_io;
 mod parallel_jaw_cylinder;
 mod plan_imported_hands;
+mod sah_laas_macro;
 mod sampling;
 mod scene_glb;
 mod scene_ply;

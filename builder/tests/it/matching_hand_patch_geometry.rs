@@ -11,9 +11,10 @@
 //!   minus the palmar half-depth: joints 30 mm apart, each flexed 0.698 rad, palmar face 12 mm
 //!   inside the joint axes, r = 15 mm / tan(0.349) − 12 mm ≈ 29 mm; accepted within [15, 60] mm;
 //! - a quadric fit of the inner four circles alone (r ≤ 15 mm, the palmar face of the
-//!   phalanx) is cylinder-like: |κmin| < κmax, because the superellipse cross-section
-//!   (exponent 4) is flat near its centre and bends only near the edges (half-width 15.5 mm),
-//!   which the outer circles reach.
+//!   phalanx) is a saddle too: the middle phalanx fitted to its LAAS link mesh has a nearly
+//!   elliptic cross-section (ε2 = 0.876, 27 × 28 mm), which bends across the finger right
+//!   from the centre. (The earlier box-like body, section exponent 4, was flat there and gave
+//!   a cylinder-like inner fit.)
 
 use graspdb_builder::descriptor::patch::{describe_patch, DescriptorParams};
 use graspdb_builder::descriptor::quadric::{Curvatures, Quadric};
@@ -80,9 +81,13 @@ fn closed_hand_patch_saddle_is_curl_along_and_finger_section_across() {
         [r.dot(&lmin), r.dot(&lmax), r.dot(&n)]
     });
     let inner = Curvatures::from_quadric(&Quadric::fit(pts, 0.015).unwrap(), 0.015);
+    eprintln!(
+        "paper_closed hand patch: κ [{:.1}, {:.1}] 1/m, Si {:.3}; inner four circles κ [{:.1}, {:.1}]",
+        d.kappa_min, d.kappa_max, d.shape_index, inner.kappa_min, inner.kappa_max
+    );
     assert!(
-        inner.kappa_max > 0.0 && inner.kappa_min.abs() < inner.kappa_max,
-        "inner fit κ [{}, {}] is not cylinder-like",
+        inner.kappa_min < 0.0 && inner.kappa_max > 0.0,
+        "inner fit κ [{}, {}] is not a saddle",
         inner.kappa_min,
         inner.kappa_max
     );
