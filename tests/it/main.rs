@@ -14,6 +14,7 @@ mod export_cli;
 mod inspect_cli;
 mod list_merge_cli;
 mod mesh_unit_flags;
+mod paper_section_vi;
 mod plan_cli;
 mod python_client;
 mod quality_cli;

@@ -1,0 +1,443 @@
+//! The paper's §VI, side by side (issue 14): the mug, the elephant and the horse of
+//! `../shared/data/meshes`, scaled as the paper scales them, each planned by the real
+//! `graspdb plan` with both paper preshapes, with the default 1 mm contacts and with the paper's
+//! 6 mm rule. Every stable grasp is put in the body region where most of its contacts lie, by
+//! the region rules below, and the counts per region are asserted: they are the table in
+//! BENCHMARKS.md ("The paper's §VI, side by side").
+//!
+//! The rules are boxes in the object's bounding box normalised to [0, 1]³, read off renders
+//! of each mesh from three sides:
+//! - mug (axis z, opening at +z, handle at +x): handle where x > 0.80 (the body's wall ends
+//!   at 0.79); rim where z > 0.90 (the top 15 mm of the unscaled 150 mm mug, 22 mm at this
+//!   scale); body elsewhere;
+//! - elephant (y up, trunk raised, head at +x, turned): trunk above y 0.68; ears where
+//!   0.38 < y ≤ 0.68, x > 0.45 and z outside 0.40–0.68 (the two flaps stand out sideways from
+//!   the head); legs below y 0.25; body elsewhere, the head included;
+//! - horse (z up, head at +y): legs below z 0.40; head where y > 0.84 and z > 0.62; neck where
+//!   y > 0.64 and z > 0.55; body elsewhere.
+//!
+//! `GRASPDB_SECTION_VI_TABLE=1 cargo test --test it paper_section_vi -- --nocapture` prints the
+//! Markdown rows. Skipped, with the reason printed, where `../shared/data` is absent.
+
+use crate::common::grasp_checks;
+use serde_json::Value;
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::process::Command;
+
+type Rule = fn([f64; 3]) -> &'static str;
+
+fn mug(u: [f64; 3]) -> &'static str {
+    if u[0] > 0.80 {
+        "handle"
+    } else if u[2] > 0.90 {
+        "rim"
+    } else {
+        "body"
+    }
+}
+
+fn elephant(u: [f64; 3]) -> &'static str {
+    if u[1] > 0.68 {
+        "trunk"
+    } else if u[1] > 0.38 && u[0] > 0.45 && !(0.40..=0.68).contains(&u[2]) {
+        "ears"
+    } else if u[1] < 0.25 {
+        "legs"
+    } else {
+        "body"
+    }
+}
+
+fn horse(u: [f64; 3]) -> &'static str {
+    if u[2] < 0.40 {
+        "legs"
+    } else if u[1] > 0.84 && u[2] > 0.62 {
+        "head"
+    } else if u[1] > 0.64 && u[2] > 0.55 {
+        "neck"
+    } else {
+        "body"
+    }
+}
+
+struct PaperObject {
+    name: &'static str,
+    file: &'static str,
+    /// Sampled points (§VI: 1000 on the elephant and the mug, 700 on the horse).
+    samples: u32,
+    rule: Rule,
+    regions: &'static [&'static str],
+}
+
+const OBJECTS: &[PaperObject] = &[
+    PaperObject {
+        name: "mug",
+        file: "mug_laas_move3d.off",
+        samples: 1000,
+        rule: mug,
+        regions: &["rim", "handle", "body"],
+    },
+    PaperObject {
+        name: "elephant",
+        file: "elephant_cgal.off",
+        samples: 1000,
+        rule: elephant,
+        regions: &["ears", "trunk", "legs", "body"],
+    },
+    PaperObject {
+        name: "horse",
+        file: "horse_gatech.ply",
+        samples: 700,
+        rule: horse,
+        regions: &["legs", "body", "neck", "head"],
+    },
+];
+
+/// §VI: "roughly scaled to adapt to the dimensions of the hand (with a length of about 30cm)";
+/// at 30 cm the mug's handle loop is 49 × 117 mm, so every finger goes through it, as the paper
+/// asks of its mug.
+const LONGEST_SIDE: &str = "0.3";
+
+/// One cell of the table: an object, a preshape and a contact distance.
+#[derive(Debug, PartialEq)]
+struct Outcome {
+    placements: u64,
+    candidates: u64,
+    grasps: usize,
+    stable: usize,
+    by_region: BTreeMap<&'static str, usize>,
+}
+
+/// The unscaled mesh's bounding box, from its vertices.
+fn bounding_box(path: &Path) -> ([f64; 3], [f64; 3]) {
+    let mesh = graspdb_builder::mesh::io::load_mesh(path).unwrap().mesh;
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    for p in &mesh.positions {
+        for k in 0..3 {
+            lo[k] = lo[k].min(p[k]);
+            hi[k] = hi[k].max(p[k]);
+        }
+    }
+    (lo, hi)
+}
+
+/// The region where most of a grasp's contacts lie (ties go to the region listed first).
+fn region_of(
+    grasp: &Value,
+    scale: f64,
+    bbox: ([f64; 3], [f64; 3]),
+    object: &PaperObject,
+) -> &'static str {
+    let mut votes: BTreeMap<&'static str, usize> = BTreeMap::new();
+    for c in grasp["contacts"].as_array().unwrap() {
+        let p: Vec<f64> = c["point"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect();
+        let u = std::array::from_fn(|k| (p[k] / scale - bbox.0[k]) / (bbox.1[k] - bbox.0[k]));
+        *votes.entry((object.rule)(u)).or_default() += 1;
+    }
+    let most = votes.values().copied().max().unwrap_or(0);
+    object
+        .regions
+        .iter()
+        .copied()
+        .find(|r| votes.get(r).copied() == Some(most))
+        .unwrap_or("none")
+}
+
+fn plan(mesh: &Path, object: &PaperObject, preshape: &str, contact_distance: &str) -> Outcome {
+    let out = Command::new(env!("CARGO_BIN_EXE_graspdb"))
+        .args(["plan", "--json", "-k", "50", "--longest-side", LONGEST_SIDE])
+        .args(["--samples", &object.samples.to_string()])
+        .args([
+            "--preshape",
+            preshape,
+            "--contact-distance",
+            contact_distance,
+        ])
+        .arg("--mesh")
+        .arg(mesh)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{} {preshape}: {}",
+        object.name,
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let scale = v["object_scale"].as_f64().unwrap();
+    let bbox = bounding_box(mesh);
+    let stable = grasp_checks::stable_grasps(&v);
+    let mut by_region = BTreeMap::new();
+    for g in &stable {
+        *by_region
+            .entry(region_of(g, scale, bbox, object))
+            .or_default() += 1;
+    }
+    Outcome {
+        placements: v["placements"].as_u64().unwrap(),
+        candidates: v["candidates"].as_u64().unwrap(),
+        grasps: v["grasps"].as_array().unwrap().len(),
+        stable: stable.len(),
+        by_region,
+    }
+}
+
+/// Where the placements of `graspdb match` lie (the matched object point, by the same rules),
+/// with the paper's filters (ΔS 0.3, a third kept by symmetry) or without them (ΔS 2, all
+/// kept), and each region's best rank by Ds: whether a region is proposed at all, and whether
+/// it reaches the 50 placements the final configuration tries.
+fn placements_by_region(
+    mesh: &Path,
+    object: &PaperObject,
+    preshape: &str,
+    filters: bool,
+) -> String {
+    let (tolerance, keep) = if filters {
+        ("0.3", "0.3333333333333333")
+    } else {
+        ("2", "1")
+    };
+    let out = Command::new(env!("CARGO_BIN_EXE_graspdb"))
+        .args([
+            "match",
+            "--json",
+            "-k",
+            "100000",
+            "--longest-side",
+            LONGEST_SIDE,
+        ])
+        .args([
+            "--samples",
+            &object.samples.to_string(),
+            "--preshape",
+            preshape,
+        ])
+        .args([
+            "--shape-index-tolerance",
+            tolerance,
+            "--symmetry-keep",
+            keep,
+        ])
+        .arg("--mesh")
+        .arg(mesh)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let scale = v["object_scale"].as_f64().unwrap();
+    let bbox = bounding_box(mesh);
+    let mut count: BTreeMap<&str, (usize, u64)> = BTreeMap::new();
+    for p in v["placements"].as_array().unwrap() {
+        let x: Vec<f64> = p["position"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|c| c.as_f64().unwrap())
+            .collect();
+        let u = std::array::from_fn(|k| (x[k] / scale - bbox.0[k]) / (bbox.1[k] - bbox.0[k]));
+        let e = count.entry((object.rule)(u)).or_insert((0, u64::MAX));
+        e.0 += 1;
+        e.1 = e.1.min(p["rank"].as_u64().unwrap() + 1);
+    }
+    object
+        .regions
+        .iter()
+        .map(|r| match count.get(r) {
+            Some((n, best)) => format!("{r} {n} (#{best})"),
+            None => format!("{r} 0"),
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+fn regions_text(object: &PaperObject, o: &Outcome) -> String {
+    let parts: Vec<String> = object
+        .regions
+        .iter()
+        .filter_map(|r| o.by_region.get(r).map(|n| format!("{r} {n}")))
+        .collect();
+    if parts.is_empty() {
+        "—".into()
+    } else {
+        parts.join(", ")
+    }
+}
+
+/// (object, preshape, contact distance) → (stable grasps, stable grasps per region), as
+/// BENCHMARKS.md reports them.
+type Expected = (
+    &'static str,
+    &'static str,
+    &'static str,
+    usize,
+    &'static [(&'static str, usize)],
+);
+
+const EXPECTED: &[Expected] = &[
+    ("mug", "paper_closed", "0.001", 3, &[("handle", 3)]),
+    ("mug", "paper_closed", "0.006", 5, &[("handle", 5)]),
+    (
+        "mug",
+        "paper_open",
+        "0.001",
+        6,
+        &[("handle", 1), ("body", 5)],
+    ),
+    (
+        "mug",
+        "paper_open",
+        "0.006",
+        8,
+        &[("handle", 1), ("body", 7)],
+    ),
+    (
+        "elephant",
+        "paper_closed",
+        "0.001",
+        3,
+        &[("ears", 2), ("body", 1)],
+    ),
+    (
+        "elephant",
+        "paper_closed",
+        "0.006",
+        8,
+        &[("ears", 4), ("trunk", 1), ("body", 3)],
+    ),
+    (
+        "elephant",
+        "paper_open",
+        "0.001",
+        7,
+        &[("trunk", 2), ("body", 5)],
+    ),
+    (
+        "elephant",
+        "paper_open",
+        "0.006",
+        8,
+        &[("ears", 1), ("trunk", 2), ("body", 5)],
+    ),
+    (
+        "horse",
+        "paper_closed",
+        "0.001",
+        6,
+        &[("legs", 1), ("body", 5)],
+    ),
+    (
+        "horse",
+        "paper_closed",
+        "0.006",
+        7,
+        &[("body", 6), ("head", 1)],
+    ),
+    (
+        "horse",
+        "paper_open",
+        "0.001",
+        3,
+        &[("body", 2), ("head", 1)],
+    ),
+    (
+        "horse",
+        "paper_open",
+        "0.006",
+        3,
+        &[("body", 2), ("head", 1)],
+    ),
+];
+
+#[test]
+fn paper_section_vi_stable_grasps_by_region_are_the_ones_benchmarks_md_reports() {
+    let Some(dir) = graspdb_fixtures::shared_data::shared_data_dir() else {
+        return;
+    };
+    let print = std::env::var_os("GRASPDB_SECTION_VI_TABLE").is_some();
+    let mut cells = Vec::new();
+    for object in OBJECTS {
+        let mesh = dir.join("meshes").join(object.file);
+        for preshape in ["paper_closed", "paper_open"] {
+            for distance in ["0.001", "0.006"] {
+                cells.push((object, preshape, distance, mesh.clone()));
+            }
+        }
+    }
+    // Two plans at a time: each is one process, and the machine has two cores.
+    let outcomes: Vec<Outcome> = std::thread::scope(|s| {
+        let handles: Vec<_> = cells
+            .chunks(cells.len().div_ceil(2))
+            .map(|chunk| {
+                s.spawn(move || {
+                    chunk
+                        .iter()
+                        .map(|(o, p, d, m)| plan(m, o, p, d))
+                        .collect::<Vec<_>>()
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .flat_map(|h| h.join().unwrap())
+            .collect()
+    });
+    let mut failures = Vec::new();
+    for ((object, preshape, distance, _), o) in cells.iter().zip(&outcomes) {
+        let mm = (distance.parse::<f64>().unwrap() * 1e3).round();
+        if print {
+            println!(
+                "| {} | {preshape} | {mm} mm | {} | {} | {} | {} | {} |",
+                object.name,
+                o.placements,
+                o.candidates,
+                o.grasps,
+                o.stable,
+                regions_text(object, o)
+            );
+        }
+        let want = EXPECTED
+            .iter()
+            .find(|e| e.0 == object.name && e.1 == *preshape && e.2 == *distance);
+        let got: Vec<(&str, usize)> = o.by_region.iter().map(|(r, n)| (*r, *n)).collect();
+        match want {
+            Some(&(_, _, _, stable, regions)) => {
+                let mut regions = regions.to_vec();
+                regions.sort();
+                if stable != o.stable || regions != got {
+                    failures.push(format!(
+                        "{} {preshape} {mm} mm: {} stable {got:?}, expected {stable} {regions:?}",
+                        object.name, o.stable
+                    ));
+                }
+            }
+            None => failures.push(format!(
+                "{} {preshape} {mm} mm: no expectation",
+                object.name
+            )),
+        }
+    }
+    if print {
+        for (object, preshape, distance, mesh) in &cells {
+            if *distance == "0.001" {
+                println!(
+                    "| {} | {preshape} | {} | {} |",
+                    object.name,
+                    placements_by_region(mesh, object, preshape, true),
+                    placements_by_region(mesh, object, preshape, false)
+                );
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
