@@ -38,6 +38,7 @@ pub struct HandModel {
 /// not overlap in any preshape or returned grasp, except for the pairs listed here (e.g. the
 /// palm and a proximal phalanx across a two-axis knuckle whose middle link is massless).
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct SelfCollision {
     /// `[[self_collision.allow]] links = ["palm", "thumb_base"]`.
     #[serde(default)]
@@ -46,6 +47,7 @@ pub struct SelfCollision {
 
 /// Two links whose bodies are allowed to overlap.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct AllowedPair {
     pub links: [String; 2],
 }

@@ -311,6 +311,11 @@ fn unknown_keys_are_refused_naming_the_key_and_line() {
         ),
         ("exponents = [", "exponent = 0.5\nexponents = [", "exponent"),
         ("[contact_zone]", "[contact_zone]\npalm = true", "palm"),
+        (
+            "links = [\"palm\", \"fore_proximal\"]",
+            "links = [\"palm\", \"fore_proximal\"]\nwhy = \"knuckle\"",
+            "why",
+        ),
     ] {
         let t = replace_once(&base, from, to);
         let line = t

@@ -508,3 +508,48 @@ fn derived_preshapes(desc: &RobotDescription, fingers: &[Finger]) -> Vec<Preshap
     }
     out
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A palm and a two-link finger of boxes (primitives: no mesh fit). The overlay's allowed
+    /// pairs must reach the hand model and survive its TOML.
+    const URDF: &str = r#"<robot name="t">
+      <link name="palm"><collision><geometry><box size="0.04 0.04 0.01"/></geometry></collision></link>
+      <link name="a"><collision><origin xyz="0 0 0.009"/><geometry><box size="0.01 0.01 0.02"/></geometry></collision></link>
+      <link name="b"><collision><origin xyz="0 0 0.009"/><geometry><box size="0.01 0.01 0.02"/></geometry></collision></link>
+      <joint name="ja" type="revolute"><parent link="palm"/><child link="a"/><origin xyz="0.012 0 0.005"/><axis xyz="0 1 0"/><limit lower="0" upper="1"/></joint>
+      <joint name="jb" type="revolute"><parent link="a"/><child link="b"/><origin xyz="0 0 0.02"/><axis xyz="0 1 0"/><limit lower="0" upper="1"/></joint>
+    </robot>"#;
+
+    #[test]
+    fn overlay_self_collision_pairs_reach_the_hand_file() {
+        let desc = urdf::parse_urdf(URDF, Path::new("t.urdf"), &PackageDirs::new()).unwrap();
+        let ov = Overlay::from_toml_str(
+            "[[self_collision.allow]]\nlinks = [\"palm\", \"b\"]\n",
+            "t.overlay.toml",
+        )
+        .unwrap();
+        let hand = import_description(desc, Some(&ov), &ImportOptions::default()).unwrap();
+        let allow = &hand.model.self_collision.allow;
+        assert_eq!(allow.len(), 1);
+        assert_eq!(allow[0].links, ["palm".to_string(), "b".to_string()]);
+        let text = hand.to_toml("t.urdf").unwrap();
+        let back = graspdb_schema::HandModel::from_toml_str(&text, "t.toml").unwrap();
+        assert_eq!(back.self_collision, hand.model.self_collision);
+    }
+
+    #[test]
+    fn overlay_refuses_an_unknown_self_collision_key() {
+        for text in [
+            "[self_collision]\nallowed = []\n",
+            "[[self_collision.allow]]\nlinks = [\"a\", \"b\"]\nwhy = \"x\"\n",
+        ] {
+            let err = Overlay::from_toml_str(text, "o.toml")
+                .unwrap_err()
+                .to_string();
+            assert!(err.contains("unknown field"), "{err}");
+        }
+    }
+}
