@@ -61,7 +61,7 @@ impl Site {
             Site::SurfacePoints => "the object's surface points",
             Site::Geodesic => "the geodesic descriptors (fast marching)",
             Site::Hull => "the 6-D wrench hull",
-            Site::HandMesh => "the hand mesh (distance grid)",
+            Site::HandMesh => "the hand mesh",
             Site::PalmSamples => "the palm neighbourhood samples",
             Site::Picture => "the picture",
         }

@@ -207,39 +207,38 @@ fn zero_samples_and_zero_timeout_are_refused_as_flags() {
     assert!(stderr(&out).contains("--timeout-ms"), "{}", stderr(&out));
 }
 
-/// The demo box with a separate 4.4 m × 4.4 m × 1 cm slab beside it, as OBJ: under the 5 m
-/// size limit and describable (the box's patches), but its surface at the 2 mm contact
-/// spacing is ~4·10⁷ points (~2.5 GiB), over the default 2 GiB budget.
+/// The demo box with two separate 4.4 m × 4.4 m × 1 cm slabs beside it, as OBJ: under the
+/// 5 m size limit and describable (the box's patches), but its surface at the 2 mm contact
+/// spacing is ~7·10⁷ points (~4 GiB), twice the default 2 GiB budget.
 fn box_and_slab_obj() -> String {
     let mut s = String::from_utf8(demo_object_bytes("demo_box.obj")).unwrap();
-    let first = s.lines().filter(|l| l.starts_with("v ")).count() + 1;
+    let mut first = s.lines().filter(|l| l.starts_with("v ")).count() + 1;
     s.push('\n');
     let (x0, w, t) = (0.2, 4.4, 0.01);
-    for z in [0.0, t] {
-        for (x, y) in [(x0, 0.0), (x0 + w, 0.0), (x0 + w, w), (x0, w)] {
-            s.push_str(&format!("v {x} {y} {z}\n"));
+    for z0 in [0.0, 0.5] {
+        for z in [z0, z0 + t] {
+            for (x, y) in [(x0, 0.0), (x0 + w, 0.0), (x0 + w, w), (x0, w)] {
+                s.push_str(&format!("v {x} {y} {z}\n"));
+            }
         }
-    }
-    for f in [
-        [1, 3, 2],
-        [1, 4, 3],
-        [5, 6, 7],
-        [5, 7, 8],
-        [1, 2, 6],
-        [1, 6, 5],
-        [2, 3, 7],
-        [2, 7, 6],
-        [3, 4, 8],
-        [3, 8, 7],
-        [4, 1, 5],
-        [4, 5, 8],
-    ] {
-        s.push_str(&format!(
-            "f {} {} {}\n",
-            f[0] + first - 1,
-            f[1] + first - 1,
-            f[2] + first - 1
-        ));
+        for f in [
+            [1, 3, 2],
+            [1, 4, 3],
+            [5, 6, 7],
+            [5, 7, 8],
+            [1, 2, 6],
+            [1, 6, 5],
+            [2, 3, 7],
+            [2, 7, 6],
+            [3, 4, 8],
+            [3, 8, 7],
+            [4, 1, 5],
+            [4, 5, 8],
+        ] {
+            let [a, b, c] = f.map(|i| i + first - 1);
+            s.push_str(&format!("f {a} {b} {c}\n"));
+        }
+        first += 8;
     }
     s
 }

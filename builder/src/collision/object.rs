@@ -375,7 +375,12 @@ pub fn surface_point_count(
             .check_f64(
                 Site::SurfacePoints,
                 model_bytes(total, faces, cells),
-                || format!("{total:.3e} points at spacing {spacing} m, {faces} faces"),
+                || {
+                    format!(
+                        "at least {total:.3e} points at spacing {spacing} m, {faces} faces; \
+                         counting stops once over"
+                    )
+                },
             )
             .map_err(CollisionError::Budget)
     };
