@@ -278,7 +278,7 @@ fn object_over_the_surface_point_budget_fails_alone_in_a_batch() {
 
 /// A hand whose mesh is over the budget fails the build (exit 1) before anything is computed
 /// or committed, naming the hand, the grid and `hand_mesh.grid_spacing`; the store is as it
-/// was. (The SAH's mesh is estimated at about 0.5 GiB, so a 256 MiB budget refuses it.)
+/// was. (The SAH's mesh is estimated at about 0.6 GiB, so a 256 MiB budget refuses it.)
 #[test]
 fn hand_over_the_mesh_budget_fails_the_build_and_leaves_the_store() {
     let t = tempfile::tempdir().unwrap();

@@ -79,7 +79,7 @@ pub const HAND_TRIANGLE_BYTES: f64 = 512.0;
 /// Triangles marching tetrahedra makes per h² of surface (h the spacing): 8.8–9.0 measured on
 /// spheres against their analytic area (`marching::budget_tests`); 12 leaves room for less
 /// favourable orientations. With the bodies' bounding-box areas in place of the union's area
-/// (a sphere's box has 1.9× its area, overlapping bodies count twice) the estimate is 3.7–4.3×
+/// (a sphere's box has 1.9× its area, overlapping bodies count twice) the estimate is 5.2–5.7×
 /// the SAH's real meshes (`budgets::hand_mesh_estimate_bounds_the_mesh`).
 pub const TRIANGLES_PER_CELL_AREA: f64 = 12.0;
 
