@@ -3,7 +3,9 @@
 //! `graspdb plan` with both paper preshapes, with the default 1 mm contacts and with the paper's
 //! 6 mm rule. Every stable grasp is put in the body region where most of its contacts lie, by
 //! the region rules below, and the counts per region are asserted: they are the table in
-//! BENCHMARKS.md ("The paper's §VI, side by side").
+//! BENCHMARKS.md ("The paper's §VI, side by side"). Every stable grasp is also checked by the
+//! independent sampling checker (`common/penetration.rs`): no unjoined link pair overlapping
+//! by more than 0.5 mm, and every contact within the contact distance of the hand.
 //!
 //! The rules are boxes in the object's bounding box normalised to [0, 1]³, read off renders
 //! of each mesh from three sides:
@@ -19,7 +21,7 @@
 //! `GRASPDB_SECTION_VI_TABLE=1 cargo test --test it paper_section_vi -- --nocapture` prints the
 //! Markdown rows. Skipped, with the reason printed, where `../shared/data` is absent.
 
-use crate::common::grasp_checks;
+use crate::common::{grasp_checks, penetration};
 use serde_json::Value;
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -174,8 +176,26 @@ fn plan(mesh: &Path, object: &PaperObject, preshape: &str, contact_distance: &st
     let scale = v["object_scale"].as_f64().unwrap();
     let bbox = bounding_box(mesh);
     let stable = grasp_checks::stable_grasps(&v);
+    // Every stable grasp is one a real hand can hold (issue 14), by the independent checker:
+    // no two unjoined links overlap by more than 0.5 mm, no contact is farther than the rule.
+    let hand: graspdb_schema::HandModel = graspdb_schema::HandModel::from_toml_str(
+        &std::fs::read_to_string(crate::common::realbuild::repo_file("data/hands/sah.toml"))
+            .unwrap(),
+        "sah.toml",
+    )
+    .unwrap();
+    let pairs = penetration::checked_link_pairs(&hand);
+    let limit: f64 = contact_distance.parse().unwrap();
     let mut by_region = BTreeMap::new();
     for g in &stable {
+        penetration::assert_no_self_overlap(g, &pairs, 0.0005, 0.0005);
+        let far = penetration::farthest_contact(g);
+        assert!(
+            far <= limit + 1e-9,
+            "{} {preshape}: a contact lies {:.3} mm from the hand",
+            object.name,
+            far * 1e3
+        );
         *by_region
             .entry(region_of(g, scale, bbox, object))
             .or_default() += 1;

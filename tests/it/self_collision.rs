@@ -120,8 +120,8 @@ fn allowed_pair_naming_an_unknown_link_is_refused() {
     );
 }
 
-/// Every mesh of `../shared/data/meshes`, scaled to 30 cm, both paper preshapes and
-/// `cylindrical`, coarse settings (the test profile): every stable grasp passes the independent body–body check
+/// Every mesh of `../shared/data/meshes`, scaled to 30 cm, every SAH preshape, coarse
+/// settings (the test profile): every stable grasp passes the independent body–body check
 /// and has every contact within 1 mm of a body (the default contact distance).
 #[test]
 fn stable_grasps_on_every_shared_mesh_neither_self_penetrate_nor_touch_from_afar() {
@@ -141,7 +141,7 @@ fn stable_grasps_on_every_shared_mesh_neither_self_penetrate_nor_touch_from_afar
     meshes.sort();
     let mut stable_total = 0;
     for mesh in &meshes {
-        for preshape in ["paper_closed", "paper_open", "cylindrical"] {
+        for preshape in ["paper_closed", "paper_open", "cylindrical", "wide_open"] {
             let out = Command::new(env!("CARGO_BIN_EXE_graspdb"))
                 .args(["plan", "--json", "-k", "50", "--samples", "120"])
                 .args(["--candidates", "10", "--palm-samples", "150"])
@@ -173,7 +173,7 @@ fn stable_grasps_on_every_shared_mesh_neither_self_penetrate_nor_touch_from_afar
         }
     }
     eprintln!(
-        "{} meshes × 3 preshapes: {stable_total} stable grasps checked",
+        "{} meshes × 4 preshapes: {stable_total} stable grasps checked",
         meshes.len()
     );
     // Not vacuous: the hand does grasp some of these objects stably.
