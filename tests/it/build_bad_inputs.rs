@@ -98,12 +98,12 @@ fn broken_meshes_are_reported_and_good_ones_built_with_exit_status_3() {
 
 #[test]
 fn exit_statuses_are_documented_in_build_help() {
-    let out = graspdb(&["build", "--help"]);
+    let out = run(&["build", "--help"]);
     assert!(out.status.success());
     let help = String::from_utf8_lossy(&out.stdout);
     assert!(help.contains("Exit status"), "{help}");
     assert!(help.contains("3  some inputs failed"), "{help}");
     // And a usage error is not mistaken for it.
-    let out = graspdb(&["build", "--no-such-flag"]);
+    let out = run(&["build", "--no-such-flag"]);
     assert_eq!(out.status.code(), Some(2));
 }

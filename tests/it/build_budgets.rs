@@ -182,7 +182,7 @@ fn unmeshable_hand_fails_the_build_and_leaves_the_store_as_it_was() {
 fn zero_samples_and_zero_timeout_are_refused_as_flags() {
     let t = tempfile::tempdir().unwrap();
     let s = t.path().join("s");
-    let out = graspdb(&[
+    let out = run(&[
         "build",
         "--store",
         s.to_str().unwrap(),
@@ -193,7 +193,7 @@ fn zero_samples_and_zero_timeout_are_refused_as_flags() {
     ]);
     assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
     assert!(stderr(&out).contains("--samples"), "{}", stderr(&out));
-    let out = graspdb(&[
+    let out = run(&[
         "query",
         "--store",
         s.to_str().unwrap(),
@@ -312,7 +312,7 @@ fn plan_and_inspect_over_budget_exit_1_naming_the_file() {
     write_demo_objects(&objects, None);
     let mesh = objects.join("demo_box.obj");
     let mesh = mesh.to_str().unwrap();
-    let out = graspdb(&[
+    let out = run(&[
         "plan",
         "--mesh",
         mesh,
@@ -337,7 +337,7 @@ fn plan_and_inspect_over_budget_exit_1_naming_the_file() {
     ] {
         assert!(e.contains(part), "{part:?} in {e}");
     }
-    let out = graspdb(&[
+    let out = run(&[
         "plan",
         "--mesh",
         mesh,
@@ -355,7 +355,7 @@ fn plan_and_inspect_over_budget_exit_1_naming_the_file() {
     for part in ["demo_box.obj", "palm neighbourhood", "fewer --palm-samples"] {
         assert!(e.contains(part), "{part:?} in {e}");
     }
-    let out = graspdb(&[
+    let out = run(&[
         "inspect",
         "--mesh",
         mesh,

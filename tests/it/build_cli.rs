@@ -45,7 +45,7 @@ fn default_hand_is_built_in_and_works_from_another_cwd() {
         serde_json::json!(["paper_closed", "paper_open", "cylindrical", "wide_open"])
     );
     assert_eq!(object_names(&list), ["demo_bottle"]);
-    let help = graspdb(&["build", "--help"]);
+    let help = run(&["build", "--help"]);
     assert!(String::from_utf8_lossy(&help.stdout).contains("built into this binary"));
 }
 
@@ -128,17 +128,17 @@ fn flipped_byte_in_built_store_is_detected_reported_and_rebuilt() {
         std::fs::write(&path, bytes).unwrap();
     }
     let s = store.to_str().unwrap();
-    let q = graspdb(&["query", "--store", s, "--object", "demo_bottle", "--json"]);
+    let q = run(&["query", "--store", s, "--object", "demo_bottle", "--json"]);
     assert!(!q.status.success(), "damaged record served");
     assert!(q.stdout.is_empty(), "nothing printed from a damaged record");
     let e = stderr(&q);
     assert!(e.contains("grasps") && e.contains("demo_bottle"), "{e}");
     assert!(e.to_lowercase().contains("checksum"), "{e}");
-    let l = graspdb(&["list", "--store", s, "--json"]);
+    let l = run(&["list", "--store", s, "--json"]);
     assert!(!l.status.success());
     assert!(stderr(&l).contains("demo_bottle"), "{}", stderr(&l));
     // The other objects are still served, with a warning naming the damaged record.
-    let q = graspdb(&["query", "--store", s, "--object", "demo_box", "--json"]);
+    let q = run(&["query", "--store", s, "--object", "demo_box", "--json"]);
     assert!(q.status.success(), "{}", stderr(&q));
     assert!(stderr(&q).contains("demo_bottle"), "{}", stderr(&q));
     serde_json::from_slice::<serde_json::Value>(&q.stdout).unwrap();

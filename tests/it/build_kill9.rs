@@ -33,7 +33,7 @@ fn assert_served_generation_complete(store: &Path, names: &[String], round: u32)
         .is_none()
     {
         // Killed before the first commit: nothing is served, and readers say so cleanly.
-        let out = graspdb(&["list", "--store", store.to_str().unwrap(), "--json"]);
+        let out = run(&["list", "--store", store.to_str().unwrap(), "--json"]);
         assert!(
             !out.status.success(),
             "round {round}: list of an empty store"

@@ -4,17 +4,16 @@
 //! every command that prints to stdout exits quietly (status 0, no panic) when its reader is
 //! gone (`graspdb query ... --json | head -c 100`).
 
+use crate::common::cli::{graspdb, json, ok, run, stderr, stdout};
 use graspdb_schema::store_records::GraspSet;
 use graspdb_schema::{Grasp, Pose, StoredMesh};
 use graspdb_store::StoreWriter;
-use serde_json::Value;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::process::{Output, Stdio};
 
 use crate::common::duo_hand;
 use crate::common::test_records;
 
-const BIN: &str = env!("CARGO_BIN_EXE_graspdb");
 const REASON: &str = "no stable grasp: a reason the build recorded";
 
 fn repo(rel: &str) -> PathBuf {
@@ -82,27 +81,6 @@ fn write_store(dir: &Path) {
         .unwrap();
     w.commit(&test_records::metadata(&[("duo", &["open"])]))
         .unwrap();
-}
-
-fn run(args: &[&str]) -> Output {
-    Command::new(BIN).args(args).output().unwrap()
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn ok(o: &Output) -> &Output {
-    assert!(o.status.success(), "{:?}: {}", o.status, stderr(o));
-    o
-}
-
-fn json(o: &Output) -> Value {
-    serde_json::from_slice(&ok(o).stdout).unwrap()
 }
 
 #[test]
@@ -246,7 +224,7 @@ fn query_text_table_shows_the_rotation() {
 fn run_with_closed_stdout(args: &[&str], cwd: &Path) -> Output {
     let (reader, writer) = std::io::pipe().unwrap();
     drop(reader);
-    let child = Command::new(BIN)
+    let child = graspdb()
         .args(args)
         .current_dir(cwd)
         .stdout(writer)

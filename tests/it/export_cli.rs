@@ -3,12 +3,8 @@
 //! surface; the PLY of the same selection carries the same parts (by colour); a broken mesh
 //! file fails with a message naming it.
 
+use crate::common::cli::graspdb;
 use std::path::{Path, PathBuf};
-use std::process::Command;
-
-fn graspdb() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_graspdb"))
-}
 
 const R: f64 = 0.03;
 const H: f64 = 0.16;

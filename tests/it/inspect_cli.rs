@@ -2,38 +2,22 @@
 //! sphere's analytic truth, the `--distances` file against great-circle distances, clear errors
 //! for bad input, and every shared mesh.
 
+use crate::common::cli::{run, write_off};
 use graspdb_fixtures::analytic_meshes::{great_circle_distance, icosphere};
 use graspdb_fixtures::shared_data::shared_data_dir;
 use nalgebra::Point3;
 use serde_json::Value;
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
 const SPHERE_R: f64 = 0.05;
 const PATCH_R: f64 = 0.03;
 
-fn graspdb() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_graspdb"))
-}
-
 /// An icosphere of radius 50 mm (10 242 vertices) as an OFF file.
 fn sphere_off(dir: &Path) -> PathBuf {
-    let m = icosphere(SPHERE_R, 10_242);
-    let mut text = format!("OFF\n{} {} 0\n", m.positions.len(), m.triangles.len());
-    for p in &m.positions {
-        text += &format!("{} {} {}\n", p.x, p.y, p.z);
-    }
-    for t in &m.triangles {
-        text += &format!("3 {} {} {}\n", t[0], t[1], t[2]);
-    }
     let path = dir.join("sphere.off");
-    std::fs::write(&path, text).unwrap();
+    write_off(&path, &icosphere(SPHERE_R, 10_242));
     path
-}
-
-fn run(args: &[&str]) -> Output {
-    graspdb().args(args).output().unwrap()
 }
 
 fn point(v: &Value) -> Point3<f64> {

@@ -1,5 +1,6 @@
 //! `graspdb list --json` and `graspdb merge` against stores written through the store API.
 
+use crate::common::cli::run;
 use crate::common::test_records;
 
 use graspdb_schema::hand::{ContactZone, Link, Preshape};
@@ -8,7 +9,6 @@ use graspdb_schema::*;
 use graspdb_store::StoreWriter;
 use std::collections::BTreeMap;
 use std::path::Path;
-use std::process::Command;
 
 fn hand() -> HandModel {
     HandModel {
@@ -90,19 +90,12 @@ fn write_store(dir: &Path, objects: &[(&str, f64, usize, usize)]) {
     .unwrap();
 }
 
-fn graspdb(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_graspdb"))
-        .args(args)
-        .output()
-        .unwrap()
-}
-
 #[test]
 fn list_json_has_the_design_fields() {
     let t = tempfile::tempdir().unwrap();
     let store = t.path().join("s");
     write_store(&store, &[("mug", 0.5, 3, 2)]);
-    let out = graspdb(&["list", "--store", store.to_str().unwrap(), "--json"]);
+    let out = run(&["list", "--store", store.to_str().unwrap(), "--json"]);
     assert!(
         out.status.success(),
         "{}",
@@ -128,7 +121,7 @@ fn list_json_has_the_design_fields() {
 fn missing_store_fails_naming_the_path() {
     let t = tempfile::tempdir().unwrap();
     let missing = t.path().join("nowhere");
-    let out = graspdb(&["list", "--store", missing.to_str().unwrap()]);
+    let out = run(&["list", "--store", missing.to_str().unwrap()]);
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains(missing.to_str().unwrap()));
 }
@@ -139,7 +132,7 @@ fn merge_cli_unions_shards() {
     let (a, b, m) = (t.path().join("a"), t.path().join("b"), t.path().join("m"));
     write_store(&a, &[("mug", 1.0, 2, 1)]);
     write_store(&b, &[("box", 1.0, 4, 4)]);
-    let out = graspdb(&[
+    let out = run(&[
         "merge",
         "--into",
         m.to_str().unwrap(),
@@ -151,7 +144,7 @@ fn merge_cli_unions_shards() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let out = graspdb(&["list", "--store", m.to_str().unwrap(), "--json"]);
+    let out = run(&["list", "--store", m.to_str().unwrap(), "--json"]);
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let names: Vec<&str> = v["objects"]
         .as_array()
@@ -163,7 +156,7 @@ fn merge_cli_unions_shards() {
     assert_eq!(v["failed"].as_array().unwrap().len(), 1, "deduplicated");
     // The same object in two shards with different content is refused.
     write_store(&b, &[("mug", 2.0, 1, 1)]);
-    let out = graspdb(&[
+    let out = run(&[
         "merge",
         "--into",
         t.path().join("m2").to_str().unwrap(),

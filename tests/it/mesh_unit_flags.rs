@@ -5,43 +5,18 @@
 //! `--unit mm` it is read as 40 mm (`object_scale` 0.001, coordinates in metres); and
 //! `--longest-side` wins over `--unit`.
 
+use crate::common::cli::{json, run, write_off};
 use graspdb_fixtures::analytic_meshes::icosphere;
-use serde_json::Value;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn graspdb(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_graspdb"))
-        .args(args)
-        .output()
-        .unwrap()
-}
 
 /// An icosphere of radius 40 (mm) as an OFF file, and its longest bounding-box side (mm).
 fn millimetre_sphere(dir: &Path) -> (PathBuf, f64) {
     let m = icosphere(40.0, 400);
     let (lo, hi) = m.bounding_box().unwrap();
     let longest = (hi - lo).max();
-    let mut text = format!("OFF\n{} {} 0\n", m.positions.len(), m.triangles.len());
-    for p in &m.positions {
-        text += &format!("{} {} {}\n", p.x, p.y, p.z);
-    }
-    for t in &m.triangles {
-        text += &format!("3 {} {} {}\n", t[0], t[1], t[2]);
-    }
     let path = dir.join("ball_mm.off");
-    std::fs::write(&path, text).unwrap();
+    write_off(&path, &m);
     (path, longest)
-}
-
-fn json(out: &Output) -> Value {
-    assert!(
-        out.status.success(),
-        "status {:?}: {}",
-        out.status,
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).unwrap()
 }
 
 #[test]
@@ -73,7 +48,7 @@ fn every_mesh_command_refuses_millimetres_read_as_metres_and_suggests_unit_mm() 
         ],
     ];
     for args in &cases {
-        let out = graspdb(args);
+        let out = run(args);
         let err = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(1), "{args:?}: {err}");
         assert!(
@@ -90,7 +65,7 @@ fn unit_mm_reads_millimetres_and_longest_side_wins() {
     let dir = tempfile::tempdir().unwrap();
     let (mesh, longest) = millimetre_sphere(dir.path());
     let m = mesh.to_str().unwrap();
-    let v = json(&graspdb(&[
+    let v = json(&run(&[
         "inspect", "--mesh", m, "--vertex", "0", "--unit", "mm", "--json",
     ]));
     assert_eq!(v["object_scale"], 0.001);
@@ -106,7 +81,7 @@ fn unit_mm_reads_millimetres_and_longest_side_wins() {
         "vertex 0 at {r} m, not on the 40 mm sphere"
     );
 
-    let v = json(&graspdb(&[
+    let v = json(&run(&[
         "match",
         "--mesh",
         m,
@@ -119,7 +94,7 @@ fn unit_mm_reads_millimetres_and_longest_side_wins() {
     assert_eq!(v["object_scale"], 0.001);
 
     // --longest-side 0.1: the sphere becomes 0.1 m across whatever the unit.
-    let v = json(&graspdb(&[
+    let v = json(&run(&[
         "inspect",
         "--mesh",
         m,
@@ -135,7 +110,7 @@ fn unit_mm_reads_millimetres_and_longest_side_wins() {
     assert!((s - 0.1 / longest).abs() < 1e-9 * s, "object_scale {s}");
 
     let glb = dir.path().join("ball.glb");
-    let out = graspdb(&[
+    let out = run(&[
         "export",
         "--mesh",
         m,
@@ -153,7 +128,7 @@ fn unit_mm_reads_millimetres_and_longest_side_wins() {
     assert!(std::fs::metadata(&glb).unwrap().len() > 0);
 
     // An unknown unit is a usage error naming the units.
-    let out = graspdb(&["inspect", "--mesh", m, "--vertex", "0", "--unit", "ft"]);
+    let out = run(&["inspect", "--mesh", m, "--vertex", "0", "--unit", "ft"]);
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("mm, cm, m, in"));
 }

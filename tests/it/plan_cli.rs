@@ -4,30 +4,16 @@
 //! sphere gets none, with the reason printed and exit status 0; a broken mesh is an error that
 //! names the file.
 
+use crate::common::cli::{graspdb, write_off};
 use crate::common::grasp_checks;
 use crate::common::penetration;
 
 use graspdb_builder::mesh::SurfaceMesh;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn graspdb() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_graspdb"))
-}
+use std::process::Output;
 
 fn sah() -> PathBuf {
     PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/data/hands/sah.toml"))
-}
-
-fn write_off(path: &Path, m: &SurfaceMesh) {
-    let mut text = format!("OFF\n{} {} 0\n", m.positions.len(), m.triangles.len());
-    for p in &m.positions {
-        text += &format!("{} {} {}\n", p.x, p.y, p.z);
-    }
-    for t in &m.triangles {
-        text += &format!("3 {} {} {}\n", t[0], t[1], t[2]);
-    }
-    std::fs::write(path, text).unwrap();
 }
 
 fn ok(out: &Output) {

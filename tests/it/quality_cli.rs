@@ -1,10 +1,6 @@
 //! `graspdb quality` end to end: the analytic cases through the command line.
 
-use std::process::Command;
-
-fn graspdb() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_graspdb"))
-}
+use crate::common::cli::graspdb;
 
 fn write(dir: &tempfile::TempDir, name: &str, text: &str) -> std::path::PathBuf {
     let p = dir.path().join(name);

@@ -3,15 +3,12 @@
 //! (tests/common/penetration.rs) against the object's own surface, and its ε recomputed by
 //! `graspdb quality` from the returned contacts is > 0.
 
+use crate::common::cli::graspdb;
 use crate::common::grasp_checks;
 use crate::common::penetration;
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn graspdb() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_graspdb"))
-}
+use std::process::Output;
 
 fn repo(rel: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join(rel)

@@ -1,6 +1,7 @@
 //! `graspdb render` and `graspdb export` end to end: a known scene checked against the
 //! camera model, re-read exports, and clear errors for bad options.
 
+use crate::common::cli::{graspdb, write_off};
 use crate::common::test_records;
 
 use graspdb_builder::scene::primitives::uv_sphere;
@@ -10,25 +11,16 @@ use graspdb_schema::*;
 use std::collections::BTreeMap;
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
-use std::process::Command;
-
-fn graspdb() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_graspdb"))
-}
 
 /// A UV sphere of radius `r` at `c` as an OFF file. With 64 segments and 48 rings its
 /// bounding box is exactly the sphere's (vertices at the poles, the equator and ±x, ±y).
 fn sphere_off(dir: &Path, r: f64, c: [f64; 3]) -> PathBuf {
-    let m = uv_sphere(r, 64, 48);
-    let mut text = format!("OFF\n{} {} 0\n", m.positions.len(), m.triangles.len());
-    for p in &m.positions {
-        text += &format!("{} {} {}\n", p.x + c[0], p.y + c[1], p.z + c[2]);
-    }
-    for t in &m.triangles {
-        text += &format!("3 {} {} {}\n", t[0], t[1], t[2]);
+    let mut m = uv_sphere(r, 64, 48);
+    for p in &mut m.positions {
+        *p += nalgebra::Vector3::from(c);
     }
     let path = dir.join("ball.off");
-    std::fs::write(&path, text).unwrap();
+    write_off(&path, &m);
     path
 }
 

@@ -32,7 +32,7 @@ fn two_shards_merged_equal_a_single_build() {
     assert_eq!(shard_objects, names, "each object in exactly one shard");
 
     let merged = t.path().join("merged");
-    let out = graspdb(&[
+    let out = run(&[
         "merge",
         "--into",
         merged.to_str().unwrap(),
@@ -50,7 +50,7 @@ fn two_shards_merged_equal_a_single_build() {
         let into = t.path().join("refused");
         let mut a = vec!["merge", "--into", into.to_str().unwrap()];
         a.extend_from_slice(args);
-        let out = graspdb(&a);
+        let out = run(&a);
         assert_eq!(out.status.code(), Some(1), "{args:?}: {}", stderr(&out));
         assert!(stderr(&out).contains(want), "{args:?}: {}", stderr(&out));
         assert!(
@@ -89,7 +89,7 @@ fn two_shards_merged_equal_a_single_build() {
     refused(&[s0, three.to_str().unwrap()], "one of 2");
     // Into a store that holds a generation: refused, its content kept.
     let before = snapshot(&single);
-    let out = graspdb(&["merge", "--into", single.to_str().unwrap(), s0, s1]);
+    let out = run(&["merge", "--into", single.to_str().unwrap(), s0, s1]);
     assert_eq!(out.status.code(), Some(1));
     assert!(
         stderr(&out).contains("already holds a store"),
@@ -99,7 +99,7 @@ fn two_shards_merged_equal_a_single_build() {
     assert_eq!(snapshot(&single), before);
     // --allow-partial merges and names what is missing.
     let partial = t.path().join("partial");
-    let out = graspdb(&[
+    let out = run(&[
         "merge",
         "--into",
         partial.to_str().unwrap(),

@@ -2,7 +2,7 @@
 //! anywhere in the current generation, a deleted `CURRENT` or generation file, a read-only
 //! mount, and a full disk. Each test states the guarantee of docs/design/store.md it proves.
 
-use crate::common::realbuild;
+use crate::common::{cli, realbuild};
 use realbuild::*;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -118,7 +118,7 @@ fn byte_flip_then_one_object_build_never_loses_grasps() {
             assert_eq!(grasps_by_object(&list_json(&store)), before, "seed {seed}");
             refused += 1;
         }
-        let v = graspdb(&["verify", "--store", store.to_str().unwrap()]);
+        let v = cli::run(&["verify", "--store", store.to_str().unwrap()]);
         assert!(
             v.status.success(),
             "seed {seed}: verify after the build: {}",
@@ -141,7 +141,7 @@ fn deleted_current_or_current_generation_falls_back_to_the_newest_intact() {
     let s = store.to_str().unwrap();
 
     std::fs::remove_file(store.join("CURRENT")).unwrap();
-    let out = graspdb(&["list", "--store", s, "--json"]);
+    let out = cli::run(&["list", "--store", s, "--json"]);
     assert!(out.status.success(), "{}", stderr(&out));
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["generation"], 2);
@@ -150,7 +150,7 @@ fn deleted_current_or_current_generation_falls_back_to_the_newest_intact() {
         "{}",
         stderr(&out)
     );
-    let out = graspdb(&["verify", "--store", s]);
+    let out = cli::run(&["verify", "--store", s]);
     assert_eq!(
         out.status.code(),
         Some(1),
@@ -158,7 +158,7 @@ fn deleted_current_or_current_generation_falls_back_to_the_newest_intact() {
     );
 
     std::fs::remove_file(graspdb_store::gen_file::file_path(&store, 2)).unwrap();
-    let out = graspdb(&["list", "--store", s, "--json"]);
+    let out = cli::run(&["list", "--store", s, "--json"]);
     assert!(out.status.success(), "{}", stderr(&out));
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["generation"], 1);
@@ -170,7 +170,7 @@ fn deleted_current_or_current_generation_falls_back_to_the_newest_intact() {
     let out = build(&store, &objects, &[]);
     assert!(out.status.success(), "{}", stderr(&out));
     std::fs::remove_file(current_file(&store)).unwrap();
-    let out = graspdb(&["list", "--store", s, "--json"]);
+    let out = cli::run(&["list", "--store", s, "--json"]);
     assert!(out.status.success(), "{}", stderr(&out));
     assert!(stderr(&out).contains("has no file"), "{}", stderr(&out));
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
@@ -178,7 +178,7 @@ fn deleted_current_or_current_generation_falls_back_to_the_newest_intact() {
     let out = build(&store, &objects, &[]);
     assert!(out.status.success(), "{}", stderr(&out));
     assert_eq!(grasps_by_object(&list_json(&store)), want);
-    assert!(graspdb(&["verify", "--store", s]).status.success());
+    assert!(cli::run(&["verify", "--store", s]).status.success());
 }
 
 /// Every file under `dir`: bytes and modification time.
@@ -225,10 +225,10 @@ impl Drop for Mount {
 /// The readers: list, query and serve (one request through the service), on `store`.
 fn run_readers(store: &Path, service: &str) {
     let s = store.to_str().unwrap();
-    let out = graspdb(&["list", "--store", s, "--json"]);
+    let out = cli::run(&["list", "--store", s, "--json"]);
     assert!(out.status.success(), "list: {}", stderr(&out));
     query_json(store, "demo_box");
-    let out = graspdb(&["verify", "--store", s]);
+    let out = cli::run(&["verify", "--store", s]);
     assert!(
         out.status.success(),
         "verify: {}",
@@ -258,7 +258,7 @@ fn run_readers(store: &Path, service: &str) {
     let mut server = Kill(server);
     let start = std::time::Instant::now();
     loop {
-        let out = graspdb(&[
+        let out = cli::run(&[
             "query",
             "--store",
             s,
@@ -365,7 +365,7 @@ fn full_disk_fails_the_build_and_the_store_works_after_space_is_freed() {
         "after freeing space: {}",
         stderr(&out)
     );
-    assert!(graspdb(&["verify", "--store", store.to_str().unwrap()])
+    assert!(cli::run(&["verify", "--store", store.to_str().unwrap()])
         .status
         .success());
 }

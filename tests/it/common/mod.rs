@@ -1,5 +1,6 @@
 //! Helpers shared by the CLI tests. Each file is one kind of fixture or independent check.
 
+pub mod cli;
 pub mod duo_hand;
 pub mod grasp_checks;
 pub mod json_close;

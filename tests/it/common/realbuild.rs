@@ -3,6 +3,7 @@
 //! running the binary, and a comparable snapshot of a store through `list --json` and
 //! `query --json`.
 
+pub use super::cli::{run, stderr};
 use serde_json::Value;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -73,13 +74,6 @@ pub fn write_demo_objects(dir: &Path, variant: Option<u32>) -> Vec<String> {
 }
 
 /// `graspdb ARGS` from the current directory.
-pub fn graspdb(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_graspdb"))
-        .args(args)
-        .output()
-        .unwrap()
-}
-
 /// A `graspdb build` command as these tests run it: the SAH hand from the repository, one
 /// preshape, few samples, two threads; `extra` is appended.
 pub fn build_command(store: &Path, objects: &Path, extra: &[&str]) -> Command {
@@ -101,20 +95,16 @@ pub fn build(store: &Path, objects: &Path, extra: &[&str]) -> Output {
     build_command(store, objects, extra).output().unwrap()
 }
 
-pub fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
 /// `graspdb list --json`, parsed; panics with stderr if it fails.
 pub fn list_json(store: &Path) -> Value {
-    let out = graspdb(&["list", "--store", store.to_str().unwrap(), "--json"]);
+    let out = run(&["list", "--store", store.to_str().unwrap(), "--json"]);
     assert!(out.status.success(), "list failed: {}", stderr(&out));
     serde_json::from_slice(&out.stdout).unwrap()
 }
 
 /// `graspdb query --json` of every grasp of `object` (k large), parsed.
 pub fn query_json(store: &Path, object: &str) -> Value {
-    let out = graspdb(&[
+    let out = run(&[
         "query",
         "--store",
         store.to_str().unwrap(),

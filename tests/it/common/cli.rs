@@ -1,0 +1,51 @@
+//! Running the graspdb binary, after ripgrep's `tests/util.rs`: the one way the CLI tests start
+//! it, read what it printed, and write the mesh files it reads.
+
+use graspdb_builder::mesh::SurfaceMesh;
+use serde_json::Value;
+use std::path::Path;
+use std::process::{Command, Output};
+
+/// The graspdb binary this test run built.
+const BIN: &str = env!("CARGO_BIN_EXE_graspdb");
+
+/// A command for the binary, to add arguments, a working directory or pipes to.
+pub fn graspdb() -> Command {
+    Command::new(BIN)
+}
+
+/// Runs the binary with `args` to the end.
+pub fn run(args: &[&str]) -> Output {
+    graspdb().args(args).output().unwrap()
+}
+
+pub fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+pub fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// `o`, after asserting that the command succeeded (its stderr in the message otherwise).
+pub fn ok(o: &Output) -> &Output {
+    assert!(o.status.success(), "{:?}: {}", o.status, stderr(o));
+    o
+}
+
+/// Stdout of a command that succeeded, parsed as JSON.
+pub fn json(o: &Output) -> Value {
+    serde_json::from_slice(&ok(o).stdout).unwrap()
+}
+
+/// Writes `m` to `path` as OFF.
+pub fn write_off(path: &Path, m: &SurfaceMesh) {
+    let mut text = format!("OFF\n{} {} 0\n", m.positions.len(), m.triangles.len());
+    for p in &m.positions {
+        text += &format!("{} {} {}\n", p.x, p.y, p.z);
+    }
+    for t in &m.triangles {
+        text += &format!("3 {} {} {}\n", t[0], t[1], t[2]);
+    }
+    std::fs::write(path, text).unwrap();
+}
