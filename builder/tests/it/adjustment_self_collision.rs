@@ -5,13 +5,14 @@
 //! angle where they touch is known in closed form. Overlaps are checked from the spheres'
 //! centres (2R − |c₁ − c₂|), not with the collision module.
 
+use crate::toy;
 use graspdb_builder::adjustment::{adjust_fingers, ArticulatedHand, FingerState, HandStructure};
 use graspdb_builder::collision::{HandBody, ObjectModel, SuperellipsoidShape};
-use graspdb_builder::mesh::SurfaceMesh;
 use graspdb_builder::pipeline::{final_configuration, Candidate, Rejection};
 use graspdb_schema::grasp::HandPlacement;
-use graspdb_schema::hand::{ContactZone, Finger, HandModel, Joint, Link, SelfCollision};
+use graspdb_schema::hand::{HandModel, SelfCollision};
 use graspdb_schema::params::{AdjustmentParams, BuildParameters};
+use graspdb_schema::JointType;
 use graspdb_schema::Pose;
 use nalgebra::{Isometry3, Point3, Vector3};
 
@@ -27,26 +28,9 @@ struct ToyHand {
     block: Option<f64>,
 }
 
-fn joint(name: &str, child: &str, kind: graspdb_schema::JointType, limits: [f64; 2]) -> Joint {
-    Joint {
-        name: name.into(),
-        kind,
-        parent: "palm".into(),
-        child: child.into(),
-        origin: Pose::IDENTITY,
-        axis: [0.0, 0.0, -1.0],
-        limits,
-        mimic: None,
-    }
-}
-
 impl ToyHand {
     fn new(allow_post: bool, block: Option<f64>) -> ToyHand {
-        let link = |n: &str| Link {
-            name: n.into(),
-            bodies: vec![],
-        };
-        let fixed = graspdb_schema::JointType::Fixed;
+        let fixed = JointType::Fixed;
         let mut self_collision = SelfCollision::default();
         if allow_post {
             self_collision
@@ -55,34 +39,17 @@ impl ToyHand {
                     links: ["post".into(), "finger".into()],
                 });
         }
-        let model = HandModel {
-            name: "toy".into(),
-            description: String::new(),
-            root: "palm".into(),
-            links: vec![link("palm"), link("post"), link("finger"), link("block")],
-            joints: vec![
-                joint("post_mount", "post", fixed, [0.0, 0.0]),
-                joint(
-                    "j",
-                    "finger",
-                    graspdb_schema::JointType::Revolute,
-                    [0.0, 1.5],
-                ),
-                joint("block_mount", "block", fixed, [0.0, 0.0]),
+        let model = toy::model(
+            "toy",
+            &["palm", "post", "finger", "block"],
+            vec![
+                toy::joint("post_mount", fixed, "palm", "post", 0.0),
+                toy::joint("j", JointType::Revolute, "palm", "finger", 0.0),
+                toy::joint("block_mount", fixed, "palm", "block", 0.0),
             ],
-            fingers: vec![Finger {
-                name: "f".into(),
-                joints: vec!["j".into()],
-                closes: Default::default(),
-            }],
-            preshapes: vec![],
-            contact_zone: ContactZone {
-                link: "palm".into(),
-                point: [0.0; 3],
-                palmar: [0.0, -1.0, 0.0],
-            },
+            &["j"],
             self_collision,
-        };
+        );
         ToyHand { model, block }
     }
 }
@@ -126,29 +93,7 @@ impl ArticulatedHand for ToyHand {
 
 /// A box far below the hand (the object never touches it here).
 fn far_slab() -> ObjectModel {
-    let (lo, hi) = ([-0.1, -0.5, -0.1], [0.2, -0.3, 0.1]);
-    let c = |i: usize| {
-        Point3::new(
-            if i & 1 == 0 { lo[0] } else { hi[0] },
-            if i & 2 == 0 { lo[1] } else { hi[1] },
-            if i & 4 == 0 { lo[2] } else { hi[2] },
-        )
-    };
-    let triangles = vec![
-        [0, 2, 3],
-        [0, 3, 1],
-        [4, 5, 7],
-        [4, 7, 6],
-        [0, 1, 5],
-        [0, 5, 4],
-        [2, 6, 7],
-        [2, 7, 3],
-        [0, 4, 6],
-        [0, 6, 2],
-        [1, 3, 7],
-        [1, 7, 5],
-    ];
-    ObjectModel::new(&SurfaceMesh::new((0..8).map(c).collect(), triangles), 0.002).unwrap()
+    ObjectModel::new(&toy::slab([-0.1, -0.5, -0.1], [0.2, -0.3, 0.1]), 0.002).unwrap()
 }
 
 /// The angle where the fingertip touches the post: chord 2L·sin(Δ/2) = 2R.

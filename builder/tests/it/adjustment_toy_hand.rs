@@ -2,15 +2,16 @@
 //! a flat slab, checked against the contact angle derived analytically and by an independent
 //! penetration check (dense points against each body's own inside-outside function).
 
+use crate::toy::{self, slab};
 use graspdb_builder::adjustment::{
     adjust_fingers, adjust_palm, palm_neighbourhood, ArticulatedHand, FingerState, HandStructure,
     PalmStart,
 };
 use graspdb_builder::collision::{HandBody, ObjectModel, SuperellipsoidShape};
 use graspdb_builder::mesh::SurfaceMesh;
-use graspdb_schema::hand::{ContactZone, Finger, HandModel, Joint, Link};
+use graspdb_schema::hand::HandModel;
 use graspdb_schema::params::AdjustmentParams;
-use graspdb_schema::Pose;
+use graspdb_schema::JointType;
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 
 const L: f64 = 0.06; // joint → fingertip centre
@@ -26,43 +27,13 @@ struct ToyHand {
 
 impl ToyHand {
     fn new() -> ToyHand {
-        let model = HandModel {
-            name: "toy".into(),
-            description: String::new(),
-            root: "palm".into(),
-            links: vec![
-                Link {
-                    name: "palm".into(),
-                    bodies: vec![],
-                },
-                Link {
-                    name: "finger".into(),
-                    bodies: vec![],
-                },
-            ],
-            joints: vec![Joint {
-                name: "j".into(),
-                kind: graspdb_schema::JointType::Revolute,
-                parent: "palm".into(),
-                child: "finger".into(),
-                origin: Pose::IDENTITY,
-                axis: [0.0, 0.0, -1.0],
-                limits: [0.0, 1.5],
-                mimic: None,
-            }],
-            fingers: vec![Finger {
-                name: "f".into(),
-                joints: vec!["j".into()],
-                closes: Default::default(),
-            }],
-            preshapes: vec![],
-            contact_zone: ContactZone {
-                link: "palm".into(),
-                point: [0.0; 3],
-                palmar: [0.0, -1.0, 0.0],
-            },
-            self_collision: Default::default(),
-        };
+        let model = toy::model(
+            "toy",
+            &["palm", "finger"],
+            vec![toy::joint("j", JointType::Revolute, "palm", "finger", 0.0)],
+            &["j"],
+            Default::default(),
+        );
         ToyHand { model }
     }
 }
@@ -95,35 +66,6 @@ impl ArticulatedHand for ToyHand {
             },
         ]
     }
-}
-
-/// The closed box [x0, x1] × [y0, y1] × [z0, z1], outward, 12 triangles.
-fn slab(lo: [f64; 3], hi: [f64; 3]) -> SurfaceMesh {
-    let c = |i: usize| {
-        Point3::new(
-            if i & 1 == 0 { lo[0] } else { hi[0] },
-            if i & 2 == 0 { lo[1] } else { hi[1] },
-            if i & 4 == 0 { lo[2] } else { hi[2] },
-        )
-    };
-    let positions = (0..8).map(c).collect();
-    let triangles = vec![
-        [0, 2, 3],
-        [0, 3, 1], // z = lo
-        [4, 5, 7],
-        [4, 7, 6], // z = hi
-        [0, 1, 5],
-        [0, 5, 4], // y = lo
-        [2, 6, 7],
-        [2, 7, 3], // y = hi
-        [0, 4, 6],
-        [0, 6, 2], // x = lo
-        [1, 3, 7],
-        [1, 7, 5], // x = hi
-    ];
-    let m = SurfaceMesh::new(positions, triangles);
-    assert!(m.signed_volume() > 0.0);
-    m
 }
 
 fn slab_below() -> SurfaceMesh {

@@ -4,13 +4,13 @@
 //! object even opened to its limit"). The finger must now end free and in contact, at the
 //! analytic contact angle.
 
+use crate::toy::{self, slab};
 use graspdb_builder::adjustment::{adjust_fingers, ArticulatedHand, FingerState, HandStructure};
 use graspdb_builder::collision::{HandBody, ObjectModel, SuperellipsoidShape};
-use graspdb_builder::mesh::SurfaceMesh;
-use graspdb_schema::hand::{ContactZone, Finger, HandModel, Joint, Link};
+use graspdb_schema::hand::HandModel;
 use graspdb_schema::params::AdjustmentParams;
-use graspdb_schema::Pose;
-use nalgebra::{Isometry3, Point3, Vector3};
+use graspdb_schema::JointType;
+use nalgebra::{Isometry3, Vector3};
 
 const L1: f64 = 0.04; // proximal joint → distal joint
 const L2: f64 = 0.03; // distal joint → fingertip centre
@@ -22,51 +22,19 @@ struct TwoJointFinger {
     model: HandModel,
 }
 
-fn joint(name: &str, parent: &str, child: &str, x: f64) -> Joint {
-    Joint {
-        name: name.into(),
-        kind: graspdb_schema::JointType::Revolute,
-        parent: parent.into(),
-        child: child.into(),
-        origin: Pose {
-            translation: [x, 0.0, 0.0],
-            rotation: [0.0, 0.0, 0.0, 1.0],
-        },
-        axis: [0.0, 0.0, -1.0],
-        limits: [0.0, 1.5],
-        mimic: None,
-    }
-}
-
 impl TwoJointFinger {
     fn new() -> Self {
-        let link = |n: &str| Link {
-            name: n.into(),
-            bodies: vec![],
-        };
         TwoJointFinger {
-            model: HandModel {
-                name: "two".into(),
-                description: String::new(),
-                root: "palm".into(),
-                links: vec![link("palm"), link("prox"), link("dist")],
-                joints: vec![
-                    joint("j1", "palm", "prox", 0.0),
-                    joint("j2", "prox", "dist", L1),
+            model: toy::model(
+                "two",
+                &["palm", "prox", "dist"],
+                vec![
+                    toy::joint("j1", JointType::Revolute, "palm", "prox", 0.0),
+                    toy::joint("j2", JointType::Revolute, "prox", "dist", L1),
                 ],
-                fingers: vec![Finger {
-                    name: "f".into(),
-                    joints: vec!["j1".into(), "j2".into()],
-                    closes: Default::default(),
-                }],
-                preshapes: vec![],
-                contact_zone: ContactZone {
-                    link: "palm".into(),
-                    point: [0.0; 3],
-                    palmar: [0.0, -1.0, 0.0],
-                },
-                self_collision: Default::default(),
-            },
+                &["j1", "j2"],
+                Default::default(),
+            ),
         }
     }
 }
@@ -106,34 +74,6 @@ impl ArticulatedHand for TwoJointFinger {
             },
         ]
     }
-}
-
-/// The closed box [lo, hi], outward.
-fn slab(lo: [f64; 3], hi: [f64; 3]) -> SurfaceMesh {
-    let c = |i: usize| {
-        Point3::new(
-            if i & 1 == 0 { lo[0] } else { hi[0] },
-            if i & 2 == 0 { lo[1] } else { hi[1] },
-            if i & 4 == 0 { lo[2] } else { hi[2] },
-        )
-    };
-    let triangles = vec![
-        [0, 2, 3],
-        [0, 3, 1],
-        [4, 5, 7],
-        [4, 7, 6],
-        [0, 1, 5],
-        [0, 5, 4],
-        [2, 6, 7],
-        [2, 7, 3],
-        [0, 4, 6],
-        [0, 6, 2],
-        [1, 3, 7],
-        [1, 7, 5],
-    ];
-    let m = SurfaceMesh::new((0..8).map(c).collect(), triangles);
-    assert!(m.signed_volume() > 0.0);
-    m
 }
 
 #[test]

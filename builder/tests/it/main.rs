@@ -37,3 +37,4 @@ mod scene_render;
 mod stability_epsilon;
 mod stability_epsilon_linf;
 mod stability_plan;
+mod toy;
