@@ -2,7 +2,7 @@
 //! sphere's analytic truth, the `--distances` file against great-circle distances, clear errors
 //! for bad input, and every shared mesh.
 
-use crate::common::cli::{run, write_off};
+use crate::common::cli::{json, run, write_off};
 use graspdb_fixtures::analytic_meshes::{great_circle_distance, icosphere};
 use graspdb_fixtures::shared_data::shared_data_dir;
 use nalgebra::Point3;
@@ -55,20 +55,14 @@ const CIRCLE_KEYS: [&str; 4] = ["radius", "points", "normals", "complete"];
 fn inspect_json_on_a_sphere_matches_analytic_truth() {
     let dir = tempfile::tempdir().unwrap();
     let mesh = sphere_off(dir.path());
-    let out = run(&[
+    let json = json(&run(&[
         "inspect",
         "--mesh",
         mesh.to_str().unwrap(),
         "--vertex",
         "17",
         "--json",
-    ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let json: Value = serde_json::from_slice(&out.stdout).unwrap();
+    ]));
     assert_eq!(keys(&json), TOP_KEYS.into_iter().collect());
     assert_eq!(json["vertex"], 17);
     assert_eq!(json["object_scale"].as_f64().unwrap(), 1.0);
@@ -131,7 +125,7 @@ fn inspect_distances_file_gives_great_circle_distances_and_inf_beyond_the_radius
     let dir = tempfile::tempdir().unwrap();
     let mesh = sphere_off(dir.path());
     let file = dir.path().join("d.txt");
-    let out = run(&[
+    let json = json(&run(&[
         "inspect",
         "--mesh",
         mesh.to_str().unwrap(),
@@ -140,13 +134,7 @@ fn inspect_distances_file_gives_great_circle_distances_and_inf_beyond_the_radius
         "--json",
         "--distances",
         file.to_str().unwrap(),
-    ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let json: Value = serde_json::from_slice(&out.stdout).unwrap();
+    ]));
     let centre = point(&json["position"]);
     let text = std::fs::read_to_string(&file).unwrap();
     let lines: Vec<&str> = text.lines().collect();

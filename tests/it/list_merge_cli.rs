@@ -1,6 +1,6 @@
 //! `graspdb list --json` and `graspdb merge` against stores written through the store API.
 
-use crate::common::cli::run;
+use crate::common::cli::{ok, run};
 use crate::common::test_records;
 
 use graspdb_schema::hand::{ContactZone, Link, Preshape};
@@ -96,11 +96,7 @@ fn list_json_has_the_design_fields() {
     let store = t.path().join("s");
     write_store(&store, &[("mug", 0.5, 3, 2)]);
     let out = run(&["list", "--store", store.to_str().unwrap(), "--json"]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    ok(&out);
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["generation"], 1);
     assert_eq!(v["hands"][0]["name"], "sah");
@@ -139,11 +135,7 @@ fn merge_cli_unions_shards() {
         a.to_str().unwrap(),
         b.to_str().unwrap(),
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    ok(&out);
     let out = run(&["list", "--store", m.to_str().unwrap(), "--json"]);
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let names: Vec<&str> = v["objects"]

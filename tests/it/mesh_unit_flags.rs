@@ -5,7 +5,7 @@
 //! `--unit mm` it is read as 40 mm (`object_scale` 0.001, coordinates in metres); and
 //! `--longest-side` wins over `--unit`.
 
-use crate::common::cli::{json, run, write_off};
+use crate::common::cli::{json, ok, run, write_off};
 use graspdb_fixtures::analytic_meshes::icosphere;
 use std::path::{Path, PathBuf};
 
@@ -120,11 +120,7 @@ fn unit_mm_reads_millimetres_and_longest_side_wins() {
         "--out",
         glb.to_str().unwrap(),
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    ok(&out);
     assert!(std::fs::metadata(&glb).unwrap().len() > 0);
 
     // An unknown unit is a usage error naming the units.

@@ -4,26 +4,15 @@
 //! sphere gets none, with the reason printed and exit status 0; a broken mesh is an error that
 //! names the file.
 
-use crate::common::cli::{graspdb, write_off};
+use crate::common::cli::{graspdb, ok, write_off};
 use crate::common::grasp_checks;
 use crate::common::penetration;
 
 use graspdb_builder::mesh::SurfaceMesh;
 use std::path::{Path, PathBuf};
-use std::process::Output;
 
 fn sah() -> PathBuf {
     PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/data/hands/sah.toml"))
-}
-
-fn ok(out: &Output) {
-    assert!(
-        out.status.success(),
-        "status {:?}\nstdout {}\nstderr {}",
-        out.status,
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
 }
 
 /// Runs `plan --json` with few samples and candidates (fast in the test profile).

@@ -1,6 +1,6 @@
 //! `graspdb quality` end to end: the analytic cases through the command line.
 
-use crate::common::cli::graspdb;
+use crate::common::cli::{graspdb, json};
 
 fn write(dir: &tempfile::TempDir, name: &str, text: &str) -> std::path::PathBuf {
     let p = dir.path().join(name);
@@ -18,17 +18,13 @@ fn six_poles_through_the_cli() {
     let dir = tempfile::tempdir().unwrap();
     let f = write(&dir, "poles.json", POLES);
     // Defaults: centre = centroid of the contacts (the origin), scale = 1 (largest distance).
-    let out = graspdb()
-        .args(["quality", "--json", "--contacts"])
-        .arg(&f)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let v = json(
+        &graspdb()
+            .args(["quality", "--json", "--contacts"])
+            .arg(&f)
+            .output()
+            .unwrap(),
     );
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert!(
         (v["epsilon"].as_f64().unwrap() - 0.4082).abs() < 1e-3,
         "{v}"
@@ -49,18 +45,14 @@ fn antipodal_pair_is_not_stable_and_flags_are_honoured() {
         "pair.json",
         r#"[{"point": [1,0,0], "normal": [1,0,0]}, {"point": [-1,0,0], "normal": [-1,0,0]}]"#,
     );
-    let out = graspdb()
-        .args(["quality", "--json", "--mu", "0.3", "--edges", "6"])
-        .args(["--torque-scale", "2", "--centre", "0,-1,0.5", "--contacts"])
-        .arg(&f)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let v = json(
+        &graspdb()
+            .args(["quality", "--json", "--mu", "0.3", "--edges", "6"])
+            .args(["--torque-scale", "2", "--centre", "0,-1,0.5", "--contacts"])
+            .arg(&f)
+            .output()
+            .unwrap(),
     );
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["epsilon"], 0.0);
     assert_eq!(v["stable"], false);
     assert_eq!(v["edges"], 6);
@@ -114,18 +106,14 @@ fn linf_metric_doubles_with_duplicated_contacts() {
     let once_f = write(&dir, "once.json", &serde_json::to_string(&tetra).unwrap());
     let twice_f = write(&dir, "twice.json", &serde_json::to_string(&twice).unwrap());
     let eps = |f: &std::path::Path, metric: &str| {
-        let out = graspdb()
-            .args(["quality", "--json", "--edges", "3", "--torque-scale", "1"])
-            .args(["--centre", "0,0,0", "--metric", metric, "--contacts"])
-            .arg(f)
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
+        let v = json(
+            &graspdb()
+                .args(["quality", "--json", "--edges", "3", "--torque-scale", "1"])
+                .args(["--centre", "0,0,0", "--metric", metric, "--contacts"])
+                .arg(f)
+                .output()
+                .unwrap(),
         );
-        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
         assert_eq!(v["metric"], metric);
         v["epsilon"].as_f64().unwrap()
     };

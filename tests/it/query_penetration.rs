@@ -3,25 +3,14 @@
 //! (tests/common/penetration.rs) against the object's own surface, and its ε recomputed by
 //! `graspdb quality` from the returned contacts is > 0.
 
-use crate::common::cli::graspdb;
+use crate::common::cli::{graspdb, ok};
 use crate::common::grasp_checks;
 use crate::common::penetration;
 
 use std::path::{Path, PathBuf};
-use std::process::Output;
 
 fn repo(rel: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join(rel)
-}
-
-fn ok(out: &Output) {
-    assert!(
-        out.status.success(),
-        "status {:?}\nstdout {}\nstderr {}",
-        out.status,
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
 }
 
 #[test]

@@ -1,7 +1,7 @@
 //! `graspdb render` and `graspdb export` end to end: a known scene checked against the
 //! camera model, re-read exports, and clear errors for bad options.
 
-use crate::common::cli::{graspdb, write_off};
+use crate::common::cli::{graspdb, ok, write_off};
 use crate::common::test_records;
 
 use graspdb_builder::scene::primitives::uv_sphere;
@@ -35,14 +35,6 @@ fn read_png(path: &Path) -> (u32, u32, Vec<[u8; 3]>) {
         .map(|c| [c[0], c[1], c[2]])
         .collect();
     (info.width, info.height, px)
-}
-
-fn ok(out: &std::process::Output) {
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
 }
 
 #[test]

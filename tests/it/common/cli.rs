@@ -27,9 +27,16 @@ pub fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
-/// `o`, after asserting that the command succeeded (its stderr in the message otherwise).
+/// `o`, after asserting that the command succeeded (its status, stdout and stderr in the
+/// message otherwise).
 pub fn ok(o: &Output) -> &Output {
-    assert!(o.status.success(), "{:?}: {}", o.status, stderr(o));
+    assert!(
+        o.status.success(),
+        "status {:?}\nstdout {}\nstderr {}",
+        o.status,
+        stdout(o),
+        stderr(o)
+    );
     o
 }
 
