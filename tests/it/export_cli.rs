@@ -3,7 +3,8 @@
 //! surface; the PLY of the same selection carries the same parts (by colour); a broken mesh
 //! file fails with a message naming it.
 
-use crate::common::cli::graspdb;
+use crate::common::cli::{graspdb, write_off};
+use graspdb_fixtures::analytic_meshes::fan_capped_cylinder;
 use std::path::{Path, PathBuf};
 
 const R: f64 = 0.03;
@@ -12,39 +13,8 @@ const H: f64 = 0.16;
 /// A closed, outward cylinder of radius `R` and height `H` about z, base at z = 0, as OFF
 /// (the object `stability_plan` shows to have stable SAH grasps with `paper_closed`).
 fn cylinder_off(dir: &Path) -> PathBuf {
-    let (around, rows) = (72usize, 48usize);
-    let mut p = Vec::new();
-    for k in 0..=rows {
-        for i in 0..around {
-            let t = std::f64::consts::TAU * i as f64 / around as f64;
-            p.push([R * t.cos(), R * t.sin(), H * k as f64 / rows as f64]);
-        }
-    }
-    let bottom = p.len();
-    p.push([0.0, 0.0, 0.0]);
-    let top = p.len();
-    p.push([0.0, 0.0, H]);
-    let idx = |k: usize, i: usize| k * around + i % around;
-    let mut t = Vec::new();
-    for k in 0..rows {
-        for i in 0..around {
-            t.push([idx(k, i), idx(k, i + 1), idx(k + 1, i + 1)]);
-            t.push([idx(k, i), idx(k + 1, i + 1), idx(k + 1, i)]);
-        }
-    }
-    for i in 0..around {
-        t.push([bottom, idx(0, i + 1), idx(0, i)]);
-        t.push([top, idx(rows, i), idx(rows, i + 1)]);
-    }
-    let mut text = format!("OFF\n{} {} 0\n", p.len(), t.len());
-    for v in &p {
-        text += &format!("{} {} {}\n", v[0], v[1], v[2]);
-    }
-    for f in &t {
-        text += &format!("3 {} {} {}\n", f[0], f[1], f[2]);
-    }
     let path = dir.join("can.off");
-    std::fs::write(&path, text).unwrap();
+    write_off(&path, &fan_capped_cylinder(R, H, 72, 48));
     path
 }
 

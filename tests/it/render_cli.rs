@@ -3,6 +3,7 @@
 
 use crate::common::cli::{graspdb, ok, write_off};
 use crate::common::test_records;
+use graspdb_fixtures::analytic_meshes::fan_capped_cylinder;
 
 use graspdb_builder::scene::primitives::uv_sphere;
 use graspdb_schema::hand::{ContactZone, Link, Preshape};
@@ -315,38 +316,8 @@ fn bad_options_fail_with_a_clear_message() {
 /// A closed, outward cylinder of radius 3 cm and height 16 cm about z as OFF: the object
 /// `stability_plan` shows to have stable SAH grasps with `paper_closed`.
 fn can_off(dir: &Path) -> PathBuf {
-    let (r, h, around, rows) = (0.03, 0.16, 72usize, 48usize);
-    let mut text = format!(
-        "OFF\n{} {} 0\n",
-        around * (rows + 1) + 2,
-        2 * around * rows + 2 * around
-    );
-    for k in 0..=rows {
-        for i in 0..around {
-            let t = std::f64::consts::TAU * i as f64 / around as f64;
-            text += &format!(
-                "{} {} {}\n",
-                r * t.cos(),
-                r * t.sin(),
-                h * k as f64 / rows as f64
-            );
-        }
-    }
-    text += &format!("0 0 0\n0 0 {h}\n");
-    let (bottom, top) = (around * (rows + 1), around * (rows + 1) + 1);
-    let idx = |k: usize, i: usize| k * around + i % around;
-    for k in 0..rows {
-        for i in 0..around {
-            text += &format!("3 {} {} {}\n", idx(k, i), idx(k, i + 1), idx(k + 1, i + 1));
-            text += &format!("3 {} {} {}\n", idx(k, i), idx(k + 1, i + 1), idx(k + 1, i));
-        }
-    }
-    for i in 0..around {
-        text += &format!("3 {bottom} {} {}\n", idx(0, i + 1), idx(0, i));
-        text += &format!("3 {top} {} {}\n", idx(rows, i), idx(rows, i + 1));
-    }
     let path = dir.join("can.off");
-    std::fs::write(&path, text).unwrap();
+    write_off(&path, &fan_capped_cylinder(0.03, 0.16, 72, 48));
     path
 }
 

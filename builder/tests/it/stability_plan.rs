@@ -13,43 +13,10 @@ use graspdb_builder::hand::kinematics::HandKinematics;
 use graspdb_builder::mesh::SurfaceMesh;
 use graspdb_builder::pipeline::plan_object;
 use graspdb_builder::stability::{grasp_quality, FrictionModel};
+use graspdb_fixtures::analytic_meshes::fan_capped_cylinder;
 use graspdb_schema::params::BuildParameters;
 use graspdb_schema::HandModel;
 use nalgebra::{Point3, Vector3};
-
-/// A closed, outward cylinder of radius `r` and height `h` about the z axis, base at z = 0.
-fn cylinder(r: f64, h: f64, around: usize, rows: usize) -> SurfaceMesh {
-    let mut p = Vec::new();
-    for k in 0..=rows {
-        for i in 0..around {
-            let t = std::f64::consts::TAU * i as f64 / around as f64;
-            p.push(Point3::new(
-                r * t.cos(),
-                r * t.sin(),
-                h * k as f64 / rows as f64,
-            ));
-        }
-    }
-    let bottom = p.len() as u32;
-    p.push(Point3::new(0.0, 0.0, 0.0));
-    let top = p.len() as u32;
-    p.push(Point3::new(0.0, 0.0, h));
-    let idx = |k: usize, i: usize| (k * around + i % around) as u32;
-    let mut t = Vec::new();
-    for k in 0..rows {
-        for i in 0..around {
-            t.push([idx(k, i), idx(k, i + 1), idx(k + 1, i + 1)]);
-            t.push([idx(k, i), idx(k + 1, i + 1), idx(k + 1, i)]);
-        }
-    }
-    for i in 0..around {
-        t.push([bottom, idx(0, i + 1), idx(0, i)]);
-        t.push([top, idx(rows, i), idx(rows, i + 1)]);
-    }
-    let m = SurfaceMesh::new(p, t);
-    assert!(m.signed_volume() > 0.0);
-    m
-}
 
 fn sah() -> (HandModel, HandKinematics) {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../data/hands/sah.toml");
@@ -168,7 +135,7 @@ fn mug_with_the_cylindrical_preshape_has_verified_stable_grasps() {
 fn oversized_object_has_no_stable_grasp_and_says_why() {
     let (_, kin) = sah();
     // A 1.2 m thick drum: the hand spans ~0.25 m.
-    let mesh = cylinder(0.6, 1.2, 96, 48);
+    let mesh = fan_capped_cylinder(0.6, 1.2, 96, 48);
     let plan = plan_object(&mesh, &kin, "paper_closed", &params(), &Default::default()).unwrap();
     assert!(plan.grasps.iter().all(|g| !g.stable));
     let first = plan.reasons.first().expect("a reason");
