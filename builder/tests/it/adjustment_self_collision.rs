@@ -6,7 +6,9 @@
 //! centres (2R − |c₁ − c₂|), not with the collision module.
 
 use crate::toy;
-use graspdb_builder::adjustment::{adjust_fingers, ArticulatedHand, FingerState, HandStructure};
+use graspdb_builder::adjustment::{
+    adjust_fingers, ArticulatedHand, FingerOutcome, FingerState, HandStructure,
+};
 use graspdb_builder::collision::{HandBody, ObjectModel, SuperellipsoidShape};
 use graspdb_builder::pipeline::{final_configuration, Candidate, Rejection};
 use graspdb_schema::grasp::HandPlacement;
@@ -106,19 +108,23 @@ fn overlap(q: f64) -> f64 {
     2.0 * R - (tip_centre(q) - post_centre()).norm()
 }
 
-#[test]
-fn finger_closing_onto_another_link_stops_where_it_touches_it() {
-    let hand = ToyHand::new(false, None);
+/// The toy hand's finger adjusted from `start` (default parameters), the object far away.
+fn close(hand: &ToyHand, start: &[f64]) -> FingerOutcome {
     let structure = HandStructure::new(hand.model()).unwrap();
-    let params = AdjustmentParams::default();
-    let out = adjust_fingers(
-        &hand,
+    adjust_fingers(
+        hand,
         &structure,
         &far_slab(),
         &Isometry3::identity(),
-        &[0.0, 0.0, 0.0],
-        &params,
-    );
+        start,
+        &AdjustmentParams::default(),
+    )
+}
+
+#[test]
+fn finger_closing_onto_another_link_stops_where_it_touches_it() {
+    let params = AdjustmentParams::default();
+    let out = close(&ToyHand::new(false, None), &[0.0, 0.0, 0.0]);
     assert_eq!(out.states, vec![vec![FingerState::Blocked]]);
     let q = out.joints[1];
     let q_star = touch_angle();
@@ -140,17 +146,8 @@ fn finger_closing_onto_another_link_stops_where_it_touches_it() {
 
 #[test]
 fn finger_started_inside_another_link_opens_until_it_only_touches() {
-    let hand = ToyHand::new(false, None);
-    let structure = HandStructure::new(hand.model()).unwrap();
     let params = AdjustmentParams::default();
-    let out = adjust_fingers(
-        &hand,
-        &structure,
-        &far_slab(),
-        &Isometry3::identity(),
-        &[0.0, POST_ANGLE, 0.0],
-        &params,
-    );
+    let out = close(&ToyHand::new(false, None), &[0.0, POST_ANGLE, 0.0]);
     assert_eq!(out.states, vec![vec![FingerState::Blocked]]);
     let d = overlap(out.joints[1]);
     assert!(
@@ -164,16 +161,7 @@ fn finger_started_inside_another_link_opens_until_it_only_touches() {
 fn an_allowed_pair_does_not_stop_the_finger() {
     // The hand file lists post–finger in [[self_collision.allow]]: they may overlap, so the
     // finger closes through the post to its limit.
-    let hand = ToyHand::new(true, None);
-    let structure = HandStructure::new(hand.model()).unwrap();
-    let out = adjust_fingers(
-        &hand,
-        &structure,
-        &far_slab(),
-        &Isometry3::identity(),
-        &[0.0, 0.0, 0.0],
-        &AdjustmentParams::default(),
-    );
+    let out = close(&ToyHand::new(true, None), &[0.0, 0.0, 0.0]);
     assert_eq!(out.states, vec![vec![FingerState::FreeAtLimit]]);
     assert_eq!(out.joints[1], 1.5);
 }
