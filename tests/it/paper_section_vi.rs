@@ -19,13 +19,13 @@
 //!   y > 0.64 and z > 0.55; body elsewhere.
 //!
 //! `GRASPDB_SECTION_VI_TABLE=1 cargo test --test it paper_section_vi -- --nocapture` prints the
-//! Markdown rows. Skipped, with the reason printed, where `../shared/data` is absent.
+//! Markdown rows (counts, then placements by region). Skipped, with the reason printed, where
+//! `../shared/data` is absent.
 
-use crate::common::{grasp_checks, penetration};
+use crate::common::{cli, grasp_checks, penetration, realbuild};
 use serde_json::Value;
 use std::collections::BTreeMap;
-use std::path::Path;
-use std::process::Command;
+use std::path::{Path, PathBuf};
 
 type Rule = fn([f64; 3]) -> &'static str;
 
@@ -111,176 +111,150 @@ struct Outcome {
     by_region: BTreeMap<&'static str, usize>,
 }
 
-/// The unscaled mesh's bounding box, from its vertices.
-fn bounding_box(path: &Path) -> ([f64; 3], [f64; 3]) {
-    let mesh = graspdb_builder::mesh::io::load_mesh(path).unwrap().mesh;
-    let mut lo = [f64::INFINITY; 3];
-    let mut hi = [f64::NEG_INFINITY; 3];
-    for p in &mesh.positions {
-        for k in 0..3 {
-            lo[k] = lo[k].min(p[k]);
-            hi[k] = hi[k].max(p[k]);
+/// A paper object's mesh file and its unscaled bounding box, which the region rules are
+/// written in (read once per object).
+struct PaperMesh {
+    object: &'static PaperObject,
+    path: PathBuf,
+    bbox: ([f64; 3], [f64; 3]),
+}
+
+impl PaperMesh {
+    fn new(dir: &Path, object: &'static PaperObject) -> PaperMesh {
+        let path = dir.join("meshes").join(object.file);
+        let mesh = graspdb_builder::mesh::io::load_mesh(&path).unwrap().mesh;
+        let mut bbox = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+        for p in &mesh.positions {
+            for k in 0..3 {
+                bbox.0[k] = bbox.0[k].min(p[k]);
+                bbox.1[k] = bbox.1[k].max(p[k]);
+            }
+        }
+        PaperMesh { object, path, bbox }
+    }
+
+    /// `graspdb COMMAND --json` on this mesh at the paper's scale and sample count, with
+    /// `args`, parsed.
+    fn run(&self, command: &str, args: &[&str]) -> Value {
+        cli::json(
+            &cli::graspdb()
+                .args([command, "--json", "--longest-side", LONGEST_SIDE])
+                .args(["--samples", &self.object.samples.to_string()])
+                .args(args)
+                .arg("--mesh")
+                .arg(&self.path)
+                .output()
+                .unwrap(),
+        )
+    }
+
+    /// The region of a point printed in a reply whose object was scaled by `scale`.
+    fn region_at(&self, point: &Value, scale: f64) -> &'static str {
+        let (lo, hi) = self.bbox;
+        let u =
+            std::array::from_fn(|k| (point[k].as_f64().unwrap() / scale - lo[k]) / (hi[k] - lo[k]));
+        (self.object.rule)(u)
+    }
+
+    /// The region where most of a grasp's contacts lie (ties go to the region listed first).
+    fn region_of(&self, grasp: &Value, scale: f64) -> &'static str {
+        let mut votes: BTreeMap<&'static str, usize> = BTreeMap::new();
+        for c in grasp["contacts"].as_array().unwrap() {
+            *votes.entry(self.region_at(&c["point"], scale)).or_default() += 1;
+        }
+        let most = votes.values().copied().max().unwrap_or(0);
+        self.object
+            .regions
+            .iter()
+            .copied()
+            .find(|r| votes.get(r).copied() == Some(most))
+            .unwrap_or("none")
+    }
+
+    /// `plan` with one preshape and contact distance. Every stable grasp is one a real hand
+    /// can hold (issue 14), by the independent checker: no two unjoined links (`pairs`)
+    /// overlap by more than 0.5 mm, no contact is farther than the contact distance.
+    fn plan(&self, preshape: &str, distance: &str, pairs: &[(String, String)]) -> Outcome {
+        let v = self.run(
+            "plan",
+            &[
+                "-k",
+                "50",
+                "--preshape",
+                preshape,
+                "--contact-distance",
+                distance,
+            ],
+        );
+        let scale = v["object_scale"].as_f64().unwrap();
+        let stable = grasp_checks::stable_grasps(&v);
+        let limit: f64 = distance.parse().unwrap();
+        let mut by_region = BTreeMap::new();
+        for g in &stable {
+            penetration::assert_no_self_overlap(g, pairs, 0.0005, 0.0005);
+            let far = penetration::farthest_contact(g);
+            assert!(
+                far <= limit + 1e-9,
+                "{} {preshape}: a contact lies {:.3} mm from the hand",
+                self.object.name,
+                far * 1e3
+            );
+            *by_region.entry(self.region_of(g, scale)).or_default() += 1;
+        }
+        Outcome {
+            placements: v["placements"].as_u64().unwrap(),
+            candidates: v["candidates"].as_u64().unwrap(),
+            grasps: v["grasps"].as_array().unwrap().len(),
+            stable: stable.len(),
+            by_region,
         }
     }
-    (lo, hi)
-}
 
-/// The region where most of a grasp's contacts lie (ties go to the region listed first).
-fn region_of(
-    grasp: &Value,
-    scale: f64,
-    bbox: ([f64; 3], [f64; 3]),
-    object: &PaperObject,
-) -> &'static str {
-    let mut votes: BTreeMap<&'static str, usize> = BTreeMap::new();
-    for c in grasp["contacts"].as_array().unwrap() {
-        let p: Vec<f64> = c["point"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|x| x.as_f64().unwrap())
-            .collect();
-        let u = std::array::from_fn(|k| (p[k] / scale - bbox.0[k]) / (bbox.1[k] - bbox.0[k]));
-        *votes.entry((object.rule)(u)).or_default() += 1;
-    }
-    let most = votes.values().copied().max().unwrap_or(0);
-    object
-        .regions
-        .iter()
-        .copied()
-        .find(|r| votes.get(r).copied() == Some(most))
-        .unwrap_or("none")
-}
-
-fn plan(mesh: &Path, object: &PaperObject, preshape: &str, contact_distance: &str) -> Outcome {
-    let out = Command::new(env!("CARGO_BIN_EXE_graspdb"))
-        .args(["plan", "--json", "-k", "50", "--longest-side", LONGEST_SIDE])
-        .args(["--samples", &object.samples.to_string()])
-        .args([
-            "--preshape",
-            preshape,
-            "--contact-distance",
-            contact_distance,
-        ])
-        .arg("--mesh")
-        .arg(mesh)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{} {preshape}: {}",
-        object.name,
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
-    let scale = v["object_scale"].as_f64().unwrap();
-    let bbox = bounding_box(mesh);
-    let stable = grasp_checks::stable_grasps(&v);
-    // Every stable grasp is one a real hand can hold (issue 14), by the independent checker:
-    // no two unjoined links overlap by more than 0.5 mm, no contact is farther than the rule.
-    let hand: graspdb_schema::HandModel = graspdb_schema::HandModel::from_toml_str(
-        &std::fs::read_to_string(crate::common::realbuild::repo_file("data/hands/sah.toml"))
-            .unwrap(),
-        "sah.toml",
-    )
-    .unwrap();
-    let pairs = penetration::checked_link_pairs(&hand);
-    let limit: f64 = contact_distance.parse().unwrap();
-    let mut by_region = BTreeMap::new();
-    for g in &stable {
-        penetration::assert_no_self_overlap(g, &pairs, 0.0005, 0.0005);
-        let far = penetration::farthest_contact(g);
-        assert!(
-            far <= limit + 1e-9,
-            "{} {preshape}: a contact lies {:.3} mm from the hand",
-            object.name,
-            far * 1e3
-        );
-        *by_region
-            .entry(region_of(g, scale, bbox, object))
-            .or_default() += 1;
-    }
-    Outcome {
-        placements: v["placements"].as_u64().unwrap(),
-        candidates: v["candidates"].as_u64().unwrap(),
-        grasps: v["grasps"].as_array().unwrap().len(),
-        stable: stable.len(),
-        by_region,
-    }
-}
-
-/// Where the placements of `graspdb match` lie (the matched object point, by the same rules),
-/// with the paper's filters (ΔS 0.3, a third kept by symmetry) or without them (ΔS 2, all
-/// kept), and each region's best rank by Ds: whether a region is proposed at all, and whether
-/// it reaches the 50 placements the final configuration tries.
-fn placements_by_region(
-    mesh: &Path,
-    object: &PaperObject,
-    preshape: &str,
-    filters: bool,
-) -> String {
-    let (tolerance, keep) = if filters {
-        ("0.3", "0.3333333333333333")
-    } else {
-        ("2", "1")
-    };
-    let out = Command::new(env!("CARGO_BIN_EXE_graspdb"))
-        .args([
+    /// Where the placements of `graspdb match` lie (the matched object point), with the
+    /// paper's filters (ΔS 0.3, a third kept by symmetry) or without them (ΔS 2, all kept),
+    /// and each region's best rank by Ds: whether a region is proposed at all, and whether it
+    /// reaches the 50 placements the final configuration tries.
+    fn placements_by_region(&self, preshape: &str, filters: bool) -> String {
+        let (tolerance, keep) = if filters {
+            ("0.3", "0.3333333333333333")
+        } else {
+            ("2", "1")
+        };
+        let v = self.run(
             "match",
-            "--json",
-            "-k",
-            "100000",
-            "--longest-side",
-            LONGEST_SIDE,
-        ])
-        .args([
-            "--samples",
-            &object.samples.to_string(),
-            "--preshape",
-            preshape,
-        ])
-        .args([
-            "--shape-index-tolerance",
-            tolerance,
-            "--symmetry-keep",
-            keep,
-        ])
-        .arg("--mesh")
-        .arg(mesh)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
-    let scale = v["object_scale"].as_f64().unwrap();
-    let bbox = bounding_box(mesh);
-    let mut count: BTreeMap<&str, (usize, u64)> = BTreeMap::new();
-    for p in v["placements"].as_array().unwrap() {
-        let x: Vec<f64> = p["position"]
-            .as_array()
-            .unwrap()
+            &[
+                "-k",
+                "100000",
+                "--preshape",
+                preshape,
+                "--shape-index-tolerance",
+                tolerance,
+                "--symmetry-keep",
+                keep,
+            ],
+        );
+        let scale = v["object_scale"].as_f64().unwrap();
+        let mut count: BTreeMap<&str, (usize, u64)> = BTreeMap::new();
+        for p in v["placements"].as_array().unwrap() {
+            let e = count
+                .entry(self.region_at(&p["position"], scale))
+                .or_insert((0, u64::MAX));
+            e.0 += 1;
+            e.1 = e.1.min(p["rank"].as_u64().unwrap() + 1);
+        }
+        self.object
+            .regions
             .iter()
-            .map(|c| c.as_f64().unwrap())
-            .collect();
-        let u = std::array::from_fn(|k| (x[k] / scale - bbox.0[k]) / (bbox.1[k] - bbox.0[k]));
-        let e = count.entry((object.rule)(u)).or_insert((0, u64::MAX));
-        e.0 += 1;
-        e.1 = e.1.min(p["rank"].as_u64().unwrap() + 1);
+            .map(|r| match count.get(r) {
+                Some((n, best)) => format!("{r} {n} (#{best})"),
+                None => format!("{r} 0"),
+            })
+            .collect::<Vec<_>>()
+            .join(", ")
     }
-    object
-        .regions
-        .iter()
-        .map(|r| match count.get(r) {
-            Some((n, best)) => format!("{r} {n} (#{best})"),
-            None => format!("{r} 0"),
-        })
-        .collect::<Vec<_>>()
-        .join(", ")
 }
 
+/// "REGION COUNT, ..." in the object's region order, or "—".
 fn regions_text(object: &PaperObject, o: &Outcome) -> String {
     let parts: Vec<String> = object
         .regions
@@ -294,89 +268,20 @@ fn regions_text(object: &PaperObject, o: &Outcome) -> String {
     }
 }
 
-/// (object, preshape, contact distance) → (stable grasps, stable grasps per region), as
-/// BENCHMARKS.md reports them.
-type Expected = (
-    &'static str,
-    &'static str,
-    &'static str,
-    usize,
-    &'static [(&'static str, usize)],
-);
-
-const EXPECTED: &[Expected] = &[
-    ("mug", "paper_closed", "0.001", 3, &[("handle", 3)]),
-    ("mug", "paper_closed", "0.006", 5, &[("handle", 5)]),
-    (
-        "mug",
-        "paper_open",
-        "0.001",
-        6,
-        &[("handle", 1), ("body", 5)],
-    ),
-    (
-        "mug",
-        "paper_open",
-        "0.006",
-        8,
-        &[("handle", 1), ("body", 7)],
-    ),
-    (
-        "elephant",
-        "paper_closed",
-        "0.001",
-        3,
-        &[("ears", 2), ("body", 1)],
-    ),
-    (
-        "elephant",
-        "paper_closed",
-        "0.006",
-        8,
-        &[("ears", 4), ("trunk", 1), ("body", 3)],
-    ),
-    (
-        "elephant",
-        "paper_open",
-        "0.001",
-        7,
-        &[("trunk", 2), ("body", 5)],
-    ),
-    (
-        "elephant",
-        "paper_open",
-        "0.006",
-        8,
-        &[("ears", 1), ("trunk", 2), ("body", 5)],
-    ),
-    (
-        "horse",
-        "paper_closed",
-        "0.001",
-        6,
-        &[("legs", 1), ("body", 5)],
-    ),
-    (
-        "horse",
-        "paper_closed",
-        "0.006",
-        7,
-        &[("body", 6), ("head", 1)],
-    ),
-    (
-        "horse",
-        "paper_open",
-        "0.001",
-        3,
-        &[("body", 2), ("head", 1)],
-    ),
-    (
-        "horse",
-        "paper_open",
-        "0.006",
-        3,
-        &[("body", 2), ("head", 1)],
-    ),
+/// The cells as BENCHMARKS.md reports them.
+const EXPECTED: &[&str] = &[
+    "mug paper_closed 1 mm: 3 stable; handle 3",
+    "mug paper_closed 6 mm: 5 stable; handle 5",
+    "mug paper_open 1 mm: 6 stable; handle 1, body 5",
+    "mug paper_open 6 mm: 8 stable; handle 1, body 7",
+    "elephant paper_closed 1 mm: 3 stable; ears 2, body 1",
+    "elephant paper_closed 6 mm: 8 stable; ears 4, trunk 1, body 3",
+    "elephant paper_open 1 mm: 7 stable; trunk 2, body 5",
+    "elephant paper_open 6 mm: 8 stable; ears 1, trunk 2, body 5",
+    "horse paper_closed 1 mm: 6 stable; legs 1, body 5",
+    "horse paper_closed 6 mm: 7 stable; body 6, head 1",
+    "horse paper_open 1 mm: 3 stable; body 2, head 1",
+    "horse paper_open 6 mm: 3 stable; body 2, head 1",
 ];
 
 #[test]
@@ -385,12 +290,18 @@ fn paper_section_vi_stable_grasps_by_region_are_the_ones_benchmarks_md_reports()
         return;
     };
     let print = std::env::var_os("GRASPDB_SECTION_VI_TABLE").is_some();
+    let hand = graspdb_schema::HandModel::from_toml_str(
+        &std::fs::read_to_string(realbuild::repo_file("data/hands/sah.toml")).unwrap(),
+        "sah.toml",
+    )
+    .unwrap();
+    let pairs = penetration::checked_link_pairs(&hand);
+    let meshes: Vec<PaperMesh> = OBJECTS.iter().map(|o| PaperMesh::new(&dir, o)).collect();
     let mut cells = Vec::new();
-    for object in OBJECTS {
-        let mesh = dir.join("meshes").join(object.file);
+    for mesh in &meshes {
         for preshape in ["paper_closed", "paper_open"] {
             for distance in ["0.001", "0.006"] {
-                cells.push((object, preshape, distance, mesh.clone()));
+                cells.push((mesh, preshape, distance));
             }
         }
     }
@@ -399,10 +310,11 @@ fn paper_section_vi_stable_grasps_by_region_are_the_ones_benchmarks_md_reports()
         let handles: Vec<_> = cells
             .chunks(cells.len().div_ceil(2))
             .map(|chunk| {
+                let pairs = &pairs;
                 s.spawn(move || {
                     chunk
                         .iter()
-                        .map(|(o, p, d, m)| plan(m, o, p, d))
+                        .map(|(m, p, d)| m.plan(p, d, pairs))
                         .collect::<Vec<_>>()
                 })
             })
@@ -412,52 +324,38 @@ fn paper_section_vi_stable_grasps_by_region_are_the_ones_benchmarks_md_reports()
             .flat_map(|h| h.join().unwrap())
             .collect()
     });
-    let mut failures = Vec::new();
-    for ((object, preshape, distance, _), o) in cells.iter().zip(&outcomes) {
+    let mut got = Vec::new();
+    for ((mesh, preshape, distance), o) in cells.iter().zip(&outcomes) {
         let mm = (distance.parse::<f64>().unwrap() * 1e3).round();
         if print {
             println!(
                 "| {} | {preshape} | {mm} mm | {} | {} | {} | {} | {} |",
-                object.name,
+                mesh.object.name,
                 o.placements,
                 o.candidates,
                 o.grasps,
                 o.stable,
-                regions_text(object, o)
+                regions_text(mesh.object, o)
             );
         }
-        let want = EXPECTED
-            .iter()
-            .find(|e| e.0 == object.name && e.1 == *preshape && e.2 == *distance);
-        let got: Vec<(&str, usize)> = o.by_region.iter().map(|(r, n)| (*r, *n)).collect();
-        match want {
-            Some(&(_, _, _, stable, regions)) => {
-                let mut regions = regions.to_vec();
-                regions.sort();
-                if stable != o.stable || regions != got {
-                    failures.push(format!(
-                        "{} {preshape} {mm} mm: {} stable {got:?}, expected {stable} {regions:?}",
-                        object.name, o.stable
-                    ));
-                }
-            }
-            None => failures.push(format!(
-                "{} {preshape} {mm} mm: no expectation",
-                object.name
-            )),
-        }
+        got.push(format!(
+            "{} {preshape} {mm} mm: {} stable; {}",
+            mesh.object.name,
+            o.stable,
+            regions_text(mesh.object, o)
+        ));
     }
     if print {
-        for (object, preshape, distance, mesh) in &cells {
-            if *distance == "0.001" {
+        for mesh in &meshes {
+            for preshape in ["paper_closed", "paper_open"] {
                 println!(
                     "| {} | {preshape} | {} | {} |",
-                    object.name,
-                    placements_by_region(mesh, object, preshape, true),
-                    placements_by_region(mesh, object, preshape, false)
+                    mesh.object.name,
+                    mesh.placements_by_region(preshape, true),
+                    mesh.placements_by_region(preshape, false)
                 );
             }
         }
     }
-    assert!(failures.is_empty(), "{}", failures.join("\n"));
+    assert_eq!(got, EXPECTED, "the §VI cells differ from BENCHMARKS.md");
 }

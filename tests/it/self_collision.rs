@@ -5,13 +5,12 @@
 //! contact distance are measured by tests/common/penetration.rs, which samples the
 //! inside-outside function itself and shares no code with the builder's collision model.
 
-use crate::common::grasp_checks;
 use crate::common::penetration;
+use crate::common::{cli, grasp_checks};
 
 use graspdb_builder::hand::kinematics::HandKinematics;
 use graspdb_schema::HandModel;
 use std::path::PathBuf;
-use std::process::Command;
 
 fn hands_dir() -> PathBuf {
     PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/data/hands"))
@@ -142,22 +141,17 @@ fn stable_grasps_on_every_shared_mesh_neither_self_penetrate_nor_touch_from_afar
     let mut stable_total = 0;
     for mesh in &meshes {
         for preshape in ["paper_closed", "paper_open", "cylindrical", "wide_open"] {
-            let out = Command::new(env!("CARGO_BIN_EXE_graspdb"))
-                .args(["plan", "--json", "-k", "50", "--samples", "120"])
-                .args(["--candidates", "10", "--palm-samples", "150"])
-                .args(["--longest-side", "0.3", "--preshape", preshape, "--hand"])
-                .arg(&sah)
-                .arg("--mesh")
-                .arg(mesh)
-                .output()
-                .unwrap();
-            assert!(
-                out.status.success(),
-                "{}: {}",
-                mesh.display(),
-                String::from_utf8_lossy(&out.stderr)
+            let v = cli::json(
+                &cli::graspdb()
+                    .args(["plan", "--json", "-k", "50", "--samples", "120"])
+                    .args(["--candidates", "10", "--palm-samples", "150"])
+                    .args(["--longest-side", "0.3", "--preshape", preshape, "--hand"])
+                    .arg(&sah)
+                    .arg("--mesh")
+                    .arg(mesh)
+                    .output()
+                    .unwrap(),
             );
-            let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
             for g in grasp_checks::stable_grasps(&v) {
                 penetration::assert_no_self_overlap(g, &pairs, 0.0005, 0.0005);
                 let far = penetration::farthest_contact(g);

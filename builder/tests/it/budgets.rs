@@ -13,9 +13,8 @@ use graspdb_builder::hand::signed_distance::signed_distance_grid;
 use graspdb_builder::hand::{check_hand_mesh, hand_mesh, hand_mesh_within, HandError};
 use graspdb_builder::hand::{HandKinematics, DEFAULT_SPACING};
 use graspdb_builder::mesh::io::{load_mesh_bytes_within, MeshError, MeshFormat};
-use graspdb_builder::mesh::SurfaceMesh;
+use graspdb_fixtures::analytic_meshes::cube;
 use graspdb_schema::HandModel;
-use nalgebra::Point3;
 
 /// Peak resident set of this process so far (bytes), from /proc (0 where there is none).
 fn peak_rss() -> u64 {
@@ -36,36 +35,6 @@ fn sah() -> HandKinematics {
     let path = format!("{}/../data/hands/sah.toml", env!("CARGO_MANIFEST_DIR"));
     let text = std::fs::read_to_string(&path).unwrap();
     HandKinematics::new(&HandModel::from_toml_str(&text, &path).unwrap()).unwrap()
-}
-
-/// A closed axis-aligned cube [0, s]³ of 12 triangles, outward.
-fn cube(s: f64) -> SurfaceMesh {
-    let p = |x: f64, y: f64, z: f64| Point3::new(x * s, y * s, z * s);
-    let positions = vec![
-        p(0., 0., 0.),
-        p(1., 0., 0.),
-        p(1., 1., 0.),
-        p(0., 1., 0.),
-        p(0., 0., 1.),
-        p(1., 0., 1.),
-        p(1., 1., 1.),
-        p(0., 1., 1.),
-    ];
-    let triangles = vec![
-        [0, 2, 1],
-        [0, 3, 2],
-        [4, 5, 6],
-        [4, 6, 7],
-        [0, 1, 5],
-        [0, 5, 4],
-        [1, 2, 6],
-        [1, 6, 5],
-        [2, 3, 7],
-        [2, 7, 6],
-        [3, 0, 4],
-        [3, 4, 7],
-    ];
-    SurfaceMesh::new(positions, triangles)
 }
 
 /// The surface points of a unit cube at spacing 1/8, counted by hand: 8 vertices; 12 cube

@@ -6,6 +6,7 @@ mod adjustment_toy_hand;
 mod adjustment_two_joint_finger;
 mod budgets;
 mod collision_cell_pruning;
+mod collision_object;
 mod descriptor_invariance;
 mod descriptor_shape;
 mod descriptor_shared_meshes;
