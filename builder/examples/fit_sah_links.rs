@@ -20,27 +20,27 @@ use nalgebra::Point3;
 /// Most bodies per link mesh.
 const MAX_BODIES: usize = 3;
 
-/// (mesh stem, link, unused).
-const LINKS: &[(&str, &str, bool)] = &[
-    ("palm", "palm", false),
-    ("palmBase", "palm", true),
-    ("thumbBase", "thumb_metacarpal", false),
-    ("thumbFingerBase", "thumb_base", false),
-    ("thumbFingerPhaProx", "thumb_proximal", true),
-    ("thumbFingerPhaMid", "thumb_middle", true),
-    ("thumbFingerPhaDist", "thumb_distal", true),
-    ("foreFingerBase", "fore_base", false),
-    ("foreFingerPhaProx", "fore_proximal", true),
-    ("foreFingerPhaMid", "fore_middle", true),
-    ("foreFingerPhaDist", "fore_distal", true),
-    ("middleFingerBase", "middle_base", false),
-    ("middleFingerPhaProx", "middle_proximal", true),
-    ("middleFingerPhaMid", "middle_middle", true),
-    ("middleFingerPhaDist", "middle_distal", true),
-    ("ringFingerBase", "ring_base", false),
-    ("ringFingerPhaProx", "ring_proximal", true),
-    ("ringFingerPhaMid", "ring_middle", true),
-    ("ringFingerPhaDist", "ring_distal", true),
+/// (mesh stem, link it belongs to).
+const LINKS: &[(&str, &str)] = &[
+    ("palm", "palm"),
+    ("palmBase", "palm"),
+    ("thumbBase", "thumb_metacarpal"),
+    ("thumbFingerBase", "thumb_base"),
+    ("thumbFingerPhaProx", "thumb_proximal"),
+    ("thumbFingerPhaMid", "thumb_middle"),
+    ("thumbFingerPhaDist", "thumb_distal"),
+    ("foreFingerBase", "fore_base"),
+    ("foreFingerPhaProx", "fore_proximal"),
+    ("foreFingerPhaMid", "fore_middle"),
+    ("foreFingerPhaDist", "fore_distal"),
+    ("middleFingerBase", "middle_base"),
+    ("middleFingerPhaProx", "middle_proximal"),
+    ("middleFingerPhaMid", "middle_middle"),
+    ("middleFingerPhaDist", "middle_distal"),
+    ("ringFingerBase", "ring_base"),
+    ("ringFingerPhaProx", "ring_proximal"),
+    ("ringFingerPhaMid", "ring_middle"),
+    ("ringFingerPhaDist", "ring_distal"),
 ];
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -58,7 +58,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         ..FitOptions::default()
     };
     let mut last_link = "";
-    for &(stem, link, _) in LINKS {
+    for &(stem, link) in LINKS {
         let li = kin.link_index(link).ok_or(format!("no link {link}"))?;
         let file = dir.join(format!("SAHandRight_{stem}.off"));
         let mesh = graspdb_builder::mesh::io::load_mesh(&file)?.mesh;
