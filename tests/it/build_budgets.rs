@@ -1,22 +1,50 @@
 //! One bad object costs only itself, within bounded memory; a bad hand costs the build before
 //! anything is published (real binary, real stages).
 
+use crate::common::cli::plan;
 use crate::common::realbuild;
 use realbuild::*;
+use std::process::Output;
 
-/// Largest resident set (bytes) of any child this process has waited for.
-fn children_peak_rss() -> u64 {
+/// Asserts that the largest resident set of any child this process has waited for stayed
+/// under 2 GiB.
+fn assert_children_peak_rss_under_2_gib() {
     // SAFETY: getrusage only writes into the struct we pass.
     let mut u: libc::rusage = unsafe { std::mem::zeroed() };
     unsafe { libc::getrusage(libc::RUSAGE_CHILDREN, &mut u) };
-    u.ru_maxrss as u64 * 1024
+    let rss = u.ru_maxrss as u64 * 1024;
+    assert!(rss < 2 << 30, "peak RSS {rss} bytes");
 }
 
-/// A closed cube of side `side` (file units), outward-facing, as OBJ.
-fn cube_obj(side: f64) -> String {
-    let mut s = String::from("# a 100 mm cube written in millimetres\n");
-    for z in [0.0, side] {
-        for (x, y) in [(0.0, 0.0), (side, 0.0), (side, side), (0.0, side)] {
+/// Asserts that `out` exited with `code` and that its stderr names every one of `parts`;
+/// returns the stderr.
+fn assert_exit_naming(out: &Output, code: i32, parts: &[&str]) -> String {
+    let e = stderr(out);
+    assert_eq!(out.status.code(), Some(code), "{e}");
+    for part in parts {
+        assert!(e.contains(part), "{part:?} in {e}");
+    }
+    e
+}
+
+/// Asserts that a batch build `out` failed in part (exit 3) with exactly one `failed:` line,
+/// and that the line names every one of `parts`.
+fn assert_one_failure_naming(out: &Output, parts: &[&str]) {
+    let e = assert_exit_naming(out, 3, &[]);
+    let failed: Vec<&str> = e.lines().filter(|l| l.starts_with("failed:")).collect();
+    assert_eq!(failed.len(), 1, "{e}");
+    for part in parts {
+        assert!(failed[0].contains(part), "{part:?} in {e}");
+    }
+}
+
+/// Appends to `s`, as OBJ, the closed outward-facing box with its lowest corner at `origin` and
+/// edges `size`, whose first vertex is OBJ vertex number `first` (1-based).
+fn push_box_obj(s: &mut String, origin: [f64; 3], size: [f64; 3], first: usize) {
+    let [x0, y0, z0] = origin;
+    let [w, d, h] = size;
+    for z in [z0, z0 + h] {
+        for (x, y) in [(x0, y0), (x0 + w, y0), (x0 + w, y0 + d), (x0, y0 + d)] {
             s.push_str(&format!("v {x} {y} {z}\n"));
         }
     }
@@ -34,8 +62,15 @@ fn cube_obj(side: f64) -> String {
         [4, 1, 5],
         [4, 5, 8],
     ] {
-        s.push_str(&format!("f {} {} {}\n", f[0], f[1], f[2]));
+        let [a, b, c] = f.map(|i| i + first - 1);
+        s.push_str(&format!("f {a} {b} {c}\n"));
     }
+}
+
+/// A closed cube of side `side` (file units), outward-facing, as OBJ.
+fn cube_obj(side: f64) -> String {
+    let mut s = String::from("# a 100 mm cube written in millimetres\n");
+    push_box_obj(&mut s, [0.0; 3], [side; 3], 1);
     s
 }
 
@@ -49,20 +84,13 @@ fn millimetre_cube_fails_alone_naming_it_and_suggesting_unit_mm() {
     write_demo_objects(&objects, None);
     std::fs::write(objects.join("cube_mm.obj"), cube_obj(100.0)).unwrap();
     let store = t.path().join("store");
-    let out = build(&store, &objects, &[]);
-    let e = stderr(&out);
-    assert_eq!(out.status.code(), Some(3), "{e}");
-    let failed: Vec<&str> = e.lines().filter(|l| l.starts_with("failed:")).collect();
-    assert_eq!(failed.len(), 1, "{e}");
-    assert!(failed[0].contains("cube_mm.obj"), "{e}");
-    assert!(failed[0].contains("--unit mm"), "{e}");
+    assert_one_failure_naming(&build(&store, &objects, &[]), &["cube_mm.obj", "--unit mm"]);
     let list = list_json(&store);
     assert_eq!(
         object_names(&list),
         vec!["demo_bottle", "demo_box", "demo_mug"]
     );
-    let rss = children_peak_rss();
-    assert!(rss < 2 << 30, "peak RSS {rss} bytes");
+    assert_children_peak_rss_under_2_gib();
 
     let mm = t.path().join("mm");
     std::fs::create_dir_all(&mm).unwrap();
@@ -133,10 +161,7 @@ fn fifo_oversized_input_and_long_name_are_refused_alone() {
 #[test]
 fn unmeshable_hand_fails_the_build_and_leaves_the_store_as_it_was() {
     let t = tempfile::tempdir().unwrap();
-    let objects = t.path().join("objects");
-    write_demo_objects(&objects, None);
-    let store = t.path().join("store");
-    assert!(build(&store, &objects, &[]).status.success());
+    let (objects, store) = built_demo_store(t.path());
     let before = snapshot(&store);
     let sah = std::fs::read_to_string(repo_file("data/hands/sah.toml")).unwrap();
     let mut bodiless = String::new();
@@ -155,15 +180,7 @@ fn unmeshable_hand_fails_the_build_and_leaves_the_store_as_it_was() {
     }
     let hand = t.path().join("bodiless.toml");
     std::fs::write(&hand, bodiless).unwrap();
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_graspdb"))
-        .arg("build")
-        .arg("--store")
-        .arg(&store)
-        .arg("--objects")
-        .arg(&objects)
-        .arg("--hand")
-        .arg(&hand)
-        .args(["--preshape", PRESHAPE, "--samples", SAMPLES])
+    let out = build_command_with_hand(&store, &objects, &hand, &[])
         .output()
         .unwrap();
     assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
@@ -182,29 +199,29 @@ fn unmeshable_hand_fails_the_build_and_leaves_the_store_as_it_was() {
 fn zero_samples_and_zero_timeout_are_refused_as_flags() {
     let t = tempfile::tempdir().unwrap();
     let s = t.path().join("s");
-    let out = run(&[
+    let s = s.to_str().unwrap();
+    let build = [
         "build",
         "--store",
-        s.to_str().unwrap(),
+        s,
         "--objects",
         "x.obj",
         "--samples",
         "0",
-    ]);
-    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
-    assert!(stderr(&out).contains("--samples"), "{}", stderr(&out));
-    let out = run(&[
+    ];
+    let query = [
         "query",
         "--store",
-        s.to_str().unwrap(),
+        s,
         "--object",
         "x",
         "--via-service",
         "--timeout-ms",
         "0",
-    ]);
-    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
-    assert!(stderr(&out).contains("--timeout-ms"), "{}", stderr(&out));
+    ];
+    for (args, flag) in [(&build[..], "--samples"), (&query[..], "--timeout-ms")] {
+        assert_exit_naming(&run(args), 2, &[flag]);
+    }
 }
 
 /// The demo box with two separate 4.4 m × 4.4 m × 1 cm slabs beside it, as OBJ: under the
@@ -216,28 +233,7 @@ fn box_and_slab_obj() -> String {
     s.push('\n');
     let (x0, w, t) = (0.2, 4.4, 0.01);
     for z0 in [0.0, 0.5] {
-        for z in [z0, z0 + t] {
-            for (x, y) in [(x0, 0.0), (x0 + w, 0.0), (x0 + w, w), (x0, w)] {
-                s.push_str(&format!("v {x} {y} {z}\n"));
-            }
-        }
-        for f in [
-            [1, 3, 2],
-            [1, 4, 3],
-            [5, 6, 7],
-            [5, 7, 8],
-            [1, 2, 6],
-            [1, 6, 5],
-            [2, 3, 7],
-            [2, 7, 6],
-            [3, 4, 8],
-            [3, 8, 7],
-            [4, 1, 5],
-            [4, 5, 8],
-        ] {
-            let [a, b, c] = f.map(|i| i + first - 1);
-            s.push_str(&format!("f {a} {b} {c}\n"));
-        }
+        push_box_obj(&mut s, [x0, 0.0, z0], [w, w, t], first);
         first += 8;
     }
     s
@@ -253,27 +249,22 @@ fn object_over_the_surface_point_budget_fails_alone_in_a_batch() {
     write_demo_objects(&objects, None);
     std::fs::write(objects.join("slab.obj"), box_and_slab_obj()).unwrap();
     let store = t.path().join("store");
-    let out = build(&store, &objects, &[]);
-    let e = stderr(&out);
-    assert_eq!(out.status.code(), Some(3), "{e}");
-    let failed: Vec<&str> = e.lines().filter(|l| l.starts_with("failed:")).collect();
-    assert_eq!(failed.len(), 1, "{e}");
-    for part in [
-        "slab.obj",
-        "over the memory budget",
-        "surface points",
-        "2048 MiB",
-        "--longest-side",
-        "--unit mm",
-    ] {
-        assert!(failed[0].contains(part), "{part:?} in {e}");
-    }
+    assert_one_failure_naming(
+        &build(&store, &objects, &[]),
+        &[
+            "slab.obj",
+            "over the memory budget",
+            "surface points",
+            "2048 MiB",
+            "--longest-side",
+            "--unit mm",
+        ],
+    );
     assert_eq!(
         object_names(&list_json(&store)),
         vec!["demo_bottle", "demo_box", "demo_mug"]
     );
-    let rss = children_peak_rss();
-    assert!(rss < 2 << 30, "peak RSS {rss} bytes");
+    assert_children_peak_rss_under_2_gib();
 }
 
 /// A hand whose mesh is over the budget fails the build (exit 1) before anything is computed
@@ -282,23 +273,19 @@ fn object_over_the_surface_point_budget_fails_alone_in_a_batch() {
 #[test]
 fn hand_over_the_mesh_budget_fails_the_build_and_leaves_the_store() {
     let t = tempfile::tempdir().unwrap();
-    let objects = t.path().join("objects");
-    write_demo_objects(&objects, None);
-    let store = t.path().join("store");
-    assert!(build(&store, &objects, &[]).status.success());
+    let (objects, store) = built_demo_store(t.path());
     let before = snapshot(&store);
-    let out = build(&store, &objects, &["--max-memory-mib", "256"]);
-    let e = stderr(&out);
-    assert_eq!(out.status.code(), Some(1), "{e}");
-    for part in [
-        "sah",
-        "over the memory budget",
-        "hand mesh",
-        "hand_mesh.grid_spacing",
-        "nothing was published",
-    ] {
-        assert!(e.contains(part), "{part:?} in {e}");
-    }
+    assert_exit_naming(
+        &build(&store, &objects, &["--max-memory-mib", "256"]),
+        1,
+        &[
+            "sah",
+            "over the memory budget",
+            "hand mesh",
+            "hand_mesh.grid_spacing",
+            "nothing was published",
+        ],
+    );
     assert_eq!(snapshot(&store), before);
 }
 
@@ -312,67 +299,46 @@ fn plan_and_inspect_over_budget_exit_1_naming_the_file() {
     write_demo_objects(&objects, None);
     let mesh = objects.join("demo_box.obj");
     let mesh = mesh.to_str().unwrap();
-    let out = run(&[
-        "plan",
-        "--mesh",
-        mesh,
-        "--hand",
-        "sah",
-        "--preshape",
-        PRESHAPE,
-        "--samples",
-        SAMPLES,
-        "--contacts-per-link",
-        "100000",
-        "--cone-edges",
-        "1024",
-    ]);
-    let e = stderr(&out);
-    assert_eq!(out.status.code(), Some(1), "{e}");
-    for part in [
-        "demo_box.obj",
-        "wrench hull",
-        "fewer contacts",
-        "--cone-edges",
-    ] {
-        assert!(e.contains(part), "{part:?} in {e}");
+    let quick = ["--samples", SAMPLES];
+    let hull = [
+        &quick[..],
+        &["--contacts-per-link", "100000", "--cone-edges", "1024"],
+    ]
+    .concat();
+    let palm = [&quick[..], &["--palm-samples", "4000000000"]].concat();
+    let cases: [(Output, &[&str]); 3] = [
+        (
+            plan(mesh, "sah", PRESHAPE, &hull),
+            &[
+                "demo_box.obj",
+                "wrench hull",
+                "fewer contacts",
+                "--cone-edges",
+            ],
+        ),
+        (
+            plan(mesh, "sah", PRESHAPE, &palm),
+            &["demo_box.obj", "palm neighbourhood", "fewer --palm-samples"],
+        ),
+        (
+            run(&[
+                "inspect",
+                "--mesh",
+                mesh,
+                "--vertex",
+                "0",
+                "--max-memory-mib",
+                "1",
+            ]),
+            &[
+                "demo_box.obj",
+                "over the memory budget",
+                "simplify the mesh",
+            ],
+        ),
+    ];
+    for (out, parts) in &cases {
+        assert_exit_naming(out, 1, parts);
     }
-    let out = run(&[
-        "plan",
-        "--mesh",
-        mesh,
-        "--hand",
-        "sah",
-        "--preshape",
-        PRESHAPE,
-        "--samples",
-        SAMPLES,
-        "--palm-samples",
-        "4000000000",
-    ]);
-    let e = stderr(&out);
-    assert_eq!(out.status.code(), Some(1), "{e}");
-    for part in ["demo_box.obj", "palm neighbourhood", "fewer --palm-samples"] {
-        assert!(e.contains(part), "{part:?} in {e}");
-    }
-    let out = run(&[
-        "inspect",
-        "--mesh",
-        mesh,
-        "--vertex",
-        "0",
-        "--max-memory-mib",
-        "1",
-    ]);
-    let e = stderr(&out);
-    assert_eq!(out.status.code(), Some(1), "{e}");
-    for part in [
-        "demo_box.obj",
-        "over the memory budget",
-        "simplify the mesh",
-    ] {
-        assert!(e.contains(part), "{part:?} in {e}");
-    }
-    let rss = children_peak_rss();
-    assert!(rss < 2 << 30, "peak RSS {rss} bytes");
+    assert_children_peak_rss_under_2_gib();
 }

@@ -110,10 +110,7 @@ fn no_change_rebuild_summary_says_units_skipped_not_0() {
 #[test]
 fn flipped_byte_in_built_store_is_detected_reported_and_rebuilt() {
     let t = tempfile::tempdir().unwrap();
-    let objects = t.path().join("objects");
-    write_demo_objects(&objects, None);
-    let store = t.path().join("store");
-    assert!(build(&store, &objects, &[]).status.success());
+    let (objects, store) = built_demo_store(t.path());
     let before = query_content(&store, "demo_bottle");
     let g = graspdb_store::Store::current_generation_id(&store)
         .unwrap()

@@ -4,7 +4,7 @@
 //! every command that prints to stdout exits quietly (status 0, no panic) when its reader is
 //! gone (`graspdb query ... --json | head -c 100`).
 
-use crate::common::cli::{graspdb, json, ok, run, stderr, stdout};
+use crate::common::cli::{graspdb, json, ok, plan, run, stderr, stdout};
 use graspdb_schema::store_records::GraspSet;
 use graspdb_schema::{Grasp, Pose, StoredMesh};
 use graspdb_store::StoreWriter;
@@ -115,14 +115,19 @@ fn every_command_help_shows_the_grammar() {
     assert!(help.contains("--top"), "{help}");
 }
 
+/// `graspdb query --store STORE --object cube --json EXTRA…`, parsed.
+fn cube_query_json(store: &str, extra: &[&str]) -> serde_json::Value {
+    let base = ["query", "--store", store, "--object", "cube", "--json"];
+    json(&run(&[&base[..], extra].concat()))
+}
+
 #[test]
 fn k_and_top_agree_and_rank_is_the_index_order() {
     let dir = tempfile::tempdir().unwrap();
     write_store(dir.path());
     let store = dir.path().to_str().unwrap();
-    let base = ["query", "--store", store, "--object", "cube", "--json"];
-    let k = json(&run(&[&base[..], &["-k", "3"]].concat()));
-    let top = json(&run(&[&base[..], &["--top", "3"]].concat()));
+    let k = cube_query_json(store, &["-k", "3"]);
+    let top = cube_query_json(store, &["--top", "3"]);
     assert_eq!(k, top);
     // Stable first, ε descending, Ds ascending: (0.05, 0.3), (0.05, 0.9), (0.02, 0.5).
     let got: Vec<(f64, f64)> = k["grasps"]
@@ -144,12 +149,9 @@ fn old_max_angle_spelling_is_an_alias_of_max_angle_deg() {
     let dir = tempfile::tempdir().unwrap();
     write_store(dir.path());
     let store = dir.path().to_str().unwrap();
-    let base = ["query", "--store", store, "--object", "cube", "--json"];
     let cone = ["--approach", "0,0,-1"];
-    let a = json(&run(&[&base[..], &cone, &["--max-angle", "120"]].concat()));
-    let b = json(&run(
-        &[&base[..], &cone, &["--max-angle-deg", "120"]].concat()
-    ));
+    let a = cube_query_json(store, &[&cone[..], &["--max-angle", "120"]].concat());
+    let b = cube_query_json(store, &[&cone[..], &["--max-angle-deg", "120"]].concat());
     assert_eq!(a, b);
 }
 
@@ -172,27 +174,11 @@ fn refused_names_list_the_valid_ones() {
     // Without a store: the hand's preshapes, and the known hands.
     let mesh = repo("data/objects/demo_box.obj");
     let mesh = mesh.to_str().unwrap();
-    let o = run(&[
-        "plan",
-        "--mesh",
-        mesh,
-        "--hand",
-        "sah",
-        "--preshape",
-        "fist_xyz",
-    ]);
+    let o = plan(mesh, "sah", "fist_xyz", &[]);
     assert!(!o.status.success());
     let e = stderr(&o);
     assert!(e.contains("fist_xyz") && e.contains("cylindrical"), "{e}");
-    let o = run(&[
-        "plan",
-        "--mesh",
-        mesh,
-        "--hand",
-        "no_such_hand",
-        "--preshape",
-        "x",
-    ]);
+    let o = plan(mesh, "no_such_hand", "x", &[]);
     let e = stderr(&o);
     assert!(e.contains("no_such_hand") && e.contains("sah"), "{e}");
 }
@@ -266,6 +252,13 @@ fn closed_stdout_is_a_quiet_exit_for_every_command() {
     let merged = dir.path().join("merged");
     let ply = dir.path().join("hand.ply");
     let quick = ["--samples", "40"];
+    let import = [
+        "hand-import",
+        "--urdf",
+        urdf.to_str().unwrap(),
+        "--out",
+        imported.to_str().unwrap(),
+    ];
     let commands: Vec<Vec<&str>> = vec![
         vec!["list", "--store", store],
         vec!["list", "--store", store, "--json"],
@@ -329,21 +322,8 @@ fn closed_stdout_is_a_quiet_exit_for_every_command() {
             merged.to_str().unwrap(),
             built.to_str().unwrap(),
         ],
-        vec![
-            "hand-import",
-            "--urdf",
-            urdf.to_str().unwrap(),
-            "--out",
-            imported.to_str().unwrap(),
-        ],
-        vec![
-            "hand-import",
-            "--urdf",
-            urdf.to_str().unwrap(),
-            "--out",
-            imported.to_str().unwrap(),
-            "--json",
-        ],
+        import.to_vec(),
+        [&import[..], &["--json"]].concat(),
     ];
     for args in &commands {
         let o = run_with_closed_stdout(args, dir.path());

@@ -3,7 +3,7 @@
 //! surface; the PLY of the same selection carries the same parts (by colour); a broken mesh
 //! file fails with a message naming it.
 
-use crate::common::cli::{graspdb, write_off};
+use crate::common::cli::{glb_node_names, graspdb, write_off};
 use graspdb_fixtures::analytic_meshes::fan_capped_cylinder;
 use std::path::{Path, PathBuf};
 
@@ -70,11 +70,7 @@ fn export_mesh_runs_the_pipeline_and_writes_object_hands_and_contacts() {
     assert!(grasps >= 1, "the SAH grasps a 6 cm can: {err}");
     let shown = grasps.min(3);
 
-    let gltf = gltf::Gltf::from_slice(&std::fs::read(&glb).unwrap()).unwrap();
-    let names: Vec<String> = gltf
-        .nodes()
-        .map(|n| n.name().unwrap().to_string())
-        .collect();
+    let names = glb_node_names(&glb);
     assert!(names.contains(&"can".to_string()), "{names:?}");
     assert!(names.contains(&"object_frame".to_string()), "{names:?}");
     let hands: Vec<&String> = names.iter().filter(|n| n.ends_with("/hand")).collect();
@@ -84,6 +80,7 @@ fn export_mesh_runs_the_pipeline_and_writes_object_hands_and_contacts() {
         assert!(names.contains(&format!("rank_{r}/contact_0")), "{names:?}");
         assert!(names.contains(&format!("rank_{r}/normal_0")), "{names:?}");
     }
+    let gltf = gltf::Gltf::from_slice(&std::fs::read(&glb).unwrap()).unwrap();
     let mut part_vertices: Vec<(String, usize)> = Vec::new();
     for node in gltf.nodes() {
         let name = node.name().unwrap().to_string();

@@ -1,7 +1,7 @@
 //! `graspdb render` and `graspdb export` end to end: a known scene checked against the
 //! camera model, re-read exports, and clear errors for bad options.
 
-use crate::common::cli::{graspdb, ok, write_off};
+use crate::common::cli::{glb_node_names, graspdb, ok, write_off};
 use crate::common::test_records;
 use graspdb_fixtures::analytic_meshes::fan_capped_cylinder;
 
@@ -12,6 +12,20 @@ use graspdb_schema::*;
 use std::collections::BTreeMap;
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
+
+/// Runs `graspdb ARGS FLAG INPUT --out OUT` (FLAG `--mesh` or `--store`) and asserts that it
+/// succeeded; returns what it printed on stderr.
+fn written(args: &[&str], flag: &str, input: &Path, out: &Path) -> String {
+    let o = graspdb()
+        .args(args)
+        .arg(flag)
+        .arg(input)
+        .arg("--out")
+        .arg(out)
+        .output()
+        .unwrap();
+    String::from_utf8_lossy(&ok(&o).stderr).into_owned()
+}
 
 /// A UV sphere of radius `r` at `c` as an OFF file. With 64 segments and 48 rings its
 /// bounding box is exactly the sphere's (vertices at the poles, the equator and ±x, ±y).
@@ -43,22 +57,20 @@ fn rendered_sphere_lands_where_the_camera_model_puts_it() {
     let dir = tempfile::tempdir().unwrap();
     let mesh = sphere_off(dir.path(), 0.05, [0.3, -0.2, 0.1]);
     let png = dir.path().join("ball.png");
-    let out = graspdb()
-        .args([
-            "render",
-            "--view",
-            "front",
-            "--orthographic",
-            "--size",
-            "300x200",
-        ])
-        .args(["--supersample", "1", "--mesh-only", "--mesh"])
-        .arg(&mesh)
-        .arg("--out")
-        .arg(&png)
-        .output()
-        .unwrap();
-    ok(&out);
+    let args = [
+        "render",
+        "--view",
+        "front",
+        "--orthographic",
+        "--size",
+        "300x200",
+    ];
+    written(
+        &[&args[..], &["--supersample", "1", "--mesh-only"]].concat(),
+        "--mesh",
+        &mesh,
+        &png,
+    );
     let (w, h, px) = read_png(&png);
     assert_eq!((w, h), (300, 200));
     // The fitted orthographic camera spans ±(R/0.9) vertically, R the bounding sphere of the
@@ -87,13 +99,12 @@ fn exported_glb_and_ply_of_a_mesh_read_back() {
     let dir = tempfile::tempdir().unwrap();
     let mesh = sphere_off(dir.path(), 0.05, [0.0; 3]);
     let glb = dir.path().join("ball.glb");
-    ok(&graspdb()
-        .args(["export", "--mesh-only", "--longest-side", "0.3", "--mesh"])
-        .arg(&mesh)
-        .arg("--out")
-        .arg(&glb)
-        .output()
-        .unwrap());
+    written(
+        &["export", "--mesh-only", "--longest-side", "0.3"],
+        "--mesh",
+        &mesh,
+        &glb,
+    );
     let bytes = std::fs::read(&glb).unwrap();
     let gltf = gltf::Gltf::from_slice(&bytes).unwrap();
     let names: Vec<_> = gltf
@@ -109,13 +120,7 @@ fn exported_glb_and_ply_of_a_mesh_read_back() {
     assert!((max[2] - 0.15).abs() < 1e-6, "{max:?}");
 
     let ply = dir.path().join("ball.ply");
-    ok(&graspdb()
-        .args(["export", "--mesh-only", "--mesh"])
-        .arg(&mesh)
-        .arg("--out")
-        .arg(&ply)
-        .output()
-        .unwrap());
+    written(&["export", "--mesh-only"], "--mesh", &mesh, &ply);
     let bytes = std::fs::read(&ply).unwrap();
     let header = String::from_utf8_lossy(&bytes[..400]);
     assert!(header.contains(&format!("element vertex {}", 64 * 47 + 2)));
@@ -222,16 +227,14 @@ fn top_n_from_a_store_renders_a_grid_with_contacts_and_exports_every_grasp() {
     let dir = tempfile::tempdir().unwrap();
     let store = ball_store(dir.path());
     let png = dir.path().join("top.png");
-    ok(&graspdb()
-        .args([
+    written(
+        &[
             "render", "--object", "ball", "--top", "3", "--view", "front",
-        ])
-        .arg("--store")
-        .arg(&store)
-        .arg("--out")
-        .arg(&png)
-        .output()
-        .unwrap());
+        ],
+        "--store",
+        &store,
+        &png,
+    );
     let (w, h, px) = read_png(&png);
     // Default grid: 2 columns × 2 rows of 320 × 340.
     assert_eq!((w, h), (640, 680));
@@ -263,19 +266,13 @@ fn top_n_from_a_store_renders_a_grid_with_contacts_and_exports_every_grasp() {
     }
 
     let glb = dir.path().join("top.glb");
-    ok(&graspdb()
-        .args(["export", "--object", "ball", "--top", "3"])
-        .arg("--store")
-        .arg(&store)
-        .arg("--out")
-        .arg(&glb)
-        .output()
-        .unwrap());
-    let gltf = gltf::Gltf::from_slice(&std::fs::read(&glb).unwrap()).unwrap();
-    let names: Vec<String> = gltf
-        .nodes()
-        .map(|n| n.name().unwrap().to_string())
-        .collect();
+    written(
+        &["export", "--object", "ball", "--top", "3"],
+        "--store",
+        &store,
+        &glb,
+    );
+    let names = glb_node_names(&glb);
     for r in 0..3 {
         assert!(names.contains(&format!("rank_{r}/contact_0")), "{names:?}");
         assert!(names.contains(&format!("rank_{r}/normal_0")), "{names:?}");
@@ -326,16 +323,12 @@ fn render_mesh_runs_the_pipeline_and_draws_the_hand() {
     let dir = tempfile::tempdir().unwrap();
     let mesh = can_off(dir.path());
     let png = dir.path().join("can.png");
-    let out = graspdb()
-        .args(["render", "--samples", "150", "--size", "240x200"])
-        .arg("--mesh")
-        .arg(&mesh)
-        .arg("--out")
-        .arg(&png)
-        .output()
-        .unwrap();
-    ok(&out);
-    let err = String::from_utf8_lossy(&out.stderr);
+    let err = written(
+        &["render", "--samples", "150", "--size", "240x200"],
+        "--mesh",
+        &mesh,
+        &png,
+    );
     // The default preshape, and what was computed.
     assert!(err.contains("paper_closed:"), "{err}");
     assert!(
@@ -368,16 +361,12 @@ fn render_mesh_runs_the_pipeline_and_draws_the_hand() {
     assert!(!err.contains("cylindrical:"), "{err}");
 
     // --placements: matching only, no final configuration; a grid with --top.
-    let out = graspdb()
-        .args(["render", "--samples", "150", "--placements", "--top", "2"])
-        .arg("--mesh")
-        .arg(&mesh)
-        .arg("--out")
-        .arg(&png)
-        .output()
-        .unwrap();
-    ok(&out);
-    let err = String::from_utf8_lossy(&out.stderr);
+    let err = written(
+        &["render", "--samples", "150", "--placements", "--top", "2"],
+        "--mesh",
+        &mesh,
+        &png,
+    );
     assert!(err.contains("showing them by Ds"), "{err}");
     assert!(!err.contains("finished"), "no final configuration: {err}");
     let (w, h, px) = read_png(&png);
@@ -393,20 +382,13 @@ fn placements_from_a_store_show_no_final_grasps() {
     let dir = tempfile::tempdir().unwrap();
     let store = ball_store(dir.path());
     let glb = dir.path().join("pl.glb");
-    let out = graspdb()
-        .args(["export", "--object", "ball", "--placements", "--top", "3"])
-        .arg("--store")
-        .arg(&store)
-        .arg("--out")
-        .arg(&glb)
-        .output()
-        .unwrap();
-    ok(&out);
-    let gltf = gltf::Gltf::from_slice(&std::fs::read(&glb).unwrap()).unwrap();
-    let names: Vec<String> = gltf
-        .nodes()
-        .map(|n| n.name().unwrap().to_string())
-        .collect();
+    let err = written(
+        &["export", "--object", "ball", "--placements", "--top", "3"],
+        "--store",
+        &store,
+        &glb,
+    );
+    let names = glb_node_names(&glb);
     assert_eq!(names, vec!["ball", "object_frame"]);
-    assert!(String::from_utf8_lossy(&out.stderr).contains("(0 grasps or placements shown"));
+    assert!(err.contains("(0 grasps or placements shown"), "{err}");
 }

@@ -1,5 +1,5 @@
 //! Running the graspdb binary, after ripgrep's `tests/util.rs`: the one way the CLI tests start
-//! it, read what it printed, and write the mesh files it reads.
+//! it, read what it printed and the files it wrote, and write the mesh files it reads.
 
 use graspdb_builder::mesh::SurfaceMesh;
 use serde_json::Value;
@@ -17,6 +17,20 @@ pub fn graspdb() -> Command {
 /// Runs the binary with `args` to the end.
 pub fn run(args: &[&str]) -> Output {
     graspdb().args(args).output().unwrap()
+}
+
+/// Runs `graspdb plan --mesh MESH --hand HAND --preshape PRESHAPE EXTRA…` to the end.
+pub fn plan(mesh: &str, hand: &str, preshape: &str, extra: &[&str]) -> Output {
+    let args = [
+        "plan",
+        "--mesh",
+        mesh,
+        "--hand",
+        hand,
+        "--preshape",
+        preshape,
+    ];
+    run(&[&args[..], extra].concat())
 }
 
 pub fn stdout(o: &Output) -> String {
@@ -43,6 +57,14 @@ pub fn ok(o: &Output) -> &Output {
 /// Stdout of a command that succeeded, parsed as JSON.
 pub fn json(o: &Output) -> Value {
     serde_json::from_slice(&ok(o).stdout).unwrap()
+}
+
+/// The names of the nodes of the glTF binary file at `path`, in file order.
+pub fn glb_node_names(path: &Path) -> Vec<String> {
+    let gltf = gltf::Gltf::from_slice(&std::fs::read(path).unwrap()).unwrap();
+    gltf.nodes()
+        .map(|n| n.name().unwrap().to_string())
+        .collect()
 }
 
 /// Writes `m` to `path` as OFF.

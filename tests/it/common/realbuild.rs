@@ -73,10 +73,30 @@ pub fn write_demo_objects(dir: &Path, variant: Option<u32>) -> Vec<String> {
     names
 }
 
-/// `graspdb ARGS` from the current directory.
+/// A store built in `dir/store` from the demo objects copied to `dir/objects` (asserting that
+/// the build succeeded): (objects folder, store).
+pub fn built_demo_store(dir: &Path) -> (PathBuf, PathBuf) {
+    let objects = dir.join("objects");
+    write_demo_objects(&objects, None);
+    let store = dir.join("store");
+    let out = build(&store, &objects, &[]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    (objects, store)
+}
+
 /// A `graspdb build` command as these tests run it: the SAH hand from the repository, one
 /// preshape, few samples, two threads; `extra` is appended.
 pub fn build_command(store: &Path, objects: &Path, extra: &[&str]) -> Command {
+    build_command_with_hand(store, objects, &repo_file("data/hands/sah.toml"), extra)
+}
+
+/// A [`build_command`] with the hand file `hand` in place of the SAH.
+pub fn build_command_with_hand(
+    store: &Path,
+    objects: &Path,
+    hand: &Path,
+    extra: &[&str],
+) -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_graspdb"));
     c.arg("build")
         .arg("--store")
@@ -84,7 +104,7 @@ pub fn build_command(store: &Path, objects: &Path, extra: &[&str]) -> Command {
         .arg("--objects")
         .arg(objects)
         .arg("--hand")
-        .arg(repo_file("data/hands/sah.toml"))
+        .arg(hand)
         .args(["--preshape", PRESHAPE, "--samples", SAMPLES, "--jobs", "2"])
         .args(extra);
     c
