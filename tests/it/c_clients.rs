@@ -9,10 +9,11 @@ use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+use crate::common::cli::json;
 use crate::common::json_close;
 use crate::common::served_store;
 
-use served_store::{client, json_of, serve, unique_service, wait_ready, write_store, BIN};
+use served_store::{client, serve, unique_service, wait_ready, write_store, BIN};
 
 fn root() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -203,7 +204,7 @@ fn c_and_cpp_examples_match_the_direct_query() {
     ];
     let mut nonempty = 0;
     for (object, k, qargs, cargs) in &combos {
-        let direct: Value = json_of(
+        let direct: Value = json(
             &Command::new(BIN)
                 .args(["query", "--store"])
                 .arg(&store)
@@ -218,7 +219,7 @@ fn c_and_cpp_examples_match_the_direct_query() {
                 .args(cargs)
                 .output()
                 .unwrap();
-            let got = json_of(&out);
+            let got = json(&out);
             json_close::assert_wire_fields(
                 &direct,
                 &got,

@@ -6,6 +6,7 @@
 
 use crate::common::cli::{graspdb, ok, write_off};
 use crate::common::grasp_checks;
+use crate::common::json_close::GRASP_KEYS;
 use crate::common::penetration;
 
 use graspdb_builder::mesh::SurfaceMesh;
@@ -79,17 +80,6 @@ fn plan_demo_mug_gives_stable_grasps_that_pass_the_independent_checks() {
     assert_eq!(t["candidates"], v["candidates"], "{t}");
     let stable = grasp_checks::stable_grasps(&v);
     assert!(!stable.is_empty(), "no stable grasp: {}", v["reasons"]);
-    let keys = [
-        "rank",
-        "preshape",
-        "pose",
-        "joints",
-        "dissimilarity",
-        "epsilon",
-        "stable",
-        "contacts",
-        "bodies",
-    ];
     // Every superellipsoid of the hand file is in `bodies`.
     let text = std::fs::read_to_string(sah()).unwrap();
     let model = graspdb_schema::HandModel::from_toml_str(&text, "sah.toml").unwrap();
@@ -98,7 +88,7 @@ fn plan_demo_mug_gives_stable_grasps_that_pass_the_independent_checks() {
     let points = penetration::surface_points(&positions, &mug.triangles, 0.0005);
     let (centre, rho) = centroid_and_radius(&mug);
     for g in &stable {
-        for key in keys {
+        for key in GRASP_KEYS.iter().chain(&["contacts", "bodies"]) {
             assert!(g.get(key).is_some(), "grasp without {key}: {g}");
         }
         assert_eq!(g["preshape"], "cylindrical");

@@ -12,10 +12,11 @@ use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+use crate::common::cli::json;
 use crate::common::json_close;
 use crate::common::served_store;
 
-use served_store::{client, json_of, serve, unique_service, wait_ready, write_store, BIN};
+use served_store::{client, serve, unique_service, wait_ready, write_store, BIN};
 
 fn python3() -> Option<PathBuf> {
     let ok = Command::new("python3")
@@ -138,7 +139,7 @@ fn python_client_in_a_fresh_venv_matches_the_direct_query() {
     let mut nonempty = 0;
     for args in &combos {
         let what = args.join(" ");
-        let direct = json_of(
+        let direct = json(
             &Command::new(BIN)
                 .args(["query", "--store"])
                 .arg(&store)
@@ -147,7 +148,7 @@ fn python_client_in_a_fresh_venv_matches_the_direct_query() {
                 .output()
                 .unwrap(),
         );
-        let py = json_of(
+        let py = json(
             &Command::new(&python)
                 .args(["-m", "graspdb_client", "query", "--service", &service])
                 .args(args)
@@ -172,7 +173,7 @@ fn python_client_in_a_fresh_venv_matches_the_direct_query() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("unknown object"));
 
     // The hand description is the store's hand, in wire order.
-    let h = json_of(
+    let h = json(
         &Command::new(&python)
             .args([
                 "-m",
@@ -239,7 +240,7 @@ fn python_wire_mirrors_have_the_rust_layout() {
         .arg(&wire)
         .output()
         .unwrap();
-    let py: Value = json_of(&out);
+    let py: Value = json(&out);
     use graspdb_schema::ipc::*;
     use std::mem::{align_of, offset_of, size_of, size_of_val};
     macro_rules! check {

@@ -2,20 +2,20 @@
 //! the world frame by `--object-pose`, checked against hand-computed transforms), and
 //! `--via-service` returning the same grasps as the direct query, contacts and bodies included.
 
-use graspdb_client::{ClientOptions, QueryClient};
 use graspdb_schema::hand::HandModel;
-use graspdb_schema::ipc::{self, QueryRequest, Status};
 use graspdb_schema::store_records::GraspSet;
 use graspdb_schema::{BodyPose, Contact, Grasp, ObjectRecord};
 use graspdb_schema::{Pose, StoredMesh};
 use graspdb_store::StoreWriter;
 use serde_json::Value;
 use std::path::Path;
-use std::process::{Command, Stdio};
+use std::process::Command;
 use std::time::{Duration, Instant};
 
+use crate::common::cli::json;
 use crate::common::duo_hand;
 use crate::common::json_close;
+use crate::common::served_store;
 use crate::common::test_records;
 
 const BIN: &str = env!("CARGO_BIN_EXE_graspdb");
@@ -122,13 +122,7 @@ fn query(store: &Path, extra: &[&str]) -> Value {
         .args(extra)
         .output()
         .unwrap();
-    assert!(
-        out.status.success(),
-        "exit {:?}: {}",
-        out.status,
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).unwrap()
+    json(&out)
 }
 
 fn keys(v: &Value) -> Vec<&str> {
@@ -288,38 +282,8 @@ fn via_service_json_equals_the_direct_json_with_contacts_and_bodies() {
     let dir = tempfile::tempdir().unwrap();
     write_store(dir.path());
     let service = format!("graspdb/test/{}/query_json", std::process::id());
-    let _server = json_close::Proc(
-        Command::new(BIN)
-            .args(["serve", "--store"])
-            .arg(dir.path())
-            .args(["--service", &service])
-            .stdout(Stdio::null())
-            .stderr(Stdio::null())
-            .spawn()
-            .unwrap(),
-    );
-    let mut c = QueryClient::connect_with(
-        &service,
-        ClientOptions {
-            timeout: Duration::from_millis(2000),
-            ..ClientOptions::default()
-        },
-    )
-    .unwrap();
-    let start = Instant::now();
-    loop {
-        let mut r = QueryRequest::new(1, "cube", 1).unwrap();
-        r.hand = ipc::write_name("duo").unwrap();
-        if matches!(c.query(&r).map(|r| r.status()), Ok(Some(Status::Ok))) {
-            break;
-        }
-        assert!(
-            start.elapsed() < Duration::from_secs(20),
-            "server not ready"
-        );
-        std::thread::sleep(Duration::from_millis(20));
-    }
-    drop(c);
+    let _server = served_store::serve(dir.path(), &service, "hybrid");
+    served_store::wait_ready_on(&mut served_store::client(&service, 2000), "cube");
     let args = [
         "-k",
         "6",
@@ -365,16 +329,7 @@ fn copy_store(from: &Path, to: &Path) {
 /// returns the last output.
 fn via_service_of(served: &Path, other: &Path, tag: &str, until: &str) -> std::process::Output {
     let service = format!("graspdb/test/{}/query_json_{tag}", std::process::id());
-    let _server = json_close::Proc(
-        Command::new(BIN)
-            .args(["serve", "--store"])
-            .arg(served)
-            .args(["--service", &service])
-            .stdout(Stdio::null())
-            .stderr(Stdio::null())
-            .spawn()
-            .unwrap(),
-    );
+    let _server = served_store::serve(served, &service, "hybrid");
     let start = Instant::now();
     loop {
         let out = Command::new(BIN)

@@ -10,9 +10,10 @@
 use serde_json::Value;
 use std::process::Command;
 
+use crate::common::cli::json;
 use crate::common::served_store;
 
-use served_store::{json_of, write_store, BIN};
+use served_store::{write_store, BIN};
 
 fn validate(root: &Value, schema: &Value, v: &Value, path: &str) -> Result<(), String> {
     let s = schema
@@ -104,7 +105,7 @@ fn moveit_output_validates_against_the_schema_and_matches_the_json() {
     write_store(tmp.path(), 2, 0.0);
     let pose = "0.3,-0.2,0.5,0,0,0.3826834,0.9238795";
     let run = |format: &str, extra: &[&str]| -> Value {
-        json_of(
+        json(
             &Command::new(BIN)
                 .args(["query", "--store"])
                 .arg(tmp.path())

@@ -11,10 +11,11 @@ use std::path::Path;
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
+use crate::common::cli::json;
 use crate::common::json_close;
 use crate::common::served_store;
 
-use served_store::{client, json_of, request, serve, unique_service, wait_ready, write_store, BIN};
+use served_store::{client, request, serve, unique_service, wait_ready, write_store, BIN};
 
 fn query_args(store: &Path) -> Vec<String> {
     let mut v: Vec<String> = vec!["query".into(), "--store".into()];
@@ -120,7 +121,7 @@ fn eight_client_processes_get_the_direct_query_results() {
     let _server = serve(dir.path(), &service, "spin");
     wait_ready(&mut client(&service, 2000));
 
-    let direct = json_of(
+    let direct = json(
         &Command::new(BIN)
             .args(query_args(dir.path()))
             .output()
@@ -142,7 +143,7 @@ fn eight_client_processes_get_the_direct_query_results() {
         })
         .collect();
     for ch in children {
-        let via = json_of(&ch.wait_with_output().unwrap());
+        let via = json(&ch.wait_with_output().unwrap());
         json_close::assert_close(&direct, &via, "$");
     }
 }
@@ -186,7 +187,7 @@ fn killed_clients_do_no_harm_and_their_ports_are_reclaimed() {
         .args(["--via-service", "--service", &service, "--repeat", "10"])
         .output()
         .unwrap();
-    json_of(&out);
+    json(&out);
 }
 
 #[test]

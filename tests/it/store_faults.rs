@@ -2,6 +2,7 @@
 //! anywhere in the current generation, a deleted `CURRENT` or generation file, a read-only
 //! mount, and a full disk. Each test states the guarantee of docs/design/store.md it proves.
 
+use crate::common::json_close::Proc;
 use crate::common::{cli, realbuild};
 use realbuild::*;
 use std::collections::BTreeMap;
@@ -248,14 +249,7 @@ fn run_readers(store: &Path, service: &str) {
         .stderr(std::process::Stdio::null())
         .spawn()
         .unwrap();
-    struct Kill(std::process::Child);
-    impl Drop for Kill {
-        fn drop(&mut self) {
-            let _ = self.0.kill();
-            let _ = self.0.wait();
-        }
-    }
-    let mut server = Kill(server);
+    let mut server = Proc(server);
     let start = std::time::Instant::now();
     loop {
         let out = cli::run(&[
@@ -388,14 +382,7 @@ fn second_serve_is_refused_and_a_recreated_store_is_reloaded() {
         .stderr(std::fs::File::create(&log).unwrap())
         .spawn()
         .unwrap();
-    struct Kill(std::process::Child);
-    impl Drop for Kill {
-        fn drop(&mut self) {
-            let _ = self.0.kill();
-            let _ = self.0.wait();
-        }
-    }
-    let _first = Kill(first);
+    let _first = Proc(first);
     let wait_for = |what: &str| {
         let start = std::time::Instant::now();
         loop {

@@ -34,6 +34,17 @@ pub fn assert_close(a: &Value, b: &Value, path: &str) {
     }
 }
 
+/// The keys of a grasp in every JSON that prints grasps (`plan`, `query`, the wire clients).
+pub const GRASP_KEYS: [&str; 7] = [
+    "rank",
+    "preshape",
+    "pose",
+    "joints",
+    "dissimilarity",
+    "epsilon",
+    "stable",
+];
+
 /// A child process killed (SIGKILL) and reaped when dropped.
 pub struct Proc(pub Child);
 
@@ -79,17 +90,7 @@ pub fn assert_wire_fields(direct: &Value, py: &Value, what: &str) {
         assert!(!v.is_null(), "{what}: client JSON has a null `{k}`");
     }
     // The fields the wire carries are all there.
-    for k in [
-        "rank",
-        "grasp_id",
-        "preshape",
-        "pose",
-        "joints",
-        "dissimilarity",
-        "epsilon",
-        "stable",
-        "approach",
-    ] {
+    for k in GRASP_KEYS.iter().chain(&["grasp_id", "approach"]) {
         for g in pg {
             assert!(g.get(k).is_some(), "{what}: client grasp lacks `{k}`");
         }

@@ -9,9 +9,8 @@ use graspdb_schema::ipc::{self, QueryRequest, Status};
 use graspdb_schema::store_records::GraspSet;
 use graspdb_schema::{Contact, Grasp, ObjectRecord, Pose, StoredMesh};
 use graspdb_store::StoreWriter;
-use serde_json::Value;
 use std::path::Path;
-use std::process::{Command, Output, Stdio};
+use std::process::{Command, Stdio};
 use std::sync::atomic::{AtomicU32, Ordering};
 use std::time::{Duration, Instant};
 
@@ -141,9 +140,14 @@ pub fn request(object: &str) -> QueryRequest {
 
 /// Waits until the server answers `ok` (it has to start and load the store first).
 pub fn wait_ready(c: &mut QueryClient) {
+    wait_ready_on(c, "thing0");
+}
+
+/// Waits until the server answers `ok` to a query of `object` with the duo hand.
+pub fn wait_ready_on(c: &mut QueryClient, object: &str) {
     let start = Instant::now();
     loop {
-        match c.query(&request("thing0")) {
+        match c.query(&request(object)) {
             Ok(r) if r.status() == Some(Status::Ok) => return,
             Ok(r) => eprintln!("not ready: {:?}", r.status()),
             Err(e) => eprintln!("not ready: {e}"),
@@ -154,14 +158,4 @@ pub fn wait_ready(c: &mut QueryClient) {
         );
         std::thread::sleep(Duration::from_millis(20));
     }
-}
-
-pub fn json_of(out: &Output) -> Value {
-    assert!(
-        out.status.success(),
-        "exit {:?}: {}",
-        out.status,
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).unwrap()
 }
