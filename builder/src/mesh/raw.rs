@@ -136,3 +136,40 @@ pub enum MeshError {
         source: crate::budget::BudgetError,
     },
 }
+
+/// The parsers' errors about a file's content, built in one place so that every format words
+/// them alike.
+impl MeshError {
+    /// [`MeshError::Malformed`]: `file`, read as `format`, says something it may not.
+    pub(crate) fn malformed(file: &str, format: MeshFormat, reason: String) -> MeshError {
+        MeshError::Malformed {
+            file: file.to_string(),
+            format,
+            reason,
+        }
+    }
+
+    /// [`MeshError::Truncated`]: `file`, read as `format`, ends too soon.
+    pub(crate) fn truncated(file: &str, format: MeshFormat, reason: String) -> MeshError {
+        MeshError::Truncated {
+            file: file.to_string(),
+            format,
+            reason,
+        }
+    }
+
+    /// A reader library's error: truncated when the data ran out (`UnexpectedEof`),
+    /// malformed otherwise.
+    pub(crate) fn of_reader(
+        file: &str,
+        format: MeshFormat,
+        kind: std::io::ErrorKind,
+        reason: String,
+    ) -> MeshError {
+        if kind == std::io::ErrorKind::UnexpectedEof {
+            MeshError::truncated(file, format, reason)
+        } else {
+            MeshError::malformed(file, format, reason)
+        }
+    }
+}

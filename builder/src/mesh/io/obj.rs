@@ -11,11 +11,7 @@ use nalgebra::Point3;
 use super::{MeshError, MeshFormat, RawMesh};
 
 pub(super) fn parse(bytes: &[u8], origin: &str) -> Result<RawMesh, MeshError> {
-    let malformed = |reason: String| MeshError::Malformed {
-        file: origin.to_string(),
-        format: MeshFormat::Obj,
-        reason,
-    };
+    let malformed = |reason: String| MeshError::malformed(origin, MeshFormat::Obj, reason);
     if std::str::from_utf8(bytes).is_err() {
         return Err(malformed("not UTF-8 text (binary data?)".to_string()));
     }

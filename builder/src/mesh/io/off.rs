@@ -20,16 +20,8 @@ pub(super) fn parse(
     origin: &str,
     budget: &crate::budget::MemoryBudget,
 ) -> Result<RawMesh, MeshError> {
-    let malformed = |reason: String| MeshError::Malformed {
-        file: origin.to_string(),
-        format: MeshFormat::Off,
-        reason,
-    };
-    let truncated = |reason: String| MeshError::Truncated {
-        file: origin.to_string(),
-        format: MeshFormat::Off,
-        reason,
-    };
+    let malformed = |reason: String| MeshError::malformed(origin, MeshFormat::Off, reason);
+    let truncated = |reason: String| MeshError::truncated(origin, MeshFormat::Off, reason);
     let text = std::str::from_utf8(bytes)
         .map_err(|e| malformed(format!("not UTF-8 text (binary data?): {e}")))?;
     // Some exporters start with a byte-order mark (the CGAL elephant does).

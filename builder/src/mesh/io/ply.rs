@@ -125,11 +125,7 @@ pub(super) fn parse(
     origin: &str,
     budget: &crate::budget::MemoryBudget,
 ) -> Result<RawMesh, MeshError> {
-    let malformed = |reason: String| MeshError::Malformed {
-        file: origin.to_string(),
-        format: MeshFormat::Ply,
-        reason,
-    };
+    let malformed = |reason: String| MeshError::malformed(origin, MeshFormat::Ply, reason);
     let mut reader = Reader::new(Cursor::new(bytes));
     let header: Header = Parser::<Skip>::new()
         .read_header(&mut reader)
@@ -202,15 +198,7 @@ pub(super) fn parse(
     }
 
     let payload_err = |what: &str, e: ply_rs_bw::parser::ParseError| {
-        if e.kind() == std::io::ErrorKind::UnexpectedEof {
-            MeshError::Truncated {
-                file: origin.to_string(),
-                format: MeshFormat::Ply,
-                reason: format!("{what}: {e}"),
-            }
-        } else {
-            malformed(format!("{what}: {e}"))
-        }
+        MeshError::of_reader(origin, MeshFormat::Ply, e.kind(), format!("{what}: {e}"))
     };
 
     let mut raw = RawMesh::default();

@@ -15,11 +15,7 @@ const HEADER: usize = 80;
 const TRIANGLE: u64 = 50;
 
 pub(super) fn parse(bytes: &[u8], origin: &str) -> Result<RawMesh, MeshError> {
-    let malformed = |reason: String| MeshError::Malformed {
-        file: origin.to_string(),
-        format: MeshFormat::Stl,
-        reason,
-    };
+    let malformed = |reason: String| MeshError::malformed(origin, MeshFormat::Stl, reason);
     let len = bytes.len() as u64;
     let claimed = bytes
         .get(HEADER..HEADER + 4)
@@ -72,23 +68,21 @@ pub(super) fn parse(bytes: &[u8], origin: &str) -> Result<RawMesh, MeshError> {
             format!("solid mesh{after}").into_bytes()
         };
     } else {
-        return Err(MeshError::Truncated {
-            file: origin.to_string(),
-            format: MeshFormat::Stl,
-            reason: format!("{len} bytes: neither ascii (\"solid ...\") nor a binary header"),
-        });
+        return Err(MeshError::truncated(
+            origin,
+            MeshFormat::Stl,
+            format!("{len} bytes: neither ascii (\"solid ...\") nor a binary header"),
+        ));
     }
 
     let mesh = stl_io::read_stl(&mut Cursor::new(&mut data)).map_err(|e| {
-        if e.kind() == std::io::ErrorKind::UnexpectedEof {
-            MeshError::Truncated {
-                file: origin.to_string(),
-                format: MeshFormat::Stl,
-                reason: e.to_string(),
-            }
+        // A short read is reported with the reader's words alone, anything else under its name.
+        let reason = if e.kind() == std::io::ErrorKind::UnexpectedEof {
+            e.to_string()
         } else {
-            malformed(format!("stl_io: {e}"))
-        }
+            format!("stl_io: {e}")
+        };
+        MeshError::of_reader(origin, MeshFormat::Stl, e.kind(), reason)
     })?;
     let nv = mesh.vertices.len();
     let mut raw = RawMesh {
