@@ -235,13 +235,8 @@ mod tests {
     fn sweep_finds_the_same_deepest_pair_as_every_pair() {
         // A row of random bodies: the sort-and-sweep must find exactly what testing every
         // checked pair finds.
-        let mut state = 0x9E37_79B9_7F4A_7C15u64;
-        let mut u = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rng = crate::rng::SplitMix64::new(0x9E37_79B9_7F4A_7C15);
+        let mut u = move || rng.next_f64();
         let model = sah_model();
         let pairs = SelfCollisionPairs::new(&model);
         let nl = model.links.len() as u16;

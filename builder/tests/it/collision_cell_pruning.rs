@@ -4,7 +4,7 @@
 use graspdb_builder::collision::{
     body_contacts, body_penetration, HandBody, ObjectModel, SuperellipsoidShape,
 };
-use graspdb_fixtures::analytic_meshes::cylinder;
+use graspdb_fixtures::analytic_meshes::{cylinder, SplitMix64};
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 
 /// The grid prunes whole cells before testing points; depth and contacts must equal a
@@ -13,13 +13,8 @@ use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 fn cell_pruning_matches_brute_force_over_every_point() {
     let mesh = cylinder(0.03, 0.16, 72, 48);
     let object = ObjectModel::new(&mesh, 0.002).unwrap();
-    let mut state = 0x2545_F491_4F6C_DD1Du64;
-    let mut uniform = move || {
-        state ^= state << 13;
-        state ^= state >> 7;
-        state ^= state << 17;
-        (state >> 11) as f64 / (1u64 << 53) as f64
-    };
+    let mut rng = SplitMix64::new(0x2545_F491_4F6C_DD1D);
+    let mut uniform = move || rng.next_f64();
     let (mut touching, mut penetrating) = (0, 0);
     for _ in 0..200 {
         let shape = SuperellipsoidShape {

@@ -4,6 +4,7 @@
 
 use graspdb_builder::hand::superellipsoid::PosedSuperellipsoid;
 use graspdb_builder::hand::{contact_zone, hand_mesh, HandKinematics, DEFAULT_SPACING};
+use graspdb_builder::rng::SplitMix64;
 use graspdb_schema::HandModel;
 use nalgebra::{Point3, Vector3};
 use std::collections::HashMap;
@@ -12,18 +13,6 @@ fn load(name: &str) -> HandKinematics {
     let path = format!("{}/../data/hands/{name}", env!("CARGO_MANIFEST_DIR"));
     let text = std::fs::read_to_string(&path).unwrap();
     HandKinematics::new(&HandModel::from_toml_str(&text, &path).unwrap()).unwrap()
-}
-
-/// SplitMix64: a seeded generator, so the Monte-Carlo estimate is reproducible.
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
 }
 
 /// Surface points of a superellipsoid from its parametric form
@@ -190,15 +179,12 @@ fn check_hand_with(file: &str, gaps: bool) {
                 .copied()
                 .reduce(|(a, b), (c, d)| (a.inf(&c), b.sup(&d)))
                 .unwrap();
-            let mut rng = Rng(0x5EED ^ file.len() as u64);
+            // Seeded, so the Monte-Carlo estimate is reproducible.
+            let mut rng = SplitMix64::new(0x5EED ^ file.len() as u64);
             let n = 400_000;
             let mut hits = 0usize;
             for _ in 0..n {
-                let p = Point3::new(
-                    lo.x + (hi.x - lo.x) * rng.next(),
-                    lo.y + (hi.y - lo.y) * rng.next(),
-                    lo.z + (hi.z - lo.z) * rng.next(),
-                );
+                let p = rng.in_box(&lo, &hi);
                 let inside = posed.iter().zip(&boxes).any(|(b, (bl, bh))| {
                     p.x >= bl.x
                         && p.y >= bl.y

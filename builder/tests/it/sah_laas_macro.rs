@@ -194,11 +194,7 @@ fn every_sah_joint_sits_and_turns_where_the_laas_macro_puts_it() {
         for &(ours, theirs) in JOINTS {
             let j = kin.joint_index(ours).unwrap();
             let [lo, hi] = model.joints[j].limits;
-            let v = if trial == 0 {
-                0.0
-            } else {
-                lo + (hi - lo) * rng.next_f64()
-            };
+            let v = if trial == 0 { 0.0 } else { rng.uniform(lo, hi) };
             q[j] = v;
             q_deg[macro_index(&mjoints, theirs)] = v.to_degrees();
         }

@@ -81,11 +81,7 @@ impl Fit<'_> {
         };
         let (mut both, mut either) = (0usize, 0usize);
         for _ in 0..n {
-            let p = Point3::new(
-                lo.x + (hi.x - lo.x) * rng.next_f64(),
-                lo.y + (hi.y - lo.y) * rng.next_f64(),
-                lo.z + (hi.z - lo.z) * rng.next_f64(),
-            );
+            let p = rng.in_box(&lo, &hi);
             let g = link.contains(&p);
             let f = posed.iter().any(|b| b.contains(&p));
             both += usize::from(g && f);

@@ -71,9 +71,7 @@ pub(crate) fn fit_mesh_part(
     let samples: Vec<(Point3<f64>, bool)> = (0..opts.selection_samples)
         .map(|_| {
             let q = Vector3::from_fn(|k, _| {
-                let lo = frame.lo[k] - margin[k];
-                let hi = frame.hi[k] + margin[k];
-                lo + (hi - lo) * rng.next_f64()
+                rng.uniform(frame.lo[k] - margin[k], frame.hi[k] + margin[k])
             });
             let p = frame.point(&q);
             (p, part.contains(&p))
@@ -255,11 +253,7 @@ fn volume_iou(
     let mut rng = SplitMix::new(seed);
     let mut hits = 0usize;
     for _ in 0..UNION_SAMPLES {
-        let p = Point3::new(
-            lo.x + (hi.x - lo.x) * rng.next_f64(),
-            lo.y + (hi.y - lo.y) * rng.next_f64(),
-            lo.z + (hi.z - lo.z) * rng.next_f64(),
-        );
+        let p = rng.in_box(&lo, &hi);
         hits += usize::from(posed.iter().any(|b| b.contains(&p)));
     }
     let union_volume = (hi - lo).iter().product::<f64>() * hits as f64 / UNION_SAMPLES as f64;
