@@ -8,36 +8,8 @@ use std::hint::black_box;
 use criterion::{criterion_group, criterion_main, Criterion};
 use graspdb_builder::mesh::io::load_mesh;
 use graspdb_builder::mesh::sampling::sample_vertices;
-use graspdb_builder::mesh::SurfaceMesh;
+use graspdb_fixtures::analytic_meshes::uv_sphere;
 use graspdb_fixtures::shared_data::shared_file;
-use nalgebra::Point3;
-
-/// A UV sphere with about `n_lat · n_lon` vertices (radius 0.15 m).
-fn sphere(n_lat: usize, n_lon: usize) -> SurfaceMesh {
-    let mut pos = vec![Point3::new(0.0, 0.0, 0.15)];
-    for i in 1..n_lat {
-        let th = std::f64::consts::PI * i as f64 / n_lat as f64;
-        for j in 0..n_lon {
-            let ph = std::f64::consts::TAU * j as f64 / n_lon as f64;
-            pos.push(Point3::new(th.sin() * ph.cos(), th.sin() * ph.sin(), th.cos()) * 0.15);
-        }
-    }
-    pos.push(Point3::new(0.0, 0.0, -0.15));
-    let ring = |i: usize, j: usize| (1 + (i - 1) * n_lon + j % n_lon) as u32;
-    let south = pos.len() as u32 - 1;
-    let mut t = Vec::new();
-    for j in 0..n_lon {
-        t.push([0, ring(1, j), ring(1, j + 1)]);
-        t.push([south, ring(n_lat - 1, j + 1), ring(n_lat - 1, j)]);
-    }
-    for i in 1..n_lat - 1 {
-        for j in 0..n_lon {
-            t.push([ring(i, j), ring(i + 1, j), ring(i + 1, j + 1)]);
-            t.push([ring(i, j), ring(i + 1, j + 1), ring(i, j + 1)]);
-        }
-    }
-    SurfaceMesh::new(pos, t)
-}
 
 fn benches(c: &mut Criterion) {
     let mut g = c.benchmark_group("mesh_io");
@@ -61,7 +33,10 @@ fn benches(c: &mut Criterion) {
     }
     let (name, mesh) = match horse {
         Some(m) => ("sample m=1000 on horse_gatech (48k V)", m),
-        None => ("sample m=1000 on a 50k-vertex sphere", sphere(200, 250)),
+        None => (
+            "sample m=1000 on a 50k-vertex sphere",
+            uv_sphere(0.15, 200, 250),
+        ),
     };
     g.bench_function(name, |b| {
         b.iter(|| black_box(sample_vertices(&mesh, 1000, 1)))

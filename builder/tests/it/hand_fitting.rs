@@ -10,6 +10,7 @@ use graspdb_builder::hand::fitting::superellipsoid_fit::{
 use graspdb_builder::hand::fitting::{
     fit_link, CollisionPart, CollisionShape, FitError, FitOptions, LinkGeometry,
 };
+use graspdb_fixtures::analytic_meshes::{pole_ring_triangles, FirstPole};
 use nalgebra::{Isometry3, Point3, Vector3};
 
 /// sign(c)·|c|^e, the signed power of the superellipsoid parametrisation.
@@ -43,20 +44,7 @@ fn superellipsoid_mesh(
         }
     }
     pos.push(pose * param_point(a, e, std::f64::consts::FRAC_PI_2, 0.0));
-    let ring = |i: usize, j: usize| (1 + (i - 1) * nv + j % nv) as u32;
-    let north = (pos.len() - 1) as u32;
-    let mut tris = Vec::new();
-    for j in 0..nv {
-        tris.push([0, ring(1, j + 1), ring(1, j)]);
-        tris.push([north, ring(nu - 1, j), ring(nu - 1, j + 1)]);
-    }
-    for i in 1..nu - 1 {
-        for j in 0..nv {
-            tris.push([ring(i, j), ring(i, j + 1), ring(i + 1, j + 1)]);
-            tris.push([ring(i, j), ring(i + 1, j + 1), ring(i + 1, j)]);
-        }
-    }
-    (pos, tris)
+    (pos, pole_ring_triangles(nu - 1, nv, FirstPole::Bottom))
 }
 
 /// ln Γ by the Lanczos approximation (g = 7, n = 9), for the analytic volumes.

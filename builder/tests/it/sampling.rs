@@ -3,6 +3,7 @@
 
 use graspdb_builder::mesh::sampling::sample_vertices;
 use graspdb_builder::mesh::SurfaceMesh;
+use graspdb_fixtures::analytic_meshes::uv_sphere;
 use nalgebra::Point3;
 use proptest::prelude::*;
 
@@ -32,33 +33,7 @@ fn skewed_square() -> SurfaceMesh {
 
 /// A UV sphere of radius 1 (poles included).
 fn sphere(n_lat: usize, n_lon: usize) -> SurfaceMesh {
-    let mut pos = vec![Point3::new(0.0, 0.0, 1.0)];
-    for i in 1..n_lat {
-        let th = std::f64::consts::PI * i as f64 / n_lat as f64;
-        for j in 0..n_lon {
-            let ph = std::f64::consts::TAU * j as f64 / n_lon as f64;
-            pos.push(Point3::new(
-                th.sin() * ph.cos(),
-                th.sin() * ph.sin(),
-                th.cos(),
-            ));
-        }
-    }
-    pos.push(Point3::new(0.0, 0.0, -1.0));
-    let ring = |i: usize, j: usize| (1 + (i - 1) * n_lon + j % n_lon) as u32;
-    let south = pos.len() as u32 - 1;
-    let mut t = Vec::new();
-    for j in 0..n_lon {
-        t.push([0, ring(1, j), ring(1, j + 1)]);
-        t.push([south, ring(n_lat - 1, j + 1), ring(n_lat - 1, j)]);
-    }
-    for i in 1..n_lat - 1 {
-        for j in 0..n_lon {
-            t.push([ring(i, j), ring(i + 1, j), ring(i + 1, j + 1)]);
-            t.push([ring(i, j), ring(i + 1, j + 1), ring(i, j + 1)]);
-        }
-    }
-    SurfaceMesh::new(pos, t)
+    uv_sphere(1.0, n_lat, n_lon)
 }
 
 fn dist(m: &SurfaceMesh, a: u32, b: u32) -> f64 {
