@@ -87,6 +87,38 @@ impl SurfaceMesh {
     }
 }
 
+/// The closed box [lo, hi] as 8 corners and 12 outward triangles. Corner c is at the low or
+/// high end of axis k as bit k of c is 0 or 1 (c & 1: x, c & 2: y, c & 4: z); two triangles
+/// per face, the faces normal to z, then y, then x, each low side first.
+pub fn cuboid_surface(lo: [f64; 3], hi: [f64; 3]) -> (Vec<Point3<f64>>, Vec<[u32; 3]>) {
+    let corners = (0..8u32)
+        .map(|c| {
+            Point3::from(Vector3::from_fn(|k, _| {
+                if c >> k & 1 == 0 {
+                    lo[k]
+                } else {
+                    hi[k]
+                }
+            }))
+        })
+        .collect();
+    let mut triangles = Vec::with_capacity(12);
+    for axis in [2, 1, 0] {
+        // (axis, u, v) is right-handed, so base → u → u+v → v turns counter-clockwise seen
+        // from the high side: outward there, and reversed on the low side.
+        let (u, v) = (1 << ((axis + 1) % 3), 1 << ((axis + 2) % 3));
+        for base in [0, 1 << axis] {
+            let q = if base == 0 {
+                [base, base | v, base | u | v, base | u]
+            } else {
+                [base, base | u, base | u | v, base | v]
+            };
+            triangles.extend([[q[0], q[1], q[2]], [q[0], q[2], q[3]]]);
+        }
+    }
+    (corners, triangles)
+}
+
 /// Area-weighted unit vertex normals: the sum of the incident face area vectors, normalised.
 pub fn area_weighted_normals(
     positions: &[Point3<f64>],
@@ -111,4 +143,32 @@ pub fn area_weighted_normals(
         }
     }
     normals
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cuboid_surface_is_closed_and_outward() {
+        let (lo, hi) = ([-1.0, 0.5, 2.0], [3.0, 1.0, 2.5]);
+        let (corners, triangles) = cuboid_surface(lo, hi);
+        for (c, p) in corners.iter().enumerate() {
+            for k in 0..3 {
+                assert_eq!(p[k], if c >> k & 1 == 0 { lo[k] } else { hi[k] });
+            }
+        }
+        let mesh = SurfaceMesh::new(corners, triangles);
+        assert_eq!(mesh.triangles.len(), 12);
+        // Volume 4 · 0.5 · 0.5, and every face normal is one of the six axis directions
+        // pointing away from the centre.
+        assert!((mesh.signed_volume() - 1.0).abs() < 1e-12);
+        let centre = Point3::new(1.0, 0.75, 2.25);
+        for f in 0..12 {
+            let n = mesh.face_normal(f).normalize();
+            let [a, _, _] = mesh.triangles[f];
+            assert!((n.abs().max() - 1.0).abs() < 1e-12, "{n}");
+            assert!(n.dot(&(mesh.positions[a as usize] - centre)) > 0.0);
+        }
+    }
 }

@@ -240,24 +240,7 @@ pub(super) fn tessellate(shape: &CollisionShape) -> (Vec<Point3<f64>>, Vec<[u32;
             triangles,
         } => (positions.clone(), triangles.clone()),
         CollisionShape::Cuboid { half_extents: h } => {
-            let mut pos = Vec::with_capacity(8);
-            for c in 0..8u8 {
-                let s = |bit: u8, v: f64| if c & bit != 0 { v } else { -v };
-                pos.push(Point3::new(s(1, h[0]), s(2, h[1]), s(4, h[2])));
-            }
-            let quads = [
-                [0, 2, 3, 1],
-                [4, 5, 7, 6],
-                [0, 1, 5, 4],
-                [2, 6, 7, 3],
-                [0, 4, 6, 2],
-                [1, 3, 7, 5],
-            ];
-            let tris = quads
-                .iter()
-                .flat_map(|q| [[q[0], q[1], q[2]], [q[0], q[2], q[3]]])
-                .collect();
-            (pos, tris)
+            crate::mesh::cuboid_surface(h.map(|v| -v), *h)
         }
         CollisionShape::Sphere { radius } => revolve(&profile_arc(*radius, 0.0, SEGMENTS / 2)),
         CollisionShape::Capsule {
