@@ -42,14 +42,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
     std::fs::write(&out, hand.to_toml(&name)?)?;
     for f in &hand.fits {
-        println!(
-            "fit {}: {} bodies ({}), volume IoU {:.3}, largest surface distance {:.4} m",
-            f.link,
-            f.report.bodies,
-            f.report.methods.join(", "),
-            f.report.volume_iou,
-            f.report.max_surface_distance
-        );
+        println!("{f}");
     }
     println!(
         "{}: worst IoU {:.3}, imported in {seconds:.2} s -> {}",

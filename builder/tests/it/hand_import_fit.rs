@@ -19,14 +19,7 @@ fn overlay(file: &str) -> Overlay {
 
 fn check(tag: &str, hand: &ImportedHand) {
     for f in &hand.fits {
-        println!(
-            "{tag} {}: {} bodies ({}), IoU {:.3}, largest surface distance {:.4} m",
-            f.link,
-            f.report.bodies,
-            f.report.methods.join(", "),
-            f.report.volume_iou,
-            f.report.max_surface_distance
-        );
+        println!("{tag} {f}");
     }
     let bad: Vec<String> = hand
         .fits

@@ -74,6 +74,22 @@ pub struct LinkFit {
     pub report: FitReport,
 }
 
+/// The line a hand file's header (and the import example) gives each link's fit.
+impl std::fmt::Display for LinkFit {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let r = &self.report;
+        write!(
+            f,
+            "fit {}: {} bodies ({}), volume IoU {:.3}, largest surface distance {:.4} m",
+            self.link,
+            r.bodies,
+            r.methods.join(", "),
+            r.volume_iou,
+            r.max_surface_distance
+        )
+    }
+}
+
 /// An imported hand: the validated model, the fit of every link that has collision geometry,
 /// and what the importer did that the user should know.
 #[derive(Debug, Clone, PartialEq)]
@@ -108,14 +124,7 @@ impl ImportedHand {
             out.push_str(&format!("# note: {n}\n"));
         }
         for f in &self.fits {
-            out.push_str(&format!(
-                "# fit {}: {} bodies ({}), volume IoU {:.3}, largest surface distance {:.4} m\n",
-                f.link,
-                f.report.bodies,
-                f.report.methods.join(", "),
-                f.report.volume_iou,
-                f.report.max_surface_distance
-            ));
+            out.push_str(&format!("# {f}\n"));
         }
         out.push('\n');
         out.push_str(&body);
