@@ -6,12 +6,9 @@
 //! centres (2R − |c₁ − c₂|), not with the collision module.
 
 use crate::toy;
-use graspdb_builder::adjustment::{
-    adjust_fingers, ArticulatedHand, FingerOutcome, FingerState, HandStructure,
-};
+use graspdb_builder::adjustment::{ArticulatedHand, FingerOutcome, FingerState};
 use graspdb_builder::collision::{HandBody, ObjectModel, SuperellipsoidShape};
-use graspdb_builder::pipeline::{final_configuration, Candidate, Rejection};
-use graspdb_schema::grasp::HandPlacement;
+use graspdb_builder::pipeline::Rejection;
 use graspdb_schema::hand::{HandModel, SelfCollision};
 use graspdb_schema::params::{AdjustmentParams, BuildParameters};
 use graspdb_schema::JointType;
@@ -110,15 +107,7 @@ fn overlap(q: f64) -> f64 {
 
 /// The toy hand's finger adjusted from `start` (default parameters), the object far away.
 fn close(hand: &ToyHand, start: &[f64]) -> FingerOutcome {
-    let structure = HandStructure::new(hand.model()).unwrap();
-    adjust_fingers(
-        hand,
-        &structure,
-        &far_slab(),
-        &Isometry3::identity(),
-        start,
-        &AdjustmentParams::default(),
-    )
+    toy::close_onto(hand, &far_slab(), start)
 }
 
 #[test]
@@ -167,26 +156,12 @@ fn an_allowed_pair_does_not_stop_the_finger() {
 }
 
 fn finish(hand: &ToyHand) -> Result<graspdb_schema::Grasp, Rejection> {
-    let structure = HandStructure::new(hand.model()).unwrap();
-    let placement = HandPlacement {
-        sample: 0,
-        pose: Pose::IDENTITY,
-        dissimilarity: 0.0,
-        shape_index: 0.0,
-        symmetry_distance: 0.0,
-    };
-    let candidate = Candidate {
-        placement: &placement,
-        rank: 0,
-        pivot: Point3::new(0.0, -0.3, 0.0),
-        retreat: Vector3::y(),
-    };
-    final_configuration(
+    toy::finish_placement(
         hand,
-        &structure,
         &far_slab(),
         ("p", &[0.0, 0.0, 0.0]),
-        &candidate,
+        Pose::IDENTITY,
+        (Point3::new(0.0, -0.3, 0.0), Vector3::y()),
         &BuildParameters::default(),
     )
 }

@@ -133,18 +133,10 @@ fn finger_closes_to_the_analytic_contact_angle() {
 #[test]
 fn penetrating_finger_is_opened_and_limits_hold() {
     let hand = ToyHand::new();
-    let structure = HandStructure::new(hand.model()).unwrap();
     let object = ObjectModel::new(&slab_below(), 0.002).unwrap();
     let params = AdjustmentParams::default();
     // Start deep in the slab (q = 0.6: sphere bottom at −0.044).
-    let out = adjust_fingers(
-        &hand,
-        &structure,
-        &object,
-        &Isometry3::identity(),
-        &[0.6],
-        &params,
-    );
+    let out = toy::close_onto(&hand, &object, &[0.6]);
     assert_eq!(out.states, vec![vec![FingerState::Contact]]);
     let depth = L * out.joints[0].sin() - (H - R);
     assert!(
@@ -153,14 +145,7 @@ fn penetrating_finger_is_opened_and_limits_hold() {
     );
     // With the slab far away the finger closes to its limit, never beyond.
     let far = ObjectModel::new(&slab([-0.1, -0.5, -0.1], [0.2, -0.3, 0.1]), 0.002).unwrap();
-    let out = adjust_fingers(
-        &hand,
-        &structure,
-        &far,
-        &Isometry3::identity(),
-        &[0.0],
-        &params,
-    );
+    let out = toy::close_onto(&hand, &far, &[0.0]);
     assert_eq!(out.states, vec![vec![FingerState::FreeAtLimit]]);
     assert_eq!(out.joints[0], 1.5);
 }

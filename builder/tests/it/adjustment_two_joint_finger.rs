@@ -5,7 +5,7 @@
 //! analytic contact angle.
 
 use crate::toy::{self, slab};
-use graspdb_builder::adjustment::{adjust_fingers, ArticulatedHand, FingerState, HandStructure};
+use graspdb_builder::adjustment::{ArticulatedHand, FingerState};
 use graspdb_builder::collision::{HandBody, ObjectModel, SuperellipsoidShape};
 use graspdb_schema::hand::HandModel;
 use graspdb_schema::params::AdjustmentParams;
@@ -79,18 +79,10 @@ impl ArticulatedHand for TwoJointFinger {
 #[test]
 fn curled_distal_joint_no_longer_rejects_a_proximal_joint_at_its_limit() {
     let hand = TwoJointFinger::new();
-    let structure = HandStructure::new(hand.model()).unwrap();
     let object = ObjectModel::new(&slab([-0.1, -0.2, -0.1], [0.2, -H, 0.1]), 0.002).unwrap();
     let params = AdjustmentParams::default();
     // j1 at its opening limit 0, j2 curled to 1.5: the fingertip sits ~2 cm deep in the slab.
-    let out = adjust_fingers(
-        &hand,
-        &structure,
-        &object,
-        &Isometry3::identity(),
-        &[0.0, 1.5],
-        &params,
-    );
+    let out = toy::close_onto(&hand, &object, &[0.0, 1.5]);
     assert!(!out.penetrating(), "{:?}", out.states);
     assert_eq!(
         out.states,

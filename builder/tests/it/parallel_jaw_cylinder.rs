@@ -43,12 +43,9 @@
 //! with all of them on one side, from first principles, no qhull: it finds no nearer facet),
 //! and the pipeline's ε against both.
 
-use graspdb_builder::adjustment::HandStructure;
 use graspdb_builder::collision::ObjectModel;
 use graspdb_builder::hand::HandKinematics;
 use graspdb_builder::mesh::SurfaceMesh;
-use graspdb_builder::pipeline::{final_configuration, Candidate};
-use graspdb_schema::grasp::HandPlacement;
 use graspdb_schema::hand::HandModel;
 use graspdb_schema::params::BuildParameters;
 use graspdb_schema::Pose;
@@ -185,29 +182,15 @@ fn franka_jaw_grasps_a_cylinder_as_computed_by_hand() {
     params.stability.contact_distance = 0.001;
     params.stability.contacts_per_link = 2;
     let object = ObjectModel::new(&mesh, params.adjustment.surface_spacing).unwrap();
-    let structure = HandStructure::new(hand.model()).unwrap();
     let open = hand.preshape("open").unwrap();
     // Object ← hand: the pad centre (0, 0, PAD_Z) onto the cylinder's centre.
     let pose = Isometry3::translation(0.0, 0.0, -PAD_Z);
-    let placement = HandPlacement {
-        sample: 0,
-        pose: Pose::from_isometry(&pose),
-        dissimilarity: 0.0,
-        shape_index: 0.0,
-        symmetry_distance: 0.0,
-    };
-    let candidate = Candidate {
-        placement: &placement,
-        rank: 0,
-        pivot: Point3::new(0.0, 0.0, -R),
-        retreat: -Vector3::z(),
-    };
-    let grasp = final_configuration(
+    let grasp = crate::toy::finish_placement(
         &hand,
-        &structure,
         &object,
         ("open", &open),
-        &candidate,
+        Pose::from_isometry(&pose),
+        (Point3::new(0.0, 0.0, -R), -Vector3::z()),
         &params,
     )
     .expect("a grasp");

@@ -1,9 +1,18 @@
 //! What the adjustment tests' toy hands share: a box to close onto, the model of a hand whose
-//! bodies the test poses itself (its geometry solved by hand), and its joints about −z.
+//! bodies the test poses itself (its geometry solved by hand), its joints about −z, and the
+//! two calls they make: close the fingers with the hand at the origin, and finish one
+//! top-ranked placement.
 
+use graspdb_builder::adjustment::{adjust_fingers, ArticulatedHand, FingerOutcome, HandStructure};
+use graspdb_builder::collision::ObjectModel;
 use graspdb_builder::mesh::{cuboid_surface, SurfaceMesh};
+use graspdb_builder::pipeline::{final_configuration, Candidate, Rejection};
+use graspdb_schema::grasp::HandPlacement;
 use graspdb_schema::hand::{ContactZone, Finger, HandModel, Joint, Link, SelfCollision};
+use graspdb_schema::params::{AdjustmentParams, BuildParameters};
+use graspdb_schema::Grasp;
 use graspdb_schema::{JointType, Pose};
+use nalgebra::{Isometry3, Point3, Vector3};
 
 /// The closed box [lo, hi], outward, 12 triangles.
 pub fn slab(lo: [f64; 3], hi: [f64; 3]) -> SurfaceMesh {
@@ -70,4 +79,50 @@ pub fn model(
         },
         self_collision,
     }
+}
+
+/// `hand`'s fingers adjusted from `start` against `object`, the hand at the origin, with the
+/// default parameters.
+pub fn close_onto(
+    hand: &impl ArticulatedHand,
+    object: &ObjectModel,
+    start: &[f64],
+) -> FingerOutcome {
+    let structure = HandStructure::new(hand.model()).unwrap();
+    adjust_fingers(
+        hand,
+        &structure,
+        object,
+        &Isometry3::identity(),
+        start,
+        &AdjustmentParams::default(),
+    )
+}
+
+/// The final configuration of `hand` placed at `pose` from `preshape`: the top-ranked
+/// placement (rank 0, zero scores) of sample 0, pivoting about `pivot` and retreating along
+/// `retreat`.
+pub fn finish_placement(
+    hand: &impl ArticulatedHand,
+    object: &ObjectModel,
+    preshape: (&str, &[f64]),
+    pose: Pose,
+    (pivot, retreat): (Point3<f64>, Vector3<f64>),
+    params: &BuildParameters,
+) -> Result<Grasp, Rejection> {
+    let structure = HandStructure::new(hand.model()).unwrap();
+    let placement = HandPlacement {
+        sample: 0,
+        pose,
+        dissimilarity: 0.0,
+        shape_index: 0.0,
+        symmetry_distance: 0.0,
+    };
+    let candidate = Candidate {
+        placement: &placement,
+        rank: 0,
+        pivot,
+        retreat,
+    };
+    final_configuration(hand, &structure, object, preshape, &candidate, params)
 }
