@@ -608,8 +608,7 @@ impl QueryReply {
         if self.kind != RequestKind::Grasps as u32 {
             return &[];
         }
-        let n = (self.count as usize).min(MAX_K);
-        self.all_grasps().get(..n).unwrap_or(&[])
+        carried(self.all_grasps(), self.count)
     }
 
     /// The hand description of a describe-hand reply (`None` for any other reply).
@@ -654,8 +653,7 @@ impl ReplyGrasp {
 
     /// The joint values that are meaningful for a hand with `joint_count` joints.
     pub fn joints(&self, joint_count: u32) -> &[f32] {
-        let n = (joint_count as usize).min(MAX_JOINTS);
-        self.joints.get(..n).unwrap_or(&[])
+        carried(&self.joints, joint_count)
     }
 
     /// The preshape name, or `None` when the field is not NUL-terminated UTF-8.
@@ -667,29 +665,33 @@ impl ReplyGrasp {
 impl HandDescription {
     /// The joints carried (`joint_count` clamped).
     pub fn joints(&self) -> &[HandJoint] {
-        let n = (self.joint_count as usize).min(MAX_JOINTS);
-        self.joints.get(..n).unwrap_or(&[])
+        carried(&self.joints, self.joint_count)
     }
 
     /// The preshape names carried, in wire order (unreadable names as `""`).
     pub fn preshape_names(&self) -> Vec<&str> {
-        let n = (self.preshape_count as usize).min(MAX_PRESHAPES);
-        self.preshapes
-            .iter()
-            .take(n)
-            .map(|p| read_name(p).unwrap_or(""))
-            .collect()
+        carried_names(&self.preshapes, self.preshape_count)
     }
 
     /// The link names carried (unreadable names as `""`).
     pub fn link_names(&self) -> Vec<&str> {
-        let n = (self.link_count as usize).min(MAX_LINKS);
-        self.links
-            .iter()
-            .take(n)
-            .map(|p| read_name(p).unwrap_or(""))
-            .collect()
+        carried_names(&self.links, self.link_count)
     }
+}
+
+/// The first `count` items of a fixed-size wire array: what the message carries. A count
+/// over the array's length (a malformed message) is clamped to it.
+fn carried<T>(items: &[T], count: u32) -> &[T] {
+    let n = (count as usize).min(items.len());
+    items.get(..n).unwrap_or(&[])
+}
+
+/// The first `count` names of a fixed-size wire array ([`carried`]), unreadable ones as `""`.
+fn carried_names(names: &[[u8; NAME_LEN]], count: u32) -> Vec<&str> {
+    carried(names, count)
+        .iter()
+        .map(|p| read_name(p).unwrap_or(""))
+        .collect()
 }
 
 #[cfg(test)]
