@@ -414,27 +414,22 @@ impl HandModel {
         let mut parent_link: Vec<Option<usize>> = vec![None; self.links.len()];
         for (ji, j) in self.joints.iter().enumerate() {
             let f = format!("joints[{ji}] \"{}\"", j.name);
-            let p = link_index(&j.parent).ok_or_else(|| {
-                invalid(
-                    format!("{f}: parent \"{}\"", j.parent),
-                    "no link has this name",
-                )
-            })?;
-            let c = link_index(&j.child).ok_or_else(|| {
-                invalid(
-                    format!("{f}: child \"{}\"", j.child),
-                    "no link has this name",
-                )
-            })?;
+            // The fields the errors below name.
+            let parent_field = format!("{f}: parent \"{}\"", j.parent);
+            let child_field = format!("{f}: child \"{}\"", j.child);
+            let p = link_index(&j.parent)
+                .ok_or_else(|| invalid(&parent_field, "no link has this name"))?;
+            let c = link_index(&j.child)
+                .ok_or_else(|| invalid(&child_field, "no link has this name"))?;
             if p == c {
                 return Err(invalid(
-                    format!("{f}: child \"{}\"", j.child),
+                    child_field,
                     "a joint cannot connect a link to itself",
                 ));
             }
             if c == root {
                 return Err(invalid(
-                    format!("{f}: child \"{}\"", j.child),
+                    child_field,
                     "the root link cannot be a joint's child",
                 ));
             }
@@ -445,7 +440,7 @@ impl HandModel {
                     .map(|o| o.name.as_str())
                     .unwrap_or("");
                 return Err(invalid(
-                    format!("{f}: child \"{}\"", j.child),
+                    child_field,
                     format!("link already has parent joint \"{other_name}\" (multiple parents)"),
                 ));
             }
@@ -520,21 +515,15 @@ impl HandModel {
             let Some(m) = &j.mimic else { continue };
             let f = format!("joints[{ji}] \"{}\": mimic", j.name);
             check_finite(&f, &[m.multiplier, m.offset])?;
-            let leader = joint_index(&m.joint).ok_or_else(|| {
-                invalid(
-                    format!("{f}.joint \"{}\"", m.joint),
-                    "no joint has this name",
-                )
-            })?;
+            let leader_field = format!("{f}.joint \"{}\"", m.joint);
+            let leader = joint_index(&m.joint)
+                .ok_or_else(|| invalid(&leader_field, "no joint has this name"))?;
             if leader == ji {
-                return Err(invalid(
-                    format!("{f}.joint \"{}\"", m.joint),
-                    "a joint cannot mimic itself",
-                ));
+                return Err(invalid(leader_field, "a joint cannot mimic itself"));
             }
             if self.joints.get(leader).is_some_and(|l| l.mimic.is_some()) {
                 return Err(invalid(
-                    format!("{f}.joint \"{}\"", m.joint),
+                    leader_field,
                     "the leader is itself coupled (mimic chains are not allowed)",
                 ));
             }
