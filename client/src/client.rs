@@ -140,11 +140,7 @@ impl QueryClient {
             .client_builder()
             .max_active_requests(service::MAX_ACTIVE_REQUESTS_PER_CLIENT)
             .create()
-            .map_err(|e| ServiceError::Port {
-                name: self.name.clone(),
-                port: "client",
-                reason: format!("{e:?}"),
-            })?;
+            .map_err(|e| ServiceError::port(&self.name, "client", e))?;
         let wake_server = service::notifier(&self.node, &self.name, Wake::Server)?;
         // This client's own reply event: the server wakes exactly the client it answered.
         let wake_me = service::listener(&self.node, &self.name, Wake::Client(client.id().value()))?;

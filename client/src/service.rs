@@ -54,6 +54,26 @@ pub enum ServiceError {
     },
 }
 
+impl ServiceError {
+    /// Service `name` could not be opened or created; `e` is iceoryx2's error.
+    pub fn open(name: &str, e: impl std::fmt::Debug) -> ServiceError {
+        ServiceError::Open {
+            name: name.to_string(),
+            reason: format!("{e:?}"),
+        }
+    }
+
+    /// A `port` port ("client", "server", "notifier", "listener") on service `name` could not
+    /// be created; `e` is iceoryx2's error.
+    pub fn port(name: &str, port: &'static str, e: impl std::fmt::Debug) -> ServiceError {
+        ServiceError::Port {
+            name: name.to_string(),
+            port,
+            reason: format!("{e:?}"),
+        }
+    }
+}
+
 fn service_name(name: &str) -> Result<ServiceName, ServiceError> {
     ServiceName::new(name).map_err(|e| ServiceError::Name {
         name: name.to_string(),
@@ -313,10 +333,7 @@ pub fn open_query_service(node: &Node<Ipc>, name: &str) -> Result<QueryService, 
         .enable_safe_overflow_for_requests(false)
         .enable_safe_overflow_for_responses(false)
         .open_or_create()
-        .map_err(|e| ServiceError::Open {
-            name: name.to_string(),
-            reason: format!("{e:?}"),
-        })
+        .map_err(|e| ServiceError::open(name, e))
 }
 
 /// Which of the two wake-up event services.
@@ -348,10 +365,7 @@ fn open_event(
         .max_listeners(MAX_CLIENTS + MAX_SERVERS)
         .max_nodes(MAX_NODES)
         .open_or_create()
-        .map_err(|e| ServiceError::Open {
-            name: full,
-            reason: format!("{e:?}"),
-        })
+        .map_err(|e| ServiceError::open(&full, e))
 }
 
 /// A notifier on one of the endpoint's event services.
@@ -359,11 +373,7 @@ pub fn notifier(node: &Node<Ipc>, name: &str, wake: Wake) -> Result<Notifier<Ipc
     open_event(node, name, wake)?
         .notifier_builder()
         .create()
-        .map_err(|e| ServiceError::Port {
-            name: event_name(name, wake),
-            port: "notifier",
-            reason: format!("{e:?}"),
-        })
+        .map_err(|e| ServiceError::port(&event_name(name, wake), "notifier", e))
 }
 
 /// A listener on one of the endpoint's event services.
@@ -371,11 +381,7 @@ pub fn listener(node: &Node<Ipc>, name: &str, wake: Wake) -> Result<Listener<Ipc
     open_event(node, name, wake)?
         .listener_builder()
         .create()
-        .map_err(|e| ServiceError::Port {
-            name: event_name(name, wake),
-            port: "listener",
-            reason: format!("{e:?}"),
-        })
+        .map_err(|e| ServiceError::port(&event_name(name, wake), "listener", e))
 }
 
 /// Whether either of the endpoint's shared services (`NAME`, `NAME/wake-server`) still exists in this machine's iceoryx2 namespace. After every server
@@ -384,10 +390,8 @@ pub fn endpoint_exists(name: &str) -> Result<bool, ServiceError> {
     use iceoryx2::service::Service as _;
     let config = iceoryx2::config::Config::global_config();
     let check = |full: &str, pattern: MessagingPattern| {
-        Ipc::does_exist(&service_name(full)?, config, pattern).map_err(|e| ServiceError::Open {
-            name: full.to_string(),
-            reason: format!("{e:?}"),
-        })
+        Ipc::does_exist(&service_name(full)?, config, pattern)
+            .map_err(|e| ServiceError::open(full, e))
     };
     Ok(check(name, MessagingPattern::RequestResponse)?
         || check(&event_name(name, Wake::Server), MessagingPattern::Event)?)

@@ -150,11 +150,7 @@ impl QueryServer {
             .server_builder()
             .max_loaned_responses_per_request(1)
             .create()
-            .map_err(|e| ServiceError::Port {
-                name: options.service.clone(),
-                port: "server",
-                reason: format!("{e:?}"),
-            })?;
+            .map_err(|e| ServiceError::port(&options.service, "server", e))?;
         let wake_listener = service::listener(&node, &options.service, Wake::Server)?;
         Ok(QueryServer {
             options,
