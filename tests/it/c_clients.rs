@@ -13,7 +13,7 @@ use crate::common::cli::json;
 use crate::common::json_close;
 use crate::common::served_store;
 
-use served_store::{client, serve, unique_service, wait_ready, write_store, BIN};
+use served_store::BIN;
 
 fn root() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -168,12 +168,7 @@ fn c_and_cpp_examples_match_the_direct_query() {
         &cpp_exe,
         Some(&lib),
     );
-    let store = tmp.path().join("store");
-    std::fs::create_dir(&store).unwrap();
-    write_store(&store, 3, 0.0);
-    let service = unique_service("c");
-    let _server = serve(&store, &service, "spin");
-    wait_ready(&mut client(&service, 2000));
+    let (store, service, _server) = served_store::serve_three_objects(tmp.path(), "c");
 
     // (graspdb query flags, example flags)
     let pose_q = "0.3,-0.2,0.5,0,0,0.3826834,0.9238795";

@@ -1,6 +1,7 @@
 //! `graspdb list --json` and `graspdb merge` against stores written through the store API.
 
 use crate::common::cli::{ok, run};
+use crate::common::realbuild::object_names;
 use crate::common::test_records;
 
 use graspdb_schema::hand::{ContactZone, Link, Preshape};
@@ -138,13 +139,7 @@ fn merge_cli_unions_shards() {
     ok(&out);
     let out = run(&["list", "--store", m.to_str().unwrap(), "--json"]);
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    let names: Vec<&str> = v["objects"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|o| o["name"].as_str().unwrap())
-        .collect();
-    assert_eq!(names, vec!["box", "mug"]);
+    assert_eq!(object_names(&v), vec!["box", "mug"]);
     assert_eq!(v["failed"].as_array().unwrap().len(), 1, "deduplicated");
     // The same object in two shards with different content is refused.
     write_store(&b, &[("mug", 2.0, 1, 1)]);

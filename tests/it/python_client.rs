@@ -16,7 +16,7 @@ use crate::common::cli::json;
 use crate::common::json_close;
 use crate::common::served_store;
 
-use served_store::{client, serve, unique_service, wait_ready, write_store, BIN};
+use served_store::BIN;
 
 fn python3() -> Option<PathBuf> {
     let ok = Command::new("python3")
@@ -74,6 +74,16 @@ fn venv(dir: &Path) -> PathBuf {
     dir.join("bin/python")
 }
 
+/// The strings of a JSON array, or with `key` the `key` field of each of its objects.
+fn strs<'a>(array: &'a Value, key: Option<&str>) -> Vec<&'a str> {
+    array
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| key.map_or(v, |k| &v[k]).as_str().unwrap())
+        .collect()
+}
+
 #[test]
 fn python_client_in_a_fresh_venv_matches_the_direct_query() {
     if python3().is_none() {
@@ -82,12 +92,7 @@ fn python_client_in_a_fresh_venv_matches_the_direct_query() {
     }
     let tmp = tempfile::tempdir().unwrap();
     let python = venv(&tmp.path().join("venv"));
-    let store = tmp.path().join("store");
-    std::fs::create_dir(&store).unwrap();
-    write_store(&store, 3, 0.0);
-    let service = unique_service("python");
-    let _server = serve(&store, &service, "spin");
-    wait_ready(&mut client(&service, 2000));
+    let (store, service, _server) = served_store::serve_three_objects(tmp.path(), "python");
 
     let pose = "0.3,-0.2,0.5,0,0,0.3826834,0.9238795";
     let combos: Vec<Vec<&str>> = vec![
@@ -188,32 +193,10 @@ fn python_client_in_a_fresh_venv_matches_the_direct_query() {
     let duo = served_store::hand();
     assert_eq!(h["name"], "duo");
     assert_eq!(h["root_link"], duo.root.as_str());
-    let joints: Vec<&str> = h["joints"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|j| j["name"].as_str().unwrap())
-        .collect();
-    assert_eq!(
-        joints,
-        duo.joints
-            .iter()
-            .map(|j| j.name.as_str())
-            .collect::<Vec<_>>()
-    );
-    let preshapes: Vec<&str> = h["preshapes"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|p| p.as_str().unwrap())
-        .collect();
-    assert_eq!(
-        preshapes,
-        duo.preshapes
-            .iter()
-            .map(|p| p.name.as_str())
-            .collect::<Vec<_>>()
-    );
+    let duo_joints: Vec<&str> = duo.joints.iter().map(|j| j.name.as_str()).collect();
+    assert_eq!(strs(&h["joints"], Some("name")), duo_joints);
+    let duo_preshapes: Vec<&str> = duo.preshapes.iter().map(|p| p.name.as_str()).collect();
+    assert_eq!(strs(&h["preshapes"], None), duo_preshapes);
     assert_eq!(
         h["joints"][0]["lower"],
         duo.joints[0].limits[0] as f32 as f64

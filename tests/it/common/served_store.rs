@@ -9,7 +9,7 @@ use graspdb_schema::ipc::{self, QueryRequest, Status};
 use graspdb_schema::store_records::GraspSet;
 use graspdb_schema::{Contact, Grasp, ObjectRecord, Pose, StoredMesh};
 use graspdb_store::StoreWriter;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::sync::atomic::{AtomicU32, Ordering};
 use std::time::{Duration, Instant};
@@ -106,6 +106,18 @@ pub fn write_store(dir: &Path, objects: usize, salt: f64) -> u64 {
     }
     w.commit(&test_records::metadata(&[("duo", &["open", "closed"])]))
         .unwrap()
+}
+
+/// A store of three objects (salt 0) in `dir/store`, served (`--wait spin`) on a fresh service
+/// named after `tag` and answering: (store, service, the server).
+pub fn serve_three_objects(dir: &Path, tag: &str) -> (PathBuf, String, json_close::Proc) {
+    let store = dir.join("store");
+    std::fs::create_dir(&store).unwrap();
+    write_store(&store, 3, 0.0);
+    let service = unique_service(tag);
+    let server = serve(&store, &service, "spin");
+    wait_ready(&mut client(&service, 2000));
+    (store, service, server)
 }
 
 pub fn serve(store: &Path, service: &str, wait: &str) -> json_close::Proc {
