@@ -165,6 +165,14 @@ impl Drop for TestServer {
     }
 }
 
+/// A server (`wait`) of the test store on a fresh endpoint named after `tag`: (endpoint,
+/// server).
+fn serving(tag: &str, wait: WaitMode) -> (String, TestServer) {
+    let name = unique(tag);
+    let server = TestServer::start(&name, Some(input()), wait, 0);
+    (name, server)
+}
+
 fn client(name: &str, wait: WaitMode) -> QueryClient {
     QueryClient::connect_with(
         name,
@@ -187,34 +195,47 @@ fn sah_request(object: &str) -> QueryRequest {
     r
 }
 
+/// A client of endpoint `name` built as a foreign client would: the request-response service
+/// with `()` headers and nothing else (no events).
+type RawClient = iceoryx2::port::client::Client<Ipc, QueryRequest, (), QueryReply, ()>;
+
+fn raw_client(node: &iceoryx2::node::Node<Ipc>, name: &str) -> RawClient {
+    service::open_query_service(node, name)
+        .unwrap()
+        .client_builder()
+        .create()
+        .unwrap()
+}
+
+/// Sends `r` from `raw` and waits (up to 5 s) for the reply.
+fn raw_ask(raw: &RawClient, r: QueryRequest) -> QueryReply {
+    let pending = raw.send_copy(r).unwrap();
+    let start = Instant::now();
+    loop {
+        if let Some(reply) = pending.receive().unwrap() {
+            return *reply.payload();
+        }
+        assert!(start.elapsed() < Duration::from_secs(5), "no reply");
+    }
+}
+
 #[test]
 fn fact_1_service_type_ipc_and_no_user_header() {
     says("Service type: iceoryx2 **`ipc`**");
     says("**No user headers**: the request and response header types are `()`");
     // The service is opened as ipc::Service with `()` headers by the library; a raw client
     // built the same way (request_response::<Req, Reply>() and nothing else) connects.
-    let name = unique("f1");
-    let _s = TestServer::start(&name, Some(input()), WaitMode::Spin, 0);
+    let (name, _s) = serving("f1", WaitMode::Spin);
     let node = service::node().unwrap();
-    let svc = service::open_query_service(&node, &name).unwrap();
-    let raw = svc.client_builder().create().unwrap();
-    let pending = raw.send_copy(sah_request("mug")).unwrap();
-    let start = Instant::now();
-    let reply = loop {
-        if let Some(r) = pending.receive().unwrap() {
-            break *r.payload();
-        }
-        assert!(start.elapsed() < Duration::from_secs(5), "no reply");
-    };
-    assert_eq!(reply.status(), Some(Status::Ok));
+    let raw = raw_client(&node, &name);
+    assert_eq!(raw_ask(&raw, sah_request("mug")).status(), Some(Status::Ok));
 }
 
 #[test]
 fn fact_2_event_settings_and_event_id_0() {
     says("`event_id_max_value` 255, no deadline, no notifier created / dropped / dead events");
     says("EventId sent | **0**");
-    let name = unique("f2");
-    let _s = TestServer::start(&name, Some(input()), WaitMode::Block, 0);
+    let (name, _s) = serving("f2", WaitMode::Block);
     // A second listener on wake-server sees what a block client sends.
     let node = service::node().unwrap();
     let spy = service::listener(&node, &name, Wake::Server).unwrap();
@@ -238,22 +259,16 @@ fn fact_3_the_server_creates_wake_server_and_a_missing_reply_event() {
         )
         .unwrap()
     };
-    let name = unique("f3");
-    let _s = TestServer::start(&name, Some(input()), WaitMode::Spin, 0);
+    let (name, _s) = serving("f3", WaitMode::Spin);
     assert!(exists(&format!("{name}/wake-server")));
     // A raw client that asks for a notification without creating its reply event.
     let node = service::node().unwrap();
-    let svc = service::open_query_service(&node, &name).unwrap();
-    let raw = svc.client_builder().create().unwrap();
+    let raw = raw_client(&node, &name);
     let reply_event = format!("{name}/reply/{:032x}", raw.id().value());
     assert!(!exists(&reply_event));
     let mut req = sah_request("mug");
     req.flags |= FLAG_NOTIFY_REPLY;
-    let pending = raw.send_copy(req).unwrap();
-    let start = Instant::now();
-    while pending.receive().unwrap().is_none() {
-        assert!(start.elapsed() < Duration::from_secs(5), "no reply");
-    }
+    raw_ask(&raw, req);
     // The server notifies right after sending; give it that moment.
     let start = Instant::now();
     while !exists(&reply_event) {
@@ -270,8 +285,7 @@ fn fact_4_a_client_that_never_notifies_is_served_on_the_tick() {
     says("a client that never notifies is served against a `block` or `hybrid` server only on that 10 ms tick");
     says("a client must notify `NAME/wake-server` after sending each request unless it knows the server spins");
     // Behaviour (not timed: the tick is the only thing that can wake the server here).
-    let name = unique("f4");
-    let _s = TestServer::start(&name, Some(input()), WaitMode::Block, 0);
+    let (name, _s) = serving("f4", WaitMode::Block);
     let mut c = client(&name, WaitMode::Spin);
     for _ in 0..3 {
         assert_eq!(ask(&mut c, &sah_request("mug")).status(), Some(Status::Ok));
@@ -283,8 +297,7 @@ fn fact_5_the_reply_notifier_cache_rule() {
     says("when it holds more than 64 such notifiers, it drops them all");
     assert_eq!(service::MAX_CLIENTS, 64);
     // Many blocking clients in turn, more than the cache holds: each is still woken.
-    let name = unique("f5");
-    let _s = TestServer::start(&name, Some(input()), WaitMode::Spin, 0);
+    let (name, _s) = serving("f5", WaitMode::Spin);
     for _ in 0..3 {
         let mut c = client(&name, WaitMode::Block);
         assert_eq!(ask(&mut c, &sah_request("mug")).status(), Some(Status::Ok));
@@ -293,8 +306,7 @@ fn fact_5_the_reply_notifier_cache_rule() {
 
 #[test]
 fn facts_6_to_11_over_the_wire() {
-    let name = unique("f6");
-    let _s = TestServer::start(&name, Some(input()), WaitMode::Spin, 0);
+    let (name, _s) = serving("f6", WaitMode::Spin);
     let mut c = client(&name, WaitMode::Spin);
 
     // 6. Bytes after a name's NUL are ignored.
@@ -335,30 +347,22 @@ fn facts_6_to_11_over_the_wire() {
     // 9. Status-3 (and every other) reply carries the served generation and store identity.
     says("store generation the server serves, in **every** reply (also status 1, 2, 3, 5, 6); 0 only with status 4");
     says("the identity (UUID) of the store the server serves, in **every** reply with the generation; all zero only with status 4");
-    let mut r = sah_request("mug");
-    r.k = 99;
-    let rep = ask(&mut c, &r);
-    assert_eq!(
-        (rep.status(), rep.generation, rep.store_id),
-        (Some(Status::BadRequest), 7, STORE_ID)
-    );
-    let rep = ask(&mut c, &sah_request("nothing"));
-    assert_eq!(
-        (rep.status(), rep.generation, rep.store_id),
-        (Some(Status::UnknownObject), 7, STORE_ID)
-    );
-    let mut r = sah_request("mug");
-    r.version = 2;
-    let rep = ask(&mut c, &r);
-    assert_eq!(
-        (rep.status(), rep.generation, rep.store_id),
-        (Some(Status::BadRequest), 7, STORE_ID)
-    );
-    let rep = ask(&mut c, &sah_request("mug"));
-    assert_eq!(
-        (rep.status(), rep.generation, rep.store_id),
-        (Some(Status::Ok), 7, STORE_ID)
-    );
+    let mut k99 = sah_request("mug");
+    k99.k = 99;
+    let mut version2 = sah_request("mug");
+    version2.version = 2;
+    for (r, status) in [
+        (k99, Status::BadRequest),
+        (sah_request("nothing"), Status::UnknownObject),
+        (version2, Status::BadRequest),
+        (sah_request("mug"), Status::Ok),
+    ] {
+        let rep = ask(&mut c, &r);
+        assert_eq!(
+            (rep.status(), rep.generation, rep.store_id),
+            (Some(status), 7, STORE_ID)
+        );
+    }
 
     // 10. 0 grasps is status 0 with count 0; status 2 is only an unknown hand.
     says("0 ok: `count` grasps follow, best first — **possibly 0**");
@@ -408,8 +412,7 @@ fn not_ready_is_generation_0() {
 #[test]
 fn hand_descriptions_follow_wire_order() {
     says("`ReplyGrasp::preshape_index` indexes this");
-    let name = unique("hand");
-    let _s = TestServer::start(&name, Some(input()), WaitMode::Spin, 0);
+    let (name, _s) = serving("hand", WaitMode::Spin);
     let mut c = client(&name, WaitMode::Spin);
     let sah = hand("sah.toml");
     let rep = ask(&mut c, &QueryRequest::describe_hand(5, "sah").unwrap());
@@ -459,8 +462,7 @@ fn hand_descriptions_follow_wire_order() {
 #[test]
 fn grasp_ids_are_preshape_index_and_position() {
     says("`grasp_id = preshape_index · 2³² + position`");
-    let name = unique("gid");
-    let _s = TestServer::start(&name, Some(input()), WaitMode::Spin, 0);
+    let (name, _s) = serving("gid", WaitMode::Spin);
     let mut c = client(&name, WaitMode::Spin);
     let inp = input();
     let sah = &inp.hands[0];
