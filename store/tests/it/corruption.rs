@@ -83,8 +83,7 @@ fn next_generation_drops_damaged_records_so_they_are_rebuilt() {
 
 #[test]
 fn damaged_object_is_taken_from_an_older_generation_where_it_is_the_same() {
-    let dir = tempfile::tempdir().unwrap();
-    build_sample(dir.path());
+    let dir = sample_store();
     let g = build_sample(dir.path());
     assert_eq!(g, 2);
     let before = Store::open(dir.path()).unwrap().content().unwrap();

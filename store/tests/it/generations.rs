@@ -6,10 +6,14 @@ use graspdb_store::{generation, Store, StoreWriter};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
+/// The generations the store's folder holds, oldest first.
+fn generations(dir: &std::path::Path) -> Vec<u64> {
+    generation::list_generations(dir).unwrap()
+}
+
 #[test]
 fn uncommitted_generation_is_invisible_and_cleaned_up() {
-    let dir = tempfile::tempdir().unwrap();
-    build_sample(dir.path());
+    let dir = sample_store();
     {
         let w = StoreWriter::begin(dir.path()).unwrap();
         assert_eq!(w.generation(), 2);
@@ -28,7 +32,7 @@ fn uncommitted_generation_is_invisible_and_cleaned_up() {
     );
     assert_eq!(w.object_names().unwrap(), vec!["box", "mug"]);
     w.abort().unwrap();
-    assert_eq!(generation::list_generations(dir.path()).unwrap(), vec![1]);
+    assert_eq!(generations(dir.path()), vec![1]);
 }
 
 #[test]
@@ -40,10 +44,7 @@ fn prune_keeps_the_newest_n() {
         w.put_hand(&hand(&format!("h{i}"))).unwrap();
         assert_eq!(w.commit(&metadata()).unwrap(), i);
     }
-    assert_eq!(
-        generation::list_generations(dir.path()).unwrap(),
-        vec![3, 4, 5]
-    );
+    assert_eq!(generations(dir.path()), vec![3, 4, 5]);
     let s = Store::open(dir.path()).unwrap();
     assert_eq!(s.generation(), 5);
     assert_eq!(
@@ -55,8 +56,7 @@ fn prune_keeps_the_newest_n() {
 
 #[test]
 fn stale_temp_pointer_is_ignored() {
-    let dir = tempfile::tempdir().unwrap();
-    build_sample(dir.path());
+    let dir = sample_store();
     // A build killed between writing CURRENT.tmp and the rename.
     std::fs::write(dir.path().join("CURRENT.tmp"), "generation 9\nsch").unwrap();
     assert_eq!(Store::current_generation_id(dir.path()).unwrap(), Some(1));
@@ -68,8 +68,7 @@ fn stale_temp_pointer_is_ignored() {
 
 #[test]
 fn pointer_to_a_missing_generation_falls_back_to_the_newest_intact_one() {
-    let dir = tempfile::tempdir().unwrap();
-    build_sample(dir.path());
+    let dir = sample_store();
     let text = pointer_text(dir.path(), 8, graspdb_schema::SCHEMA_VERSION);
     std::fs::write(dir.path().join("CURRENT"), text).unwrap();
     let s = Store::open(dir.path()).unwrap();
@@ -84,16 +83,12 @@ fn pointer_to_a_missing_generation_falls_back_to_the_newest_intact_one() {
     assert_eq!(Store::open(dir.path()).unwrap().generation(), 1);
     // The next build publishes generation 2 and keeps 1.
     assert_eq!(build_sample(dir.path()), 2);
-    assert_eq!(
-        generation::list_generations(dir.path()).unwrap(),
-        vec![1, 2]
-    );
+    assert_eq!(generations(dir.path()), vec![1, 2]);
 }
 
 #[test]
 fn truncated_generation_file_is_damage_not_an_empty_store() {
-    let dir = tempfile::tempdir().unwrap();
-    build_sample(dir.path());
+    let dir = sample_store();
     let g = build_sample(dir.path());
     let path = graspdb_store::gen_file::file_path(dir.path(), g);
     let len = std::fs::metadata(&path).unwrap().len();
@@ -113,16 +108,12 @@ fn truncated_generation_file_is_damage_not_an_empty_store() {
     assert_eq!(s.objects().unwrap().len(), 2);
     // The writer starts from generation 1 and publishes 3; the unreadable 2 is pruned.
     assert_eq!(build_sample(dir.path()), 3);
-    assert_eq!(
-        generation::list_generations(dir.path()).unwrap(),
-        vec![1, 3]
-    );
+    assert_eq!(generations(dir.path()), vec![1, 3]);
 }
 
 #[test]
 fn readers_racing_commits_always_see_a_complete_generation() {
-    let dir = tempfile::tempdir().unwrap();
-    build_sample(dir.path());
+    let dir = sample_store();
     let stop = Arc::new(AtomicBool::new(false));
     let reader = {
         let (dir, stop) = (dir.path().to_path_buf(), stop.clone());

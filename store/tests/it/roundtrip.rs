@@ -41,8 +41,7 @@ fn every_tree_round_trips() {
 
 #[test]
 fn writer_reads_its_own_records_and_seeds_from_previous() {
-    let dir = tempfile::tempdir().unwrap();
-    build_sample(dir.path());
+    let dir = sample_store();
     let w = StoreWriter::begin(dir.path()).unwrap();
     assert_eq!(w.generation(), 2);
     assert_eq!(w.previous_generation(), Some(1));

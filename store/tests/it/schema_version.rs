@@ -7,8 +7,7 @@ use graspdb_store::{Store, StoreError, StoreWriter};
 
 #[test]
 fn pointer_of_another_version_is_refused_by_readers_and_writers() {
-    let dir = tempfile::tempdir().unwrap();
-    build_sample(dir.path());
+    let dir = sample_store();
     let text = pointer_text(dir.path(), 1, 999);
     std::fs::write(dir.path().join("CURRENT"), text).unwrap();
     let e = Store::open(dir.path()).unwrap_err();

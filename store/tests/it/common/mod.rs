@@ -168,6 +168,13 @@ pub fn build_sample(dir: &std::path::Path) -> u64 {
     w.commit(&metadata()).unwrap()
 }
 
+/// A temporary store holding the [`build_sample`] generation (1).
+pub fn sample_store() -> tempfile::TempDir {
+    let dir = tempfile::tempdir().unwrap();
+    build_sample(dir.path());
+    dir
+}
+
 /// Flips one byte of the record at `key` in `tree` of generation `g`, in its file.
 pub fn flip(dir: &std::path::Path, g: u64, tree: &str, key: &[u8], at: usize) {
     let path = graspdb_store::gen_file::file_path(dir, g);
