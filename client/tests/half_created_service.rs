@@ -46,16 +46,23 @@ fn event_service(node: &Node<ipc::Service>) -> Result<(), String> {
         .map_err(|e| format!("{e:?}"))
 }
 
-/// Child role: creates the service in the namespace `$CREATOR`, says so, waits to be killed.
-#[test]
-fn role_creator() {
-    let Ok(prefix) = std::env::var(CREATOR) else {
-        return;
-    };
+/// When this process plays the child role whose namespace is in `$env`: a node in that
+/// namespace (with iceoryx2's default cleanup).
+fn role_node(env: &str) -> Option<Node<ipc::Service>> {
+    let prefix = std::env::var(env).ok()?;
     let node = NodeBuilder::new()
         .config(&private_config(&prefix))
         .create::<ipc::Service>()
         .unwrap();
+    Some(node)
+}
+
+/// Child role: creates the service in the namespace `$CREATOR`, says so, waits to be killed.
+#[test]
+fn role_creator() {
+    let Some(node) = role_node(CREATOR) else {
+        return;
+    };
     let _svc = node
         .service_builder(&SERVICE.try_into().unwrap())
         .event()
@@ -70,13 +77,9 @@ fn role_creator() {
 /// Child role: makes a node with iceoryx2's default cleanup in the namespace `$DEFAULT_NODE`.
 #[test]
 fn role_default_node() {
-    let Ok(prefix) = std::env::var(DEFAULT_NODE) else {
+    let Some(_node) = role_node(DEFAULT_NODE) else {
         return;
     };
-    let _node = NodeBuilder::new()
-        .config(&private_config(&prefix))
-        .create::<ipc::Service>()
-        .unwrap();
     println!("graspdb-created");
 }
 
