@@ -15,7 +15,9 @@ use crate::common::cli::json;
 use crate::common::json_close;
 use crate::common::served_store;
 
-use served_store::{client, request, serve, unique_service, wait_ready, write_store, BIN};
+use served_store::{
+    client, request, serve, serve_new_store, unique_service, wait_ready, write_store, BIN,
+};
 
 fn query_args(store: &Path) -> Vec<String> {
     let mut v: Vec<String> = vec!["query".into(), "--store".into()];
@@ -45,11 +47,8 @@ fn query_args(store: &Path) -> Vec<String> {
 #[test]
 fn malformed_and_unknown_requests_get_error_statuses() {
     let dir = tempfile::tempdir().unwrap();
-    write_store(dir.path(), 2, 0.0);
-    let service = unique_service("malformed");
-    let mut server = serve(dir.path(), &service, "spin");
+    let (service, mut server) = serve_new_store(dir.path(), 2, "malformed");
     let mut c = client(&service, 2000);
-    wait_ready(&mut c);
 
     let bad = |c: &mut QueryClient, r: QueryRequest| -> (Option<Status>, Option<RequestError>) {
         let rep = c.query(&r).unwrap();
@@ -116,10 +115,7 @@ fn malformed_and_unknown_requests_get_error_statuses() {
 #[test]
 fn eight_client_processes_get_the_direct_query_results() {
     let dir = tempfile::tempdir().unwrap();
-    write_store(dir.path(), 3, 0.0);
-    let service = unique_service("eight");
-    let _server = serve(dir.path(), &service, "spin");
-    wait_ready(&mut client(&service, 2000));
+    let (service, _server) = serve_new_store(dir.path(), 3, "eight");
 
     let direct = json(
         &Command::new(BIN)
@@ -151,10 +147,7 @@ fn eight_client_processes_get_the_direct_query_results() {
 #[test]
 fn killed_clients_do_no_harm_and_their_ports_are_reclaimed() {
     let dir = tempfile::tempdir().unwrap();
-    write_store(dir.path(), 1, 0.0);
-    let service = unique_service("killed");
-    let mut server = serve(dir.path(), &service, "spin");
-    wait_ready(&mut client(&service, 2000));
+    let (service, mut server) = serve_new_store(dir.path(), 1, "killed");
     // More killed clients than the service has client slots: unless dead clients' ports are
     // reclaimed, the later ones (and the final check) could not connect.
     let mut args = query_args(dir.path());
@@ -193,11 +186,8 @@ fn killed_clients_do_no_harm_and_their_ports_are_reclaimed() {
 #[test]
 fn clients_reconnect_after_a_server_restart() {
     let dir = tempfile::tempdir().unwrap();
-    write_store(dir.path(), 1, 0.0);
-    let service = unique_service("restart");
-    let server = serve(dir.path(), &service, "spin");
+    let (service, server) = serve_new_store(dir.path(), 1, "restart");
     let mut c = client(&service, 300);
-    wait_ready(&mut c);
     drop(server); // SIGKILL
     let r = c.query(&request("thing0")).map(|r| r.status());
     assert!(
@@ -252,14 +242,7 @@ fn a_new_generation_is_served_without_failed_requests() {
 fn serve_refuses_a_missing_store_and_a_wrong_schema() {
     let dir = tempfile::tempdir().unwrap();
     let missing = dir.path().join("nowhere");
-    let out = Command::new(BIN)
-        .args(["serve", "--store"])
-        .arg(&missing)
-        .args(["--service", &unique_service("missing")])
-        .output()
-        .unwrap();
-    assert!(!out.status.success());
-    let err = String::from_utf8_lossy(&out.stderr);
+    let err = serve_refused(&missing, "missing");
     assert!(
         err.contains("does not exist") && err.contains("nowhere"),
         "{err}"
@@ -277,15 +260,21 @@ fn serve_refuses_a_missing_store_and_a_wrong_schema() {
         },
     )
     .unwrap();
+    let err = serve_refused(&store, "schema");
+    assert!(err.contains("schema version"), "{err}");
+}
+
+/// `graspdb serve` of `store` on a fresh service named after `tag`, asserting that it fails
+/// (before serving anything); returns its stderr.
+fn serve_refused(store: &Path, tag: &str) -> String {
     let out = Command::new(BIN)
         .args(["serve", "--store"])
-        .arg(&store)
-        .args(["--service", &unique_service("schema")])
+        .arg(store)
+        .args(["--service", &unique_service(tag)])
         .output()
         .unwrap();
     assert!(!out.status.success());
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("schema version"), "{err}");
+    String::from_utf8_lossy(&out.stderr).into_owned()
 }
 
 /// Sends `signal` (`-INT` or `-TERM`) to a child with the `kill` utility.

@@ -108,16 +108,22 @@ pub fn write_store(dir: &Path, objects: usize, salt: f64) -> u64 {
         .unwrap()
 }
 
-/// A store of three objects (salt 0) in `dir/store`, served (`--wait spin`) on a fresh service
-/// named after `tag` and answering: (store, service, the server).
+/// A store of three objects in `dir/store` ([`serve_new_store`]): (store, service, server).
 pub fn serve_three_objects(dir: &Path, tag: &str) -> (PathBuf, String, json_close::Proc) {
     let store = dir.join("store");
     std::fs::create_dir(&store).unwrap();
-    write_store(&store, 3, 0.0);
-    let service = unique_service(tag);
-    let server = serve(&store, &service, "spin");
-    wait_ready(&mut client(&service, 2000));
+    let (service, server) = serve_new_store(&store, 3, tag);
     (store, service, server)
+}
+
+/// A store of `objects` objects (salt 0) written in the folder `store`, served (`--wait spin`)
+/// on a fresh service named after `tag`, once it answers: (service, server).
+pub fn serve_new_store(store: &Path, objects: usize, tag: &str) -> (String, json_close::Proc) {
+    write_store(store, objects, 0.0);
+    let service = unique_service(tag);
+    let server = serve(store, &service, "spin");
+    wait_ready(&mut client(&service, 2000));
+    (service, server)
 }
 
 pub fn serve(store: &Path, service: &str, wait: &str) -> json_close::Proc {
