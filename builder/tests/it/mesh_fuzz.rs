@@ -4,6 +4,7 @@
 //! allocates without bound is enforced by the header-count checks, exercised here with
 //! mutated counts (a claimed 10^9 elements must fail fast, not reserve gigabytes).
 
+use crate::binary_ply;
 use graspdb_builder::mesh::io::{load_mesh_bytes, MeshFormat};
 use proptest::prelude::*;
 
@@ -48,35 +49,21 @@ fn seeds() -> Vec<(MeshFormat, Vec<u8>)> {
     }
     stl += "endsolid tet\n";
     let binary_ply = |big: bool| {
-        let enc = if big {
-            "binary_big_endian"
-        } else {
-            "binary_little_endian"
-        };
         let mut b = format!(
-            "ply\nformat {enc} 1.0\nelement vertex 4\nproperty float x\nproperty float y\n\
-             property float z\nelement face 4\nproperty list uchar int vertex_indices\nend_header\n"
+            "ply\nformat {} 1.0\nelement vertex 4\nproperty float x\nproperty float y\n\
+             property float z\nelement face 4\nproperty list uchar int vertex_indices\nend_header\n",
+            binary_ply::encoding(big)
         )
         .into_bytes();
         for p in v {
             for c in p {
-                let c = c as f32;
-                b.extend(if big {
-                    c.to_be_bytes()
-                } else {
-                    c.to_le_bytes()
-                });
+                b.extend(binary_ply::ordered((c as f32).to_le_bytes(), big));
             }
         }
         for t in f {
             b.push(3);
             for i in t {
-                let i = i as i32;
-                b.extend(if big {
-                    i.to_be_bytes()
-                } else {
-                    i.to_le_bytes()
-                });
+                b.extend(binary_ply::ordered((i as i32).to_le_bytes(), big));
             }
         }
         b

@@ -3,6 +3,7 @@
 
 use std::path::Path;
 
+use crate::binary_ply;
 use graspdb_builder::mesh::cleanup::clean;
 use graspdb_builder::mesh::io::{
     load_mesh, load_mesh_bytes, parse_raw, LoadedMesh, MeshError, MeshFormat, RawMesh,
@@ -39,6 +40,15 @@ fn cube_tris() -> Vec<[u32; 3]> {
         .iter()
         .flat_map(|q| [[q[0], q[1], q[2]], [q[0], q[2], q[3]]])
         .collect()
+}
+
+/// The unit cube as parsed: `triangles` over its eight corners, no warnings.
+fn cube_raw(triangles: Vec<[u32; 3]>) -> RawMesh {
+    RawMesh {
+        positions: CUBE_V.iter().map(|v| Point3::from(*v)).collect(),
+        triangles,
+        warnings: vec![],
+    }
 }
 
 fn cube_off() -> String {
@@ -92,35 +102,23 @@ fn cube_ply_ascii() -> String {
 }
 
 fn cube_ply_binary(big: bool) -> Vec<u8> {
-    let enc = if big {
-        "binary_big_endian"
-    } else {
-        "binary_little_endian"
-    };
     let mut b = format!(
-        "ply\nformat {enc} 1.0\nelement vertex 8\nproperty double x\nproperty double y\n\
+        "ply\nformat {} 1.0\nelement vertex 8\nproperty double x\nproperty double y\n\
          property double z\nproperty uchar red\nelement face 6\n\
-         property list uchar uint vertex_indices\nend_header\n"
+         property list uchar uint vertex_indices\nend_header\n",
+        binary_ply::encoding(big)
     )
     .into_bytes();
     for v in CUBE_V {
         for c in v {
-            b.extend(if big {
-                c.to_be_bytes()
-            } else {
-                c.to_le_bytes()
-            });
+            b.extend(binary_ply::ordered(c.to_le_bytes(), big));
         }
         b.push(200);
     }
     for q in CUBE_Q {
         b.push(4);
         for i in q {
-            b.extend(if big {
-                i.to_be_bytes()
-            } else {
-                i.to_le_bytes()
-            });
+            b.extend(binary_ply::ordered(i.to_le_bytes(), big));
         }
     }
     b
@@ -224,11 +222,7 @@ fn obj_uv_seams_are_welded() {
 #[test]
 fn near_coincident_vertices_weld_within_tolerance_only() {
     // Two copies of vertex 0, 1e-12 apart (≪ 1e-9 · √3): welded. A copy 1e-6 away: not.
-    let mut raw = RawMesh {
-        positions: CUBE_V.iter().map(|v| Point3::from(*v)).collect(),
-        triangles: cube_tris(),
-        warnings: vec![],
-    };
+    let mut raw = cube_raw(cube_tris());
     raw.positions.push(Point3::new(1e-12, 0.0, 0.0));
     raw.triangles[0][0] = 8;
     let m = clean(raw.clone(), "near.off").unwrap();
@@ -245,11 +239,7 @@ fn inward_and_mixed_windings_are_made_outward() {
     for t in &mut inward {
         t.swap(1, 2);
     }
-    let raw = RawMesh {
-        positions: CUBE_V.iter().map(|v| Point3::from(*v)).collect(),
-        triangles: inward.clone(),
-        warnings: vec![],
-    };
+    let raw = cube_raw(inward.clone());
     let m = clean(raw.clone(), "inward.off").unwrap();
     assert_unit_cube("inward", &m);
     assert_eq!(m.report.flipped_faces, 12);
@@ -273,11 +263,7 @@ fn inward_and_mixed_windings_are_made_outward() {
 
 #[test]
 fn degenerate_duplicate_and_unreferenced_are_dropped() {
-    let mut raw = RawMesh {
-        positions: CUBE_V.iter().map(|v| Point3::from(*v)).collect(),
-        triangles: cube_tris(),
-        warnings: vec![],
-    };
+    let mut raw = cube_raw(cube_tris());
     raw.positions.push(Point3::new(5.0, 5.0, 5.0)); // unreferenced
     raw.positions.push(Point3::new(0.5, 0.0, 0.0)); // on edge 0–1
     raw.triangles.push([0, 0, 3]); // repeated index
