@@ -28,63 +28,6 @@ pub use graspdb_schema::grasp::{is_stable, EPSILON_FLOOR};
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::stability::{grasp_quality, FrictionModel};
-    use nalgebra::{Point3, Vector3};
-
-    /// Six contacts at ±x, ±y, ±z of a unit sphere, normals radial: forces in every
-    /// direction are resisted through the normals, torques only through friction, so the
-    /// true ε is at most μ (a pure torque about z is resisted by at most μ·|p − c|/ρ = μ). Its
-    /// independent check: the support of the primitive wrenches in the pure-torque direction
-    /// (0, 0, 0, 0, 0, 1), max over wrenches of τ_z, bounds ε from above.
-    type Contacts = Vec<(Point3<f64>, Vector3<f64>)>;
-
-    fn six_axis_contacts(mu: f64) -> (Contacts, FrictionModel) {
-        let mut contacts = Vec::new();
-        for k in 0..3 {
-            for s in [1.0, -1.0] {
-                let mut n = Vector3::zeros();
-                n[k] = s;
-                contacts.push((Point3::from(n), n));
-            }
-        }
-        let model = FrictionModel {
-            mu,
-            edges: 8,
-            torque_scale: 1.0,
-            centre: Point3::origin(),
-        };
-        (contacts, model)
-    }
-
-    #[test]
-    fn epsilon_below_the_floor_is_not_stable_and_an_independent_bound_agrees() {
-        let (contacts, model) = six_axis_contacts(2e-4);
-        let q = grasp_quality(&contacts, &model).unwrap();
-        // Independent upper bound on ε: the wrenches' support in the pure-torque direction.
-        let wrenches = crate::stability::primitive_wrenches(&contacts, &model).unwrap();
-        let bound = wrenches
-            .iter()
-            .map(|w| w[5])
-            .fold(f64::NEG_INFINITY, f64::max);
-        assert!(bound <= 2e-4 + 1e-12, "support {bound}");
-        assert!(bound < EPSILON_FLOOR);
-        // The hull reports a positive ε (the origin is inside), but not above the bound.
-        assert!(
-            q.epsilon > 0.0 && q.epsilon <= bound + 1e-9,
-            "ε {}",
-            q.epsilon
-        );
-        assert!(!is_stable(q.epsilon));
-        // The pipeline's verdict is the same rule (ε > 0 here, yet not stable).
-        assert!(!q.stable);
-    }
-
-    #[test]
-    fn the_same_contacts_with_real_friction_are_stable() {
-        let (contacts, model) = six_axis_contacts(0.5);
-        let q = grasp_quality(&contacts, &model).unwrap();
-        assert!(is_stable(q.epsilon), "ε {}", q.epsilon);
-    }
 
     #[test]
     fn the_floor_is_above_the_joggle_bound_of_six_increases() {

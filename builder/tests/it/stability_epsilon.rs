@@ -1,7 +1,9 @@
-//! Ferrari–Canny ε (L1) against values and laws derived by hand.
+//! Ferrari–Canny ε (L1) against values and laws derived by hand, and the stability verdict
+//! (ε above the floor) on contacts whose ε is bounded independently.
 
 use graspdb_builder::stability::{
-    epsilon_l1, epsilon_l1_full_hull, grasp_quality, primitive_wrenches, FrictionModel,
+    epsilon_l1, epsilon_l1_full_hull, grasp_quality, is_stable, primitive_wrenches, FrictionModel,
+    EPSILON_FLOOR,
 };
 use nalgebra::{Point3, Rotation3, Unit, Vector3};
 use proptest::prelude::*;
@@ -234,4 +236,38 @@ proptest! {
         let whole = epsilon_l1_full_hull(&w).unwrap();
         prop_assert!((fast - whole).abs() < 1e-9, "subset {fast} vs whole hull {whole}");
     }
+}
+
+/// The six poles with normals radial: forces in every direction are resisted through the
+/// normals, torques only through friction, so the true ε is at most μ (a pure torque about z
+/// is resisted by at most μ·|p − c|/ρ = μ). Its independent check: the support of the
+/// primitive wrenches in the pure-torque direction (0, 0, 0, 0, 0, 1), max over wrenches of
+/// τ_z, bounds ε from above.
+#[test]
+fn epsilon_below_the_floor_is_not_stable_and_an_independent_bound_agrees() {
+    let (contacts, model) = (poles(), model(2e-4, 8, 1.0));
+    let q = grasp_quality(&contacts, &model).unwrap();
+    // Independent upper bound on ε: the wrenches' support in the pure-torque direction.
+    let wrenches = primitive_wrenches(&contacts, &model).unwrap();
+    let bound = wrenches
+        .iter()
+        .map(|w| w[5])
+        .fold(f64::NEG_INFINITY, f64::max);
+    assert!(bound <= 2e-4 + 1e-12, "support {bound}");
+    assert!(bound < EPSILON_FLOOR);
+    // The hull reports a positive ε (the origin is inside), but not above the bound.
+    assert!(
+        q.epsilon > 0.0 && q.epsilon <= bound + 1e-9,
+        "ε {}",
+        q.epsilon
+    );
+    assert!(!is_stable(q.epsilon));
+    // The pipeline's verdict is the same rule (ε > 0 here, yet not stable).
+    assert!(!q.stable);
+}
+
+#[test]
+fn the_same_contacts_with_real_friction_are_stable() {
+    let q = grasp_quality(&poles(), &model(0.5, 8, 1.0)).unwrap();
+    assert!(is_stable(q.epsilon), "ε {}", q.epsilon);
 }
