@@ -504,33 +504,18 @@ fn run(case: &Case) {
     let d = if case.urdf { urdf(&path) } else { mjcf(&path) };
     let ov = overlay(case.overlay);
     check(case.hand, &shipped(case.hand), &d, Some(&ov), 50);
-    let fresh = if case.urdf {
-        import::import_urdf(&path, Some(&ov), &cheap())
-    } else {
-        import::import_mjcf(&path, Some(&ov), &cheap())
+    // A fresh import with the overlay, and one without it (only the description's own
+    // couplings).
+    for (what, ov, trials) in [("fresh import", Some(&ov), 50), ("no overlay", None, 20)] {
+        let fresh = if case.urdf {
+            import::import_urdf(&path, ov, &cheap())
+        } else {
+            import::import_mjcf(&path, ov, &cheap())
+        }
+        .unwrap_or_else(|e| panic!("{} ({what}): {e}", case.description));
+        let tag = format!("{} ({what})", case.hand);
+        check(&tag, &fresh.model, &d, ov, trials);
     }
-    .unwrap_or_else(|e| panic!("{}: {e}", case.description));
-    check(
-        &format!("{} (fresh import)", case.hand),
-        &fresh.model,
-        &d,
-        Some(&ov),
-        50,
-    );
-    // Without the overlay, only the description's own couplings.
-    let bare = if case.urdf {
-        import::import_urdf(&path, None, &cheap())
-    } else {
-        import::import_mjcf(&path, None, &cheap())
-    }
-    .unwrap_or_else(|e| panic!("{} without overlay: {e}", case.description));
-    check(
-        &format!("{} (no overlay)", case.hand),
-        &bare.model,
-        &d,
-        None,
-        20,
-    );
 }
 
 #[test]
