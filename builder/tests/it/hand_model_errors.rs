@@ -24,6 +24,15 @@ fn replace_once(text: &str, from: &str, to: &str) -> String {
     text.replacen(from, to, 1)
 }
 
+/// The SAH file with `from` replaced by `to` (once) is refused, and the error names every
+/// one of `parts`.
+fn refused(from: &str, to: &str, parts: &[&str]) {
+    let e = error_of(&replace_once(&sah_text(), from, to));
+    for part in parts {
+        assert!(e.contains(part), "{part:?} in {e}");
+    }
+}
+
 #[test]
 fn shipped_hands_are_valid() {
     for f in [
@@ -61,183 +70,146 @@ fn not_a_hand() {
 
 #[test]
 fn unknown_parent() {
-    let t = replace_once(
-        &sah_text(),
+    refused(
         "parent = \"fore_base\"",
         "parent = \"fore_bse\"",
+        &[
+            "\"fore_prox\"",
+            "parent \"fore_bse\"",
+            "no link has this name",
+        ],
     );
-    let e = error_of(&t);
-    assert!(
-        e.contains("\"fore_prox\"") && e.contains("parent \"fore_bse\""),
-        "{e}"
-    );
-    assert!(e.contains("no link has this name"), "{e}");
 }
 
 #[test]
 fn cycle() {
     // fore_base now hangs off fore_distal: fore_base → proximal → middle → distal → fore_base.
-    let t = replace_once(
-        &sah_text(),
+    refused(
         "name = \"fore_abd\"\nparent = \"palm\"",
         "name = \"fore_abd\"\nparent = \"fore_distal\"",
+        &["cycle", "fore_"],
     );
-    let e = error_of(&t);
-    assert!(e.contains("cycle"), "{e}");
-    assert!(e.contains("fore_"), "{e}");
 }
 
 #[test]
 fn multiple_parents() {
-    let t = replace_once(
-        &sah_text(),
+    refused(
         "child = \"ring_base\"",
         "child = \"fore_base\"",
-    );
-    let e = error_of(&t);
-    assert!(
-        e.contains("\"ring_abd\"") && e.contains("multiple parents"),
-        "{e}"
+        &["\"ring_abd\"", "multiple parents"],
     );
 }
 
 #[test]
 fn nan_value() {
-    let t = replace_once(
-        &sah_text(),
+    refused(
         "semi_axes = [0.0599, 0.0358, 0.0795]",
         "semi_axes = [0.0599, nan, 0.0795]",
+        &["links[0] \"palm\": bodies[0].semi_axes", "finite"],
     );
-    let e = error_of(&t);
-    assert!(
-        e.contains("links[0] \"palm\": bodies[0].semi_axes") && e.contains("finite"),
-        "{e}"
-    );
-    let t = replace_once(
-        &sah_text(),
+    refused(
         "limits = [0.0, 1.57079633]",
         "limits = [0.0, inf]",
-    );
-    let e = error_of(&t);
-    assert!(
-        e.contains("\"thumb_rot\": limits") && e.contains("finite"),
-        "{e}"
+        &["\"thumb_rot\": limits", "finite"],
     );
 }
 
 #[test]
 fn exponent_zero_and_three() {
     for bad in ["0.0", "3.0"] {
-        let t = replace_once(
-            &sah_text(),
+        refused(
             "exponents = [0.456, 0.545]",
             &format!("exponents = [{bad}, 0.545]"),
+            &["links[0] \"palm\": bodies[0].exponents", "(0, 2]"],
         );
-        let e = error_of(&t);
-        assert!(e.contains("links[0] \"palm\": bodies[0].exponents"), "{e}");
-        assert!(e.contains("(0, 2]"), "{e}");
     }
 }
 
 #[test]
 fn non_positive_semi_axis_and_zero_axis() {
-    let t = replace_once(
-        &sah_text(),
+    refused(
         "semi_axes = [0.0599, 0.0358, 0.0795]",
         "semi_axes = [0.0599, -0.0358, 0.0795]",
+        &["> 0"],
     );
-    assert!(error_of(&t).contains("> 0"));
-    let t = replace_once(
-        &sah_text(),
+    refused(
         "axis = [0.0, -1.0, 0.0]",
         "axis = [0.0, 0.0, 0.0]",
-    );
-    let e = error_of(&t);
-    assert!(
-        e.contains("\"thumb_rot\": axis") && e.contains("zero axis"),
-        "{e}"
+        &["\"thumb_rot\": axis", "zero axis"],
     );
 }
 
 #[test]
 fn limits_reversed() {
-    let t = replace_once(
-        &sah_text(),
+    refused(
         "limits = [0.0, 1.57079633]",
         "limits = [1.0, 0.5]",
-    );
-    let e = error_of(&t);
-    assert!(
-        e.contains("joints[0] \"thumb_rot\": limits [1.0, 0.5]: lower > upper"),
-        "{e}"
+        &["joints[0] \"thumb_rot\": limits [1.0, 0.5]: lower > upper"],
     );
 }
 
 #[test]
 fn preshape_naming_a_missing_joint() {
-    let t = replace_once(&sah_text(), "thumb_prox = 0.366519", "thumb_prx = 0.366519");
-    let e = error_of(&t);
-    assert!(
-        e.contains("preshapes[0] \"paper_closed\": joints.thumb_prx"),
-        "{e}"
+    refused(
+        "thumb_prox = 0.366519",
+        "thumb_prx = 0.366519",
+        &[
+            "preshapes[0] \"paper_closed\": joints.thumb_prx",
+            "no joint",
+        ],
     );
-    assert!(e.contains("no joint"), "{e}");
 }
 
 #[test]
 fn preshape_value_outside_limits() {
-    let t = replace_once(&sah_text(), "thumb_prox = 0.366519", "thumb_prox = 2.5");
-    let e = error_of(&t);
-    assert!(
-        e.contains("joints.thumb_prox = 2.5") && e.contains("outside the limits"),
-        "{e}"
+    refused(
+        "thumb_prox = 0.366519",
+        "thumb_prox = 2.5",
+        &["joints.thumb_prox = 2.5", "outside the limits"],
     );
 }
 
 #[test]
 fn mimic_problems() {
-    let t = replace_once(
-        &sah_text(),
+    refused(
         "mimic = { joint = \"thumb_mid\"",
         "mimic = { joint = \"thumb_md\"",
+        &["mimic.joint \"thumb_md\""],
     );
-    assert!(error_of(&t).contains("mimic.joint \"thumb_md\""));
     // fore_dist follows thumb_dist, which is itself coupled.
-    let t = replace_once(
-        &sah_text(),
+    refused(
         "mimic = { joint = \"fore_mid\"",
         "mimic = { joint = \"thumb_dist\"",
+        &["mimic chains"],
     );
-    assert!(error_of(&t).contains("mimic chains"));
 }
 
 #[test]
 fn duplicates_fingers_contact_zone() {
-    let t = replace_once(
-        &sah_text(),
-        "name = \"ring_distal\"",
-        "name = \"ring_middle\"",
-    );
-    assert!(error_of(&t).contains("duplicate name"));
-    let t = replace_once(
-        &sah_text(),
-        "joints = [\"ring_prox\", \"ring_mid\"]",
-        "joints = [\"ring_prox\", \"ring_md\"]",
-    );
-    assert!(error_of(&t).contains("fingers[3] \"ring\".joints \"ring_md\""));
-    let t = replace_once(
-        &sah_text(),
-        "link = \"middle_middle\"",
-        "link = \"middle_mid\"",
-    );
-    assert!(error_of(&t).contains("contact_zone.link \"middle_mid\""));
-    let t = replace_once(
-        &sah_text(),
-        "name = \"ring_distal\"\n",
-        "name = \"ring_distal_2\"\n",
-    );
-    let e = error_of(&t);
-    assert!(e.contains("ring_distal"), "{e}");
+    for (from, to, part) in [
+        (
+            "name = \"ring_distal\"",
+            "name = \"ring_middle\"",
+            "duplicate name",
+        ),
+        (
+            "joints = [\"ring_prox\", \"ring_mid\"]",
+            "joints = [\"ring_prox\", \"ring_md\"]",
+            "fingers[3] \"ring\".joints \"ring_md\"",
+        ),
+        (
+            "link = \"middle_middle\"",
+            "link = \"middle_mid\"",
+            "contact_zone.link \"middle_mid\"",
+        ),
+        (
+            "name = \"ring_distal\"\n",
+            "name = \"ring_distal_2\"\n",
+            "ring_distal",
+        ),
+    ] {
+        refused(from, to, &[part]);
+    }
 }
 
 proptest! {
@@ -329,13 +301,11 @@ fn unknown_keys_are_refused_naming_the_key_and_line() {
         assert!(e.contains("test.toml"), "{e}");
     }
     // A joint type the model does not have is refused, not read as revolute.
-    let t = replace_once(
-        &base,
+    refused(
         "parent = \"fore_base\"",
         "type = \"spherical\"\nparent = \"fore_base\"",
+        &["spherical", "prismatic"],
     );
-    let e = error_of(&t);
-    assert!(e.contains("spherical") && e.contains("prismatic"), "{e}");
 }
 
 #[test]
@@ -351,13 +321,11 @@ fn joint_types_and_fixed_limits() {
         .joints
         .iter()
         .all(|j| j.kind == graspdb_schema::JointType::Revolute));
-    let t = replace_once(
-        &base,
+    refused(
         "parent = \"fore_base\"",
         "type = \"fixed\"\nparent = \"fore_base\"",
+        &["fixed joint has limits [0, 0]"],
     );
-    let e = error_of(&t);
-    assert!(e.contains("fixed joint has limits [0, 0]"), "{e}");
 }
 
 /// A serial chain hand of `n` links (`l0` the root), one small body each, one revolute joint
