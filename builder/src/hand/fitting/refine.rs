@@ -24,14 +24,13 @@
 //!   IoU on the samples improves.
 
 use super::split::PrincipalFrame;
+use super::superellipsoid_fit::{State, P};
 use crate::hand::superellipsoid::PosedSuperellipsoid;
 use graspdb_schema::hand::Superellipsoid;
 use graspdb_schema::Pose;
 use nalgebra::{Isometry3, Matrix3, Point3, SMatrix, SVector, SymmetricEigen, Translation3};
 use nalgebra::{UnitQuaternion, Vector3};
 
-/// Parameters per body: ln a (3), ε (2), translation (3), rotation increment (3).
-const P: usize = 11;
 /// Lloyd iterations of the k-means.
 const LLOYD_ITERATIONS: usize = 12;
 /// Fewest inside samples a cluster needs to give a body.
@@ -48,18 +47,11 @@ const E_BOUNDS: [f64; 2] = [0.1, 1.9];
 /// distance is never below the Euclidean one, so the cull only skips negligible terms.
 const CULL_TAUS: f64 = 12.0;
 
-#[derive(Debug, Clone, Copy)]
-struct Params {
-    ln_a: [f64; 3],
-    e: [f64; 2],
-    t: Vector3<f64>,
-    rot: UnitQuaternion<f64>,
-}
-
-impl Params {
-    fn of(b: &Superellipsoid) -> Option<Params> {
+/// What the refinement needs of a body beyond the single fit's [`State`].
+impl State {
+    fn of(b: &Superellipsoid) -> Option<State> {
         let iso = b.pose.to_isometry()?;
-        Some(Params {
+        Some(State {
             ln_a: b.semi_axes.map(|a| a.max(f64::MIN_POSITIVE).ln()),
             e: b.exponents.map(|e| e.clamp(E_BOUNDS[0], E_BOUNDS[1])),
             t: iso.translation.vector,
@@ -83,14 +75,9 @@ impl Params {
         PosedSuperellipsoid::new(&self.schema(), &self.pose())
     }
 
-    /// Moved by `d` (in the parameter order above), sizes kept in [ln_lo, ln_hi].
-    fn step(&self, d: &SVector<f64, P>, ln_lo: f64, ln_hi: f64) -> Params {
-        Params {
-            ln_a: [0, 1, 2].map(|k| (self.ln_a[k] + d[k]).clamp(ln_lo, ln_hi)),
-            e: [0, 1].map(|k| (self.e[k] + d[3 + k]).clamp(E_BOUNDS[0], E_BOUNDS[1])),
-            t: self.t + Vector3::new(d[5], d[6], d[7]),
-            rot: self.rot * UnitQuaternion::from_scaled_axis(Vector3::new(d[8], d[9], d[10])),
-        }
+    /// Moved by `d` (in the parameter order of [`P`]), sizes kept in [ln_lo, ln_hi].
+    fn step_within(&self, d: &SVector<f64, P>, ln_lo: f64, ln_hi: f64) -> State {
+        self.step(d, |v| v.clamp(ln_lo, ln_hi), E_BOUNDS)
     }
 }
 
@@ -261,7 +248,7 @@ pub(crate) fn refine_bodies(
     size: f64,
     iterations: usize,
 ) -> Vec<Superellipsoid> {
-    let Some(mut params) = bodies.iter().map(Params::of).collect::<Option<Vec<_>>>() else {
+    let Some(mut params) = bodies.iter().map(State::of).collect::<Option<Vec<_>>>() else {
         return bodies.to_vec();
     };
     if params.is_empty() || samples.is_empty() || !(size.is_finite() && size > 0.0) {
@@ -293,7 +280,7 @@ pub(crate) fn refine_bodies(
         let tau = size
             * TAU_START
             * (TAU_END / TAU_START).powf(it as f64 / (steps.saturating_sub(1)).max(1) as f64);
-        let posed: Vec<PosedSuperellipsoid> = params.iter().map(Params::posed).collect();
+        let posed: Vec<PosedSuperellipsoid> = params.iter().map(State::posed).collect();
         let cost = evaluate(&posed, samples, tau, &mut owner, &mut occ);
         // Per body: JᵀJ and Jᵀr over the samples it owns.
         let mut jtj = vec![SMatrix::<f64, P, P>::zeros(); params.len()];
@@ -303,7 +290,7 @@ pub(crate) fn refine_bodies(
                 .map(|k| {
                     let mut d = SVector::<f64, P>::zeros();
                     d[k] = h[k];
-                    pb.step(&d, f64::NEG_INFINITY, f64::INFINITY).posed()
+                    pb.step_within(&d, f64::NEG_INFINITY, f64::INFINITY).posed()
                 })
                 .collect();
             for (i, (p, inside)) in samples.iter().enumerate() {
@@ -324,7 +311,7 @@ pub(crate) fn refine_bodies(
         }
         let mut accepted = false;
         for _ in 0..8 {
-            let trial: Vec<Params> = params
+            let trial: Vec<State> = params
                 .iter()
                 .enumerate()
                 .map(|(b, pb)| {
@@ -333,12 +320,12 @@ pub(crate) fn refine_bodies(
                         a[(k, k)] += lambda * jtj[b][(k, k)].max(1e-9);
                     }
                     match a.cholesky() {
-                        Some(ch) => pb.step(&ch.solve(&(-jtr[b])), ln_lo, ln_hi),
+                        Some(ch) => pb.step_within(&ch.solve(&(-jtr[b])), ln_lo, ln_hi),
                         None => *pb,
                     }
                 })
                 .collect();
-            let tposed: Vec<PosedSuperellipsoid> = trial.iter().map(Params::posed).collect();
+            let tposed: Vec<PosedSuperellipsoid> = trial.iter().map(State::posed).collect();
             let tcost = evaluate(&tposed, samples, tau, &mut trial_owner, &mut trial_occ);
             if tcost.is_finite() && tcost < cost {
                 params = trial;
@@ -353,7 +340,7 @@ pub(crate) fn refine_bodies(
             lambda = lambda.min(1e3);
         }
     }
-    let refined: Vec<Superellipsoid> = params.iter().map(Params::schema).collect();
+    let refined: Vec<Superellipsoid> = params.iter().map(State::schema).collect();
     if sample_iou(samples, &refined) > sample_iou(samples, bodies) {
         refined
     } else {

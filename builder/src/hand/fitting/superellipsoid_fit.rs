@@ -19,7 +19,7 @@ use nalgebra::{
 };
 
 /// Number of parameters: ln a (3), ε (2), translation (3), rotation increment (3).
-const P: usize = 11;
+pub(super) const P: usize = 11;
 
 /// Settings of one least-squares fit.
 #[derive(Debug, Clone, PartialEq)]
@@ -142,21 +142,30 @@ fn f_pow_e1(q: &Vector3<f64>, a: &[f64; 3], e: &[f64; 2]) -> f64 {
     m * m * f.powf(e[0])
 }
 
+/// One body as the fitters move it, in the [`P`] parameters' terms: ln of the semi-axes, the
+/// exponents, the translation and the rotation (this fit and the joint refinement of a
+/// link's bodies share it).
 #[derive(Debug, Clone, Copy)]
-struct State {
-    ln_a: [f64; 3],
-    e: [f64; 2],
-    t: Vector3<f64>,
-    rot: UnitQuaternion<f64>,
+pub(super) struct State {
+    pub(super) ln_a: [f64; 3],
+    pub(super) e: [f64; 2],
+    pub(super) t: Vector3<f64>,
+    pub(super) rot: UnitQuaternion<f64>,
 }
 
 impl State {
-    /// The state moved by a parameter increment; the rotation increment is a rotation vector
-    /// applied in the body frame.
-    fn step(&self, d: &SVector<f64, P>, bounds: [f64; 2], ln_a_min: f64) -> State {
+    /// The state moved by a parameter increment `d`: each new ln a through `bound_ln_a`, the
+    /// exponents clamped into `e_bounds`; the rotation increment is a rotation vector applied
+    /// in the body frame.
+    pub(super) fn step(
+        &self,
+        d: &SVector<f64, P>,
+        bound_ln_a: impl Fn(f64) -> f64,
+        e_bounds: [f64; 2],
+    ) -> State {
         State {
-            ln_a: [0, 1, 2].map(|k| (self.ln_a[k] + d[k]).max(ln_a_min)),
-            e: [0, 1].map(|k| (self.e[k] + d[3 + k]).clamp(bounds[0], bounds[1])),
+            ln_a: [0, 1, 2].map(|k| bound_ln_a(self.ln_a[k] + d[k])),
+            e: [0, 1].map(|k| (self.e[k] + d[3 + k]).clamp(e_bounds[0], e_bounds[1])),
             t: self.t + Vector3::new(d[5], d[6], d[7]),
             rot: self.rot * UnitQuaternion::from_scaled_axis(Vector3::new(d[8], d[9], d[10])),
         }
@@ -218,7 +227,11 @@ pub fn fit_superellipsoid(
             .map(|k| {
                 let mut d = SVector::<f64, P>::zeros();
                 d[k] = h[k];
-                s.step(&d, [f64::NEG_INFINITY, f64::INFINITY], f64::NEG_INFINITY)
+                s.step(
+                    &d,
+                    |v| v.max(f64::NEG_INFINITY),
+                    [f64::NEG_INFINITY, f64::INFINITY],
+                )
             })
             .collect();
         for p in points {
@@ -244,7 +257,7 @@ pub fn fit_superellipsoid(
                 continue;
             };
             let d = chol.solve(&(-jtr));
-            let trial = s.step(&d, bounds, ln_a_min);
+            let trial = s.step(&d, |v| v.max(ln_a_min), bounds);
             let trial_cost = trial.cost(points);
             if trial_cost.is_finite() && trial_cost < cost {
                 let improvement = (cost - trial_cost) / cost.max(f64::MIN_POSITIVE);
