@@ -65,6 +65,16 @@ pub struct MeshTopology {
     unfolded_corners: usize,
 }
 
+/// Vertex `v`'s group of `items`, a list grouped by vertex with group `v` at
+/// `offsets[v]..offsets[v + 1]`; empty for an out-of-range vertex.
+fn grouped<'a>(offsets: &[u32], items: &'a [u32], v: u32) -> &'a [u32] {
+    let v = v as usize;
+    match (offsets.get(v), offsets.get(v + 1)) {
+        (Some(&a), Some(&b)) => &items[a as usize..b as usize],
+        _ => &[],
+    }
+}
+
 impl MeshTopology {
     /// Builds the adjacency of `mesh` in O(F log F). Faces with an out-of-range index are
     /// ignored (the [`SurfaceMesh`] invariants exclude them; this only keeps us panic-free).
@@ -164,15 +174,7 @@ impl MeshTopology {
     /// Faces incident to `v`, each as `(face, corner)` where `corner` is `v`'s index in the
     /// face. Empty for an out-of-range vertex.
     pub fn vertex_faces(&self, v: u32) -> impl Iterator<Item = (u32, usize)> + '_ {
-        let v = v as usize;
-        let range = match (
-            self.vertex_face_offsets.get(v),
-            self.vertex_face_offsets.get(v + 1),
-        ) {
-            (Some(&a), Some(&b)) => a as usize..b as usize,
-            _ => 0..0,
-        };
-        self.vertex_faces[range]
+        grouped(&self.vertex_face_offsets, &self.vertex_faces, v)
             .iter()
             .map(|&e| (e >> 2, (e & 3) as usize))
     }
@@ -220,15 +222,7 @@ impl MeshTopology {
     /// Corners `(face, corner)` that use `w` as their virtual vertex: when `w` is frozen by the
     /// fast marching these corners must be updated too.
     pub fn virtual_users(&self, w: u32) -> impl Iterator<Item = (u32, usize)> + '_ {
-        let w = w as usize;
-        let range = match (
-            self.virtual_user_offsets.get(w),
-            self.virtual_user_offsets.get(w + 1),
-        ) {
-            (Some(&a), Some(&b)) => a as usize..b as usize,
-            _ => 0..0,
-        };
-        self.virtual_users[range]
+        grouped(&self.virtual_user_offsets, &self.virtual_users, w)
             .iter()
             .map(|&c| (c / 3, (c % 3) as usize))
     }
