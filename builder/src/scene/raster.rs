@@ -388,23 +388,12 @@ pub fn render(
         for t in &part.mesh.triangles {
             let idx = t.map(|i| i as usize);
             // validate() guarantees the indices; `get` keeps this panic-free regardless.
-            let (Some(&Some(a)), Some(&Some(b)), Some(&Some(c))) =
-                (screen.get(idx[0]), screen.get(idx[1]), screen.get(idx[2]))
-            else {
+            let Some([&Some(a), &Some(b), &Some(c)]) = corners(&screen, idx) else {
                 continue; // a vertex is behind the near plane: not clipped, skipped
             };
-            let (Some(pa), Some(pb), Some(pc)) = (
-                cam_points.get(idx[0]),
-                cam_points.get(idx[1]),
-                cam_points.get(idx[2]),
-            ) else {
-                continue;
-            };
-            let (Some(na), Some(nb), Some(nc)) = (
-                cam_normals.get(idx[0]),
-                cam_normals.get(idx[1]),
-                cam_normals.get(idx[2]),
-            ) else {
+            let (Some([pa, pb, pc]), Some([na, nb, nc])) =
+                (corners(&cam_points, idx), corners(&cam_normals, idx))
+            else {
                 continue;
             };
             let face = (pb - pa).cross(&(pc - pa));
@@ -412,6 +401,11 @@ pub fn render(
         }
     }
     Ok(target.color.downsample(ss))
+}
+
+/// The elements of `v` at a triangle's three corner indices; `None` if one is out of range.
+fn corners<T>(v: &[T], [i, j, k]: [usize; 3]) -> Option<[&T; 3]> {
+    Some([v.get(i)?, v.get(j)?, v.get(k)?])
 }
 
 struct Shading {
