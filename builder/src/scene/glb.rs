@@ -54,20 +54,16 @@ pub fn glb_bytes(scene: &Scene) -> Result<Vec<u8>, SceneError> {
                 .collect();
             let normals: Vec<[f32; 3]> = part.mesh.normals.iter().map(f32x3).collect();
             let (min, max) = f32_bounds(&positions);
-            let pos_view = push_view(
-                &mut root,
-                &mut bin,
-                buffer,
-                bytes_of_vec3(&positions),
-                json::buffer::Target::ArrayBuffer,
-            );
-            let nrm_view = push_view(
-                &mut root,
-                &mut bin,
-                buffer,
-                bytes_of_vec3(&normals),
-                json::buffer::Target::ArrayBuffer,
-            );
+            // Positions, then normals: one vertex-attribute view each.
+            let [pos_view, nrm_view] = [&positions, &normals].map(|v| {
+                push_view(
+                    &mut root,
+                    &mut bin,
+                    buffer,
+                    bytes_of_vec3(v),
+                    json::buffer::Target::ArrayBuffer,
+                )
+            });
             let indices: Vec<u8> = part
                 .mesh
                 .triangles
