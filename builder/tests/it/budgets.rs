@@ -28,6 +28,13 @@ fn peak_rss() -> u64 {
         .map_or(0, |kib| kib * 1024)
 }
 
+/// A refusal's message names every one of `parts` (the count it refused, what to change).
+fn assert_mentions(message: &str, parts: &[&str]) {
+    for part in parts {
+        assert!(message.contains(part), "{part:?} in {message}");
+    }
+}
+
 /// What "nothing large was allocated" means here: the inputs below ask for tens of GiB.
 const SMALL: u64 = 1 << 30;
 
@@ -62,15 +69,15 @@ fn surface_points_over_budget_are_refused_before_allocating() {
     };
     assert_eq!(b.site, Site::SurfacePoints);
     assert!(b.estimate > 100 << 30, "{e}");
-    let s = e.to_string();
-    for part in [
-        "surface points",
-        "spacing 0.002",
-        "--unit mm",
-        "--longest-side",
-    ] {
-        assert!(s.contains(part), "{part:?} in {s}");
-    }
+    assert_mentions(
+        &e.to_string(),
+        &[
+            "surface points",
+            "spacing 0.002",
+            "--unit mm",
+            "--longest-side",
+        ],
+    );
     assert!(peak_rss() < SMALL, "peak RSS {}", peak_rss());
 }
 
@@ -102,11 +109,7 @@ fn geodesic_over_budget_names_samples_and_the_fix() {
     let small = MemoryBudget::from_mib(1);
     let e = describe_samples_within(&mesh, &samples, &p, &small).unwrap_err();
     assert_eq!(e.site, Site::Geodesic);
-    let s = e.to_string();
-    assert!(
-        s.contains("samples") && s.contains("fewer --samples"),
-        "{s}"
-    );
+    assert_mentions(&e.to_string(), &["samples", "fewer --samples"]);
     // The same within the default budget.
     assert!(check_describe(&mesh, samples.len(), &p, &MemoryBudget::default()).is_ok());
     let ok = describe_samples_within(&mesh, &samples[..4], &p, &MemoryBudget::default());
@@ -156,10 +159,9 @@ fn hand_mesh_over_budget_is_refused_before_the_grid() {
             panic!("{e}")
         };
         assert_eq!(b.site, Site::HandMesh);
-        let s = e.to_string();
-        assert!(
-            s.contains("grid at spacing 0.0001") && s.contains("hand_mesh.grid_spacing"),
-            "{s}"
+        assert_mentions(
+            &e.to_string(),
+            &["grid at spacing 0.0001", "hand_mesh.grid_spacing"],
         );
     }
     assert!(peak_rss() < SMALL, "peak RSS {}", peak_rss());
@@ -191,11 +193,8 @@ fn mesh_file_and_cleanup_over_budget_name_the_file() {
     };
     assert_eq!(source.site, Site::MeshFile);
     let s = e.to_string();
-    assert!(
-        s.starts_with("big.off: ") && s.contains("40 vertices"),
-        "{s}"
-    );
-    assert!(s.contains("simplify the mesh"), "{s}");
+    assert!(s.starts_with("big.off: "), "{s}");
+    assert_mentions(&s, &["40 vertices", "simplify the mesh"]);
     let ply = b"ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
     let e =
         load_mesh_bytes_within(ply, MeshFormat::Ply, "t.ply", &MemoryBudget::new(100)).unwrap_err();
