@@ -456,26 +456,8 @@ fn same_edge(mesh: &SurfaceMesh, a: &Segment, a_start: bool, b: &Segment, b_star
     key(a, a_start) == key(b, b_start)
 }
 
-/// Resamples traced levels into [`GeodesicCircles`] of `k` points. Closed loops start where
-/// they cross the ray from `centre` along `start_direction` (in the plane normal to `normal`);
-/// open ones, and loops that never cross it, start at their first point. Missing levels are
-/// filled as the module doc says. `None` when no level has a contour.
-pub fn resample_levels(
-    levels: &[ContourLevel],
-    centre: &Point3<f64>,
-    normal: &Vector3<f64>,
-    start_direction: &Vector3<f64>,
-    k: usize,
-) -> Option<GeodesicCircles> {
-    let mut flat = FlatCircles::default();
-    if !resample_levels_flat(levels, centre, normal, start_direction, k, &mut flat) {
-        return None;
-    }
-    Some(flat.to_circles(levels))
-}
-
-/// M resampled circles of K points stored flat (circle m is `points[m·K..(m+1)·K]`), a
-/// reusable buffer for [`resample_levels_flat`].
+/// M resampled circles of K points stored flat (circle m is `points[m·K..(m+1)·K]`), the
+/// reusable buffer [`resample_levels_flat`] fills.
 #[derive(Debug, Clone, Default)]
 pub struct FlatCircles {
     pub points: Vec<Point3<f64>>,
@@ -505,7 +487,10 @@ impl FlatCircles {
     }
 }
 
-/// [`resample_levels`] into a reusable [`FlatCircles`]; false when no level has a contour.
+/// Resamples traced levels into circles of `k` points, in a reusable [`FlatCircles`]. Closed
+/// loops start where they cross the ray from `centre` along `start_direction` (in the plane
+/// normal to `normal`); open ones, and loops that never cross it, start at their first point.
+/// Missing levels are filled as the module doc says. False when no level has a contour.
 pub fn resample_levels_flat(
     levels: &[ContourLevel],
     centre: &Point3<f64>,
@@ -566,7 +551,7 @@ pub fn resample_levels_flat(
 }
 
 /// Runs the fast marching from `source` and returns M circles of K points at radii R·m/M,
-/// started on the ray along `start_direction` (see [`resample_levels`]).
+/// started on the ray along `start_direction` (see [`resample_levels_flat`]).
 #[allow(clippy::too_many_arguments)]
 pub fn geodesic_circles(
     mesh: &SurfaceMesh,
@@ -585,7 +570,16 @@ pub fn geodesic_circles(
         .map(|m| radius * m as f64 / circles as f64)
         .collect();
     let levels = contour_levels(mesh, topo, &field, &radii);
-    resample_levels(&levels, &centre, &normal, start_direction, points)
+    let mut flat = FlatCircles::default();
+    resample_levels_flat(
+        &levels,
+        &centre,
+        &normal,
+        start_direction,
+        points,
+        &mut flat,
+    )
+    .then(|| flat.to_circles(&levels))
 }
 
 fn safe_normalize(n: Vector3<f64>) -> Vector3<f64> {
