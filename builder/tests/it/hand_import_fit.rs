@@ -5,17 +5,11 @@
 //! `data/hands/` (so a shipped hand needs nothing but its overlay: issue 13). Skipped with a
 //! printed reason when `../shared/data` is absent.
 
-use graspdb_builder::hand::import::{self, ImportOptions, ImportedHand, Overlay};
+use crate::imported_hands::{self, ImportedHandCase};
+use graspdb_builder::hand::import::{ImportOptions, ImportedHand};
 use std::path::Path;
 
 const MIN_IOU: f64 = 0.8;
-
-fn overlay(file: &str) -> Overlay {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../data/hands")
-        .join(file);
-    Overlay::from_toml_str(&std::fs::read_to_string(&path).unwrap(), file).unwrap()
-}
 
 fn check(tag: &str, hand: &ImportedHand) {
     for f in &hand.fits {
@@ -31,19 +25,17 @@ fn check(tag: &str, hand: &ImportedHand) {
     assert!(hand.worst_iou() >= MIN_IOU);
 }
 
-fn run(description: &str, urdf: bool, overlay_file: &str, shipped: &str) {
+fn run(case: &ImportedHandCase) {
+    let description = case.description;
     let Some(path) = graspdb_fixtures::shared_data::shared_file(description) else {
         return;
     };
-    let ov = overlay(overlay_file);
+    let ov = case.overlay();
     let opts = ImportOptions::default();
     let started = std::time::Instant::now();
-    let hand = if urdf {
-        import::import_urdf(&path, Some(&ov), &opts)
-    } else {
-        import::import_mjcf(&path, Some(&ov), &opts)
-    }
-    .unwrap_or_else(|e| panic!("{description}: {e}"));
+    let hand = case
+        .import(&path, Some(&ov), &opts)
+        .unwrap_or_else(|e| panic!("{description}: {e}"));
     // For the reader only: speed is measured by criterion benches, never by tests.
     println!(
         "{description}: imported in {:.1} s",
@@ -56,51 +48,21 @@ fn run(description: &str, urdf: bool, overlay_file: &str, shipped: &str) {
     let written = hand.to_toml(&source).unwrap();
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../data/hands")
-        .join(shipped);
+        .join(case.hand);
     let on_disk = std::fs::read_to_string(&path).unwrap();
     assert!(
         written == on_disk,
-        "data/hands/{shipped} is not what `graspdb hand-import` makes from {description} with \
-         {overlay_file}; regenerate it with that command"
+        "data/hands/{} is not what `graspdb hand-import` makes from {description} with \
+         {}; regenerate it with that command",
+        case.hand,
+        case.overlay
     );
 }
 
+/// Each shipped imported hand in turn (every message names the description or the hand).
 #[test]
-fn barrett_links_fit_with_iou_above_0_8() {
-    run(
-        "hands/barrett_bh8/urdf/bh282_flat.urdf",
-        true,
-        "barrett_bh8_urdf.overlay.toml",
-        "barrett_bh8_urdf.toml",
-    );
-}
-
-#[test]
-fn allegro_links_fit_with_iou_above_0_8() {
-    run(
-        "hands/allegro_menagerie/right_hand.xml",
-        false,
-        "allegro.overlay.toml",
-        "allegro.toml",
-    );
-}
-
-#[test]
-fn shadow_links_fit_with_iou_above_0_8() {
-    run(
-        "hands/shadow_hand_menagerie/right_hand.xml",
-        false,
-        "shadow.overlay.toml",
-        "shadow.toml",
-    );
-}
-
-#[test]
-fn franka_links_fit_with_iou_above_0_8() {
-    run(
-        "hands/franka_hand_menagerie/hand.xml",
-        false,
-        "franka_hand.overlay.toml",
-        "franka_hand.toml",
-    );
+fn imported_hands_fit_with_iou_above_0_8_and_are_their_import() {
+    for case in &imported_hands::IMPORTED {
+        run(case);
+    }
 }

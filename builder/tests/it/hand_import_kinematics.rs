@@ -11,8 +11,9 @@
 //! (with a cheap fit, since only the kinematics are compared) are checked. Skipped with a
 //! printed reason when `../shared/data` is absent.
 
+use crate::imported_hands::{self, ImportedHandCase};
 use graspdb_builder::hand::fitting::FitOptions;
-use graspdb_builder::hand::import::{self, ImportOptions, Overlay};
+use graspdb_builder::hand::import::{ImportOptions, Overlay};
 use graspdb_builder::hand::HandKinematics;
 use graspdb_schema::hand::HandModel;
 use nalgebra::{Matrix3, Matrix4, Vector3};
@@ -443,11 +444,6 @@ fn shipped(file: &str) -> HandModel {
         .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
 
-fn overlay(file: &str) -> Overlay {
-    let path = repo().join("data/hands").join(file);
-    Overlay::from_toml_str(&std::fs::read_to_string(&path).unwrap(), file).unwrap()
-}
-
 /// Only the kinematics are compared: a coarse fit keeps the import quick.
 fn cheap() -> ImportOptions {
     ImportOptions {
@@ -463,77 +459,28 @@ fn cheap() -> ImportOptions {
     }
 }
 
-struct Case {
-    description: &'static str,
-    urdf: bool,
-    hand: &'static str,
-    overlay: &'static str,
-}
-
-const CASES: [Case; 4] = [
-    Case {
-        description: "hands/barrett_bh8/urdf/bh282_flat.urdf",
-        urdf: true,
-        hand: "barrett_bh8_urdf.toml",
-        overlay: "barrett_bh8_urdf.overlay.toml",
-    },
-    Case {
-        description: "hands/allegro_menagerie/right_hand.xml",
-        urdf: false,
-        hand: "allegro.toml",
-        overlay: "allegro.overlay.toml",
-    },
-    Case {
-        description: "hands/shadow_hand_menagerie/right_hand.xml",
-        urdf: false,
-        hand: "shadow.toml",
-        overlay: "shadow.overlay.toml",
-    },
-    Case {
-        description: "hands/franka_hand_menagerie/hand.xml",
-        urdf: false,
-        hand: "franka_hand.toml",
-        overlay: "franka_hand.overlay.toml",
-    },
-];
-
-fn run(case: &Case) {
+fn run(case: &ImportedHandCase) {
     let Some(path) = graspdb_fixtures::shared_data::shared_file(case.description) else {
         return;
     };
     let d = if case.urdf { urdf(&path) } else { mjcf(&path) };
-    let ov = overlay(case.overlay);
+    let ov = case.overlay();
     check(case.hand, &shipped(case.hand), &d, Some(&ov), 50);
     // A fresh import with the overlay, and one without it (only the description's own
     // couplings).
     for (what, ov, trials) in [("fresh import", Some(&ov), 50), ("no overlay", None, 20)] {
-        let fresh = if case.urdf {
-            import::import_urdf(&path, ov, &cheap())
-        } else {
-            import::import_mjcf(&path, ov, &cheap())
-        }
-        .unwrap_or_else(|e| panic!("{} ({what}): {e}", case.description));
+        let fresh = case
+            .import(&path, ov, &cheap())
+            .unwrap_or_else(|e| panic!("{} ({what}): {e}", case.description));
         let tag = format!("{} ({what})", case.hand);
         check(&tag, &fresh.model, &d, ov, trials);
     }
 }
 
+/// Each shipped imported hand in turn (every message names the hand).
 #[test]
-fn barrett_urdf_link_frames_match_the_description() {
-    run(&CASES[0]);
-}
-
-#[test]
-fn allegro_mjcf_link_frames_match_the_description() {
-    run(&CASES[1]);
-}
-
-#[test]
-fn shadow_mjcf_link_frames_match_the_description() {
-    run(&CASES[2]);
-}
-
-#[test]
-fn franka_mjcf_link_frames_match_the_description() {
-    run(&CASES[3]);
+fn imported_hands_link_frames_match_the_description() {
+    for case in &imported_hands::IMPORTED {
+        run(case);
+    }
 }

@@ -21,6 +21,7 @@ mod hand_import_kinematics;
 mod hand_kinematics;
 mod hand_meshes;
 mod hand_model_errors;
+mod imported_hands;
 mod matching_cylinder;
 mod matching_dissimilarity;
 mod matching_filters;
