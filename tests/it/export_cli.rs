@@ -3,7 +3,7 @@
 //! surface; the PLY of the same selection carries the same parts (by colour); a broken mesh
 //! file fails with a message naming it.
 
-use crate::common::cli::{glb_node_names, graspdb, write_off};
+use crate::common::cli::{assert_truncated_mesh_refused, glb_node_names, graspdb, write_off};
 use graspdb_fixtures::analytic_meshes::fan_capped_cylinder;
 use std::path::{Path, PathBuf};
 
@@ -156,18 +156,8 @@ fn export_mesh_runs_the_pipeline_and_writes_object_hands_and_contacts() {
 #[test]
 fn export_of_a_broken_mesh_names_the_file() {
     let dir = tempfile::tempdir().unwrap();
-    let mesh = dir.path().join("broken_cup.off");
-    // Promises 3 vertices and a face, holds two vertices.
-    std::fs::write(&mesh, "OFF\n3 1 0\n0 0 0\n1 0 0\n").unwrap();
-    let o = graspdb()
-        .args(["export", "--samples", "10", "--mesh"])
-        .arg(&mesh)
-        .arg("--out")
-        .arg(dir.path().join("x.glb"))
-        .output()
-        .unwrap();
-    assert!(!o.status.success());
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(err.contains("broken_cup.off"), "{err}");
-    assert!(!dir.path().join("x.glb").exists());
+    let glb = dir.path().join("x.glb");
+    let args = ["export", "--samples", "10", "--out", glb.to_str().unwrap()];
+    assert_truncated_mesh_refused(dir.path(), "broken_cup.off", &args);
+    assert!(!glb.exists());
 }

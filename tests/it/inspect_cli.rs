@@ -51,18 +51,23 @@ const TOP_KEYS: [&str; 10] = [
 /// design.md's circle keys, plus the documented `complete` flag (docs/design/geodesic.md §3).
 const CIRCLE_KEYS: [&str; 4] = ["radius", "points", "normals", "complete"];
 
-#[test]
-fn inspect_json_on_a_sphere_matches_analytic_truth() {
-    let dir = tempfile::tempdir().unwrap();
-    let mesh = sphere_off(dir.path());
-    let json = json(&run(&[
+/// Runs `graspdb inspect --mesh MESH --vertex VERTEX EXTRA…` to the end.
+fn inspect(mesh: &Path, vertex: &str, extra: &[&str]) -> std::process::Output {
+    let args = [
         "inspect",
         "--mesh",
         mesh.to_str().unwrap(),
         "--vertex",
-        "17",
-        "--json",
-    ]));
+        vertex,
+    ];
+    run(&[&args[..], extra].concat())
+}
+
+#[test]
+fn inspect_json_on_a_sphere_matches_analytic_truth() {
+    let dir = tempfile::tempdir().unwrap();
+    let mesh = sphere_off(dir.path());
+    let json = json(&inspect(&mesh, "17", &["--json"]));
     assert_eq!(keys(&json), TOP_KEYS.into_iter().collect());
     assert_eq!(json["vertex"], 17);
     assert_eq!(json["object_scale"].as_f64().unwrap(), 1.0);
@@ -125,16 +130,11 @@ fn inspect_distances_file_gives_great_circle_distances_and_inf_beyond_the_radius
     let dir = tempfile::tempdir().unwrap();
     let mesh = sphere_off(dir.path());
     let file = dir.path().join("d.txt");
-    let json = json(&run(&[
-        "inspect",
-        "--mesh",
-        mesh.to_str().unwrap(),
-        "--vertex",
+    let json = json(&inspect(
+        &mesh,
         "100",
-        "--json",
-        "--distances",
-        file.to_str().unwrap(),
-    ]));
+        &["--json", "--distances", file.to_str().unwrap()],
+    ));
     let centre = point(&json["position"]);
     let text = std::fs::read_to_string(&file).unwrap();
     let lines: Vec<&str> = text.lines().collect();
@@ -185,14 +185,7 @@ fn inspect_distances_file_gives_great_circle_distances_and_inf_beyond_the_radius
 fn inspect_rejects_a_vertex_out_of_range_naming_the_file() {
     let dir = tempfile::tempdir().unwrap();
     let mesh = sphere_off(dir.path());
-    let out = run(&[
-        "inspect",
-        "--mesh",
-        mesh.to_str().unwrap(),
-        "--vertex",
-        "10242",
-        "--json",
-    ]);
+    let out = inspect(&mesh, "10242", &["--json"]);
     assert!(!out.status.success());
     assert!(out.stdout.is_empty());
     let err = String::from_utf8_lossy(&out.stderr);
@@ -243,16 +236,7 @@ fn inspect_works_on_every_shared_mesh() {
     files.sort();
     assert!(!files.is_empty(), "no meshes in {}", meshes.display());
     for file in files {
-        let out = run(&[
-            "inspect",
-            "--mesh",
-            file.to_str().unwrap(),
-            "--vertex",
-            "0",
-            "--longest-side",
-            "0.3",
-            "--json",
-        ]);
+        let out = inspect(&file, "0", &["--longest-side", "0.3", "--json"]);
         let name = file.display();
         assert!(
             out.status.success(),

@@ -4,7 +4,7 @@
 //! sphere gets none, with the reason printed and exit status 0; a broken mesh is an error that
 //! names the file.
 
-use crate::common::cli::{graspdb, ok, write_off};
+use crate::common::cli::{assert_truncated_mesh_refused, graspdb, json, ok, write_off};
 use crate::common::grasp_checks;
 use crate::common::json_close::GRASP_KEYS;
 use crate::common::penetration;
@@ -165,18 +165,15 @@ fn plan_oversized_sphere_says_there_is_no_stable_grasp_and_why() {
 #[test]
 fn plan_broken_mesh_is_an_error_naming_the_file() {
     let dir = tempfile::tempdir().unwrap();
-    let mesh = dir.path().join("broken_thing.off");
-    std::fs::write(&mesh, "OFF\n3 1 0\n0 0 0\n1 0 0\n").unwrap();
-    let out = graspdb()
-        .args(["plan", "--preshape", "paper_closed", "--hand"])
-        .arg(sah())
-        .arg("--mesh")
-        .arg(&mesh)
-        .output()
-        .unwrap();
-    assert!(!out.status.success());
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("broken_thing.off"), "{err}");
+    let sah = sah();
+    let args = [
+        "plan",
+        "--preshape",
+        "paper_closed",
+        "--hand",
+        sah.to_str().unwrap(),
+    ];
+    assert_truncated_mesh_refused(dir.path(), "broken_thing.off", &args);
 }
 
 #[test]
@@ -223,11 +220,8 @@ fn plan_paper_objects_give_verified_stable_grasps() {
             .arg(&path)
             .output()
             .unwrap();
-        ok(&out);
-        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-        let scale = v["object_scale"].as_f64().unwrap();
-        let (positions, triangles) = grasp_checks::scaled_mesh(&path, scale);
-        let points = penetration::surface_points(&positions, &triangles, 0.0007);
+        let v = json(&out);
+        let points = grasp_checks::reply_surface(&path, &v).points;
         let stable = grasp_checks::stable_grasps(&v);
         assert!(
             !stable.is_empty(),

@@ -3,7 +3,7 @@
 //! (tests/common/penetration.rs) against the object's own surface, and its ε recomputed by
 //! `graspdb quality` from the returned contacts is > 0.
 
-use crate::common::cli::{graspdb, ok};
+use crate::common::cli::{graspdb, json, ok};
 use crate::common::grasp_checks;
 use crate::common::penetration;
 
@@ -37,12 +37,13 @@ fn query_json_stable_grasps_of_the_demo_mug_pass_the_independent_checks() {
         .arg(&store)
         .output()
         .unwrap();
-    ok(&out);
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    let scale = v["object_scale"].as_f64().unwrap();
+    let v = json(&out);
     // The object's surface as the file gives it, scaled as the store says (about the origin).
-    let (positions, triangles) = grasp_checks::scaled_mesh(&mug, scale);
-    let points = penetration::surface_points(&positions, &triangles, 0.0007);
+    let grasp_checks::ReplySurface {
+        positions,
+        triangles,
+        points,
+    } = grasp_checks::reply_surface(&mug, &v);
     let (centre, rho) = grasp_checks::centroid_and_radius(&positions, &triangles);
     let stable = grasp_checks::stable_grasps(&v);
     assert!(!stable.is_empty(), "no stable grasp in the store: {v}");

@@ -6,6 +6,11 @@
 use crate::common::realbuild;
 use realbuild::*;
 
+/// Runs `graspdb merge --into INTO ARGS…` to the end.
+fn merge(into: &std::path::Path, args: &[&str]) -> std::process::Output {
+    run(&[&["merge", "--into", into.to_str().unwrap()][..], args].concat())
+}
+
 #[test]
 fn two_shards_merged_equal_a_single_build() {
     let t = tempfile::tempdir().unwrap();
@@ -32,13 +37,13 @@ fn two_shards_merged_equal_a_single_build() {
     assert_eq!(shard_objects, names, "each object in exactly one shard");
 
     let merged = t.path().join("merged");
-    let out = run(&[
-        "merge",
-        "--into",
-        merged.to_str().unwrap(),
-        shard_dirs[0].to_str().unwrap(),
-        shard_dirs[1].to_str().unwrap(),
-    ]);
+    let out = merge(
+        &merged,
+        &[
+            shard_dirs[0].to_str().unwrap(),
+            shard_dirs[1].to_str().unwrap(),
+        ],
+    );
     assert!(out.status.success(), "merge: {}", stderr(&out));
     let (m, s) = (snapshot(&merged), snapshot(&single));
     assert_eq!(object_names(&m.list), names);
@@ -48,9 +53,7 @@ fn two_shards_merged_equal_a_single_build() {
     // What merge refuses, each with a message naming the problem; nothing is written.
     let refused = |args: &[&str], want: &str| {
         let into = t.path().join("refused");
-        let mut a = vec!["merge", "--into", into.to_str().unwrap()];
-        a.extend_from_slice(args);
-        let out = run(&a);
+        let out = merge(&into, args);
         assert_eq!(out.status.code(), Some(1), "{args:?}: {}", stderr(&out));
         assert!(stderr(&out).contains(want), "{args:?}: {}", stderr(&out));
         assert!(
@@ -89,7 +92,7 @@ fn two_shards_merged_equal_a_single_build() {
     refused(&[s0, three.to_str().unwrap()], "one of 2");
     // Into a store that holds a generation: refused, its content kept.
     let before = snapshot(&single);
-    let out = run(&["merge", "--into", single.to_str().unwrap(), s0, s1]);
+    let out = merge(&single, &[s0, s1]);
     assert_eq!(out.status.code(), Some(1));
     assert!(
         stderr(&out).contains("already holds a store"),
@@ -99,13 +102,7 @@ fn two_shards_merged_equal_a_single_build() {
     assert_eq!(snapshot(&single), before);
     // --allow-partial merges and names what is missing.
     let partial = t.path().join("partial");
-    let out = run(&[
-        "merge",
-        "--into",
-        partial.to_str().unwrap(),
-        "--allow-partial",
-        s0,
-    ]);
+    let out = merge(&partial, &["--allow-partial", s0]);
     assert!(out.status.success(), "{}", stderr(&out));
     assert!(stderr(&out).contains("missing"), "{}", stderr(&out));
     assert!(stderr(&out).contains('1'), "{}", stderr(&out));

@@ -67,6 +67,22 @@ pub fn glb_node_names(path: &Path) -> Vec<String> {
         .collect()
 }
 
+/// Runs `graspdb ARGS --mesh MESH` with MESH an OFF file `dir/name` that promises 3 vertices
+/// and a face but holds two vertices, and asserts that it fails naming the file.
+pub fn assert_truncated_mesh_refused(dir: &Path, name: &str, args: &[&str]) {
+    let mesh = dir.join(name);
+    std::fs::write(&mesh, "OFF\n3 1 0\n0 0 0\n1 0 0\n").unwrap();
+    let o = graspdb()
+        .args(args)
+        .arg("--mesh")
+        .arg(&mesh)
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    let err = stderr(&o);
+    assert!(err.contains(name), "{err}");
+}
+
 /// Writes `m` to `path` as OFF.
 pub fn write_off(path: &Path, m: &SurfaceMesh) {
     let mut text = format!("OFF\n{} {} 0\n", m.positions.len(), m.triangles.len());

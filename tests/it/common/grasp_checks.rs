@@ -29,6 +29,27 @@ pub fn scaled_mesh(path: &Path, scale: f64) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
     (positions, mesh.triangles)
 }
 
+/// An object's surface as its mesh file gives it, scaled as a reply says.
+pub struct ReplySurface {
+    pub positions: Vec<[f64; 3]>,
+    pub triangles: Vec<[u32; 3]>,
+    /// Points 0.7 mm apart on it, for the penetration check.
+    pub points: Vec<[f64; 3]>,
+}
+
+/// The surface of the mesh file `path`, scaled by `reply`'s (a `plan`/`query` JSON)
+/// `object_scale`.
+pub fn reply_surface(path: &Path, reply: &Value) -> ReplySurface {
+    let scale = reply["object_scale"].as_f64().unwrap();
+    let (positions, triangles) = scaled_mesh(path, scale);
+    let points = super::penetration::surface_points(&positions, &triangles, 0.0007);
+    ReplySurface {
+        positions,
+        triangles,
+        points,
+    }
+}
+
 /// Volume centroid and largest vertex distance from it of a closed, outward mesh (divergence
 /// theorem over the tetrahedra to the origin): the pipeline's torque centre and scale,
 /// computed here independently.
