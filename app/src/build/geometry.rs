@@ -5,7 +5,7 @@
 //! `pipeline::describe_hand_patch`; matching, the final configuration and stability through
 //! `pipeline::plan_with_descriptors`, so that stored descriptors and hand patches are reused.
 
-use super::stages::{PlanOutput, PreparedObject, ScaleSpec, Stages};
+use super::stages::{ObjectFile, PlanOutput, PlanUnit, PreparedObject, Stages};
 use crate::input;
 use graspdb_builder::budget::MemoryBudget;
 use graspdb_builder::hand::kinematics::HandKinematics;
@@ -51,16 +51,11 @@ impl Stages for GeometryStages {
         }
     }
 
-    fn load_object(
-        &self,
-        path: &Path,
-        bytes: &[u8],
-        scale: ScaleSpec,
-    ) -> Result<PreparedObject, String> {
+    fn load_object(&self, file: &ObjectFile<'_>) -> Result<PreparedObject, String> {
         // The loader refuses an object over MAX_OBJECT_SIDE before any size-driven
         // allocation (surface points, descriptors), naming it and suggesting --unit.
-        let opts = input::LoadOptions::from(scale).with_budget(self.budget);
-        input::load_object_bytes(path, bytes, &opts).map_err(|e| e.to_string())
+        let opts = input::LoadOptions::from(file.scale).with_budget(self.budget);
+        input::load_object_bytes(file.path, file.bytes, &opts).map_err(|e| e.to_string())
     }
 
     fn describe_object(
@@ -99,22 +94,15 @@ impl Stages for GeometryStages {
         })
     }
 
-    fn plan(
-        &self,
-        object: &PreparedObject,
-        descriptors: &[PatchDescriptor],
-        hand: &HandModel,
-        hand_patch: &HandPatchRecord,
-        params: &BuildParameters,
-    ) -> Result<PlanOutput, String> {
-        let kin = HandKinematics::new(hand).map_err(|e| e.to_string())?;
+    fn plan(&self, unit: &PlanUnit<'_>) -> Result<PlanOutput, String> {
+        let kin = HandKinematics::new(unit.hand).map_err(|e| e.to_string())?;
         let planned = pipeline::plan_with_descriptors(
-            &object.mesh,
-            descriptors,
-            &hand_patch.descriptor,
+            &unit.object.mesh,
+            unit.descriptors,
+            &unit.hand_patch.descriptor,
             &kin,
-            &hand_patch.preshape,
-            params,
+            &unit.hand_patch.preshape,
+            unit.params,
             &self.budget,
         )
         .map_err(|e| e.to_string())?;

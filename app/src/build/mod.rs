@@ -48,7 +48,7 @@ use nalgebra::Point3;
 use progress::{NoProgress, Progress};
 use rayon::prelude::*;
 use shard::Shard;
-use stages::{PreparedObject, ScaleSpec, Stages};
+use stages::{ObjectFile, PlanUnit, PreparedObject, ScaleSpec, Stages};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -345,7 +345,12 @@ fn build_object(
         _ => {
             let mut object_timings = graspdb_schema::StageTimings::default();
             let t = Instant::now();
-            let prepared = match ctx.stages.load_object(file, &bytes, scale) {
+            let object_file = ObjectFile {
+                path: file,
+                bytes: &bytes,
+                scale,
+            };
+            let prepared = match ctx.stages.load_object(&object_file) {
                 Ok(p) => p,
                 Err(reason) => return fail(reason),
             };
@@ -406,10 +411,14 @@ fn build_object(
     let mut built = 0;
     for (hj, preshape, patch, uhash) in todo {
         let t = Instant::now();
-        let out = match ctx
-            .stages
-            .plan(&prepared, &descriptors, &hj.model, patch, &params)
-        {
+        let unit = PlanUnit {
+            object: &prepared,
+            descriptors: &descriptors,
+            hand: &hj.model,
+            hand_patch: patch,
+            params: &params,
+        };
+        let out = match ctx.stages.plan(&unit) {
             Ok(o) => o,
             Err(reason) => {
                 ctx.writer.remove_object(name)?;

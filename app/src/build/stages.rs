@@ -25,6 +25,27 @@ pub struct PlanOutput {
     pub timings: graspdb_schema::StageTimings,
 }
 
+/// An object input file as the driver read (and hashed) it, and how to scale it.
+#[derive(Debug, Clone, Copy)]
+pub struct ObjectFile<'a> {
+    /// For messages and the format (by extension).
+    pub path: &'a Path,
+    pub bytes: &'a [u8],
+    pub scale: ScaleSpec,
+}
+
+/// What planning one (object, hand, preshape) unit takes; the preshape is the hand patch's.
+#[derive(Debug, Clone, Copy)]
+pub struct PlanUnit<'a> {
+    pub object: &'a PreparedObject,
+    /// The object's patch descriptors (stored or just computed).
+    pub descriptors: &'a [PatchDescriptor],
+    pub hand: &'a HandModel,
+    pub hand_patch: &'a HandPatchRecord,
+    /// `stability.friction` is already the object's friction.
+    pub params: &'a BuildParameters,
+}
+
 /// The per-object and per-hand computations the driver schedules.
 pub trait Stages: Sync {
     /// Reads and validates a hand file.
@@ -42,14 +63,8 @@ pub trait Stages: Sync {
         Ok(())
     }
 
-    /// Parses, cleans and scales a mesh file whose bytes the driver has already read (and
-    /// hashed). `path` is for messages and the format (by extension).
-    fn load_object(
-        &self,
-        path: &Path,
-        bytes: &[u8],
-        scale: ScaleSpec,
-    ) -> Result<PreparedObject, String>;
+    /// Parses, cleans and scales a mesh file whose bytes the driver has already read.
+    fn load_object(&self, file: &ObjectFile<'_>) -> Result<PreparedObject, String>;
 
     /// Patch descriptors of the object's sampled vertices (paper §IV-A to §IV-C).
     fn describe_object(
@@ -67,14 +82,6 @@ pub trait Stages: Sync {
         params: &BuildParameters,
     ) -> Result<HandPatchRecord, String>;
 
-    /// Matching, final configuration and stability for one (object, hand, preshape).
-    /// `params.stability.friction` is already the object's friction.
-    fn plan(
-        &self,
-        object: &PreparedObject,
-        descriptors: &[PatchDescriptor],
-        hand: &HandModel,
-        hand_patch: &HandPatchRecord,
-        params: &BuildParameters,
-    ) -> Result<PlanOutput, String>;
+    /// Matching, final configuration and stability for one (object, hand, preshape) unit.
+    fn plan(&self, unit: &PlanUnit<'_>) -> Result<PlanOutput, String>;
 }

@@ -3,7 +3,7 @@
 
 use crate::build_common::*;
 use graspdb_app::build::run_build;
-use graspdb_app::build::stages::{PlanOutput, PreparedObject, ScaleSpec, Stages};
+use graspdb_app::build::stages::{ObjectFile, PlanOutput, PlanUnit, PreparedObject, Stages};
 use graspdb_schema::store_records::HandPatchRecord;
 use graspdb_schema::{BuildParameters, HandModel, PatchDescriptor};
 use graspdb_store::Store;
@@ -19,11 +19,11 @@ impl Stages for Crashing {
     fn load_hand(&self, path: &Path, text: &str) -> Result<HandModel, String> {
         self.inner.load_hand(path, text)
     }
-    fn load_object(&self, path: &Path, b: &[u8], s: ScaleSpec) -> Result<PreparedObject, String> {
-        if path.file_name().is_some_and(|n| n == self.crash_on) {
-            panic!("simulated crash while loading {}", path.display());
+    fn load_object(&self, file: &ObjectFile<'_>) -> Result<PreparedObject, String> {
+        if file.path.file_name().is_some_and(|n| n == self.crash_on) {
+            panic!("simulated crash while loading {}", file.path.display());
         }
-        self.inner.load_object(path, b, s)
+        self.inner.load_object(file)
     }
     fn describe_object(
         &self,
@@ -40,15 +40,8 @@ impl Stages for Crashing {
     ) -> Result<HandPatchRecord, String> {
         self.inner.hand_patch(h, preshape, p)
     }
-    fn plan(
-        &self,
-        o: &PreparedObject,
-        d: &[PatchDescriptor],
-        h: &HandModel,
-        patch: &HandPatchRecord,
-        p: &BuildParameters,
-    ) -> Result<PlanOutput, String> {
-        self.inner.plan(o, d, h, patch, p)
+    fn plan(&self, unit: &PlanUnit<'_>) -> Result<PlanOutput, String> {
+        self.inner.plan(unit)
     }
 }
 

@@ -3,7 +3,9 @@
 //! "descriptor" is taken per vertex and a "grasp" per descriptor, so expected counts are
 //! known exactly. Calls are counted to check what the incremental build recomputes.
 
-use graspdb_app::build::stages::{PlanOutput, PreparedObject, ScaleSpec, Stages};
+use graspdb_app::build::stages::{
+    ObjectFile, PlanOutput, PlanUnit, PreparedObject, ScaleSpec, Stages,
+};
 use graspdb_builder::mesh::SurfaceMesh;
 use graspdb_schema::store_records::HandPatchRecord;
 use graspdb_schema::*;
@@ -94,12 +96,8 @@ impl Stages for CountingStages {
         toml::from_str(text).map_err(|e| e.to_string())
     }
 
-    fn load_object(
-        &self,
-        path: &Path,
-        bytes: &[u8],
-        scale: ScaleSpec,
-    ) -> Result<PreparedObject, String> {
+    fn load_object(&self, file: &ObjectFile<'_>) -> Result<PreparedObject, String> {
+        let (path, bytes, scale) = (file.path, file.bytes, file.scale);
         self.loads.fetch_add(1, Ordering::SeqCst);
         let text =
             std::str::from_utf8(bytes).map_err(|_| format!("{}: not text", path.display()))?;
@@ -163,14 +161,8 @@ impl Stages for CountingStages {
         })
     }
 
-    fn plan(
-        &self,
-        _o: &PreparedObject,
-        descriptors: &[PatchDescriptor],
-        _hand: &HandModel,
-        patch: &HandPatchRecord,
-        params: &BuildParameters,
-    ) -> Result<PlanOutput, String> {
+    fn plan(&self, unit: &PlanUnit<'_>) -> Result<PlanOutput, String> {
+        let (descriptors, patch, params) = (unit.descriptors, unit.hand_patch, unit.params);
         self.plans.fetch_add(1, Ordering::SeqCst);
         if self.plan_sleep_ms > 0 {
             std::thread::sleep(std::time::Duration::from_millis(self.plan_sleep_ms));
