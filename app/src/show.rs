@@ -7,9 +7,10 @@
 use crate::input::{self, LoadOptions, DEFAULT_HAND};
 use crate::lookup::{self, Filter};
 use graspdb_builder::hand::kinematics::HandKinematics;
-use graspdb_builder::matching::match_object;
 use graspdb_builder::mesh::SurfaceMesh;
-use graspdb_builder::pipeline::{describe_hand_patch, describe_object, plan_with_descriptors};
+use graspdb_builder::pipeline::{
+    describe_hand_patch, describe_object, plan_placements, plan_with_descriptors,
+};
 use graspdb_builder::scene::{palette, ContactMarker, ContactStyle, HandBody, Scene};
 use graspdb_schema::hand::HandModel;
 use graspdb_schema::params::BuildParameters;
@@ -213,7 +214,7 @@ pub const DEFAULT_PRESHAPE: &str = "paper_closed";
 
 /// Runs the pipeline on a mesh file (`pipeline::plan_with_descriptors` per preshape, the
 /// object descriptors computed once) and shows its grasps, or with `placements` only the
-/// matching (`matching::match_object`), no final configuration.
+/// placements `plan` would finish (`pipeline::plan_placements`), no final configuration.
 fn select_from_mesh(
     req: &ShowRequest,
     path: &Path,
@@ -282,10 +283,18 @@ fn select_from_mesh(
         let (hand_patch, _) = describe_hand_patch(&kin, p, &params, &load.budget)
             .map_err(|e| other(e.to_string()))?;
         if req.placements {
-            let matched = match_object(&hand_patch, &descriptors, &params.matching)
-                .map_err(|e| other(format!("{file}: matching preshape {p:?}: {e}")))?;
-            notes.push(format!("  {p}: {} placements", matched.placements.len()));
-            placements.extend(matched.placements.into_iter().map(|m| (p.clone(), m)));
+            let matched = plan_placements(
+                &mesh,
+                &descriptors,
+                &hand_patch,
+                &kin,
+                p,
+                &params,
+                &load.budget,
+            )
+            .map_err(|e| other(format!("{file}: placing preshape {p:?}: {e}")))?;
+            notes.push(format!("  {p}: {} placements", matched.len()));
+            placements.extend(matched.into_iter().map(|m| (p.clone(), m)));
         } else {
             let plan = plan_with_descriptors(
                 &mesh,

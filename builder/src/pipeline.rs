@@ -8,8 +8,8 @@
 //! no stable grasp comes out, why.
 
 use crate::adjustment::{
-    adjust_fingers, adjust_palm, free_threshold, hand_self_overlap, links_penetration,
-    palm_neighbourhood, ArticulatedHand, HandStructure, PalmStart,
+    adjust_fingers, adjust_palm, centre_parallel_jaws, free_threshold, hand_self_overlap,
+    links_penetration, palm_neighbourhood, ArticulatedHand, HandStructure, PalmStart, ParallelJaw,
 };
 use crate::budget::{BudgetError, MemoryBudget, Site};
 use crate::collision::ObjectModel;
@@ -116,11 +116,12 @@ pub fn final_configuration_within(
     };
     let palm = adjust_palm(hand, structure, object, &start, &hood, adj)
         .ok_or(Rejection::NoPenetrationFreePose)?;
-    let fingers = adjust_fingers(hand, structure, object, &palm.pose, preshape.1, adj);
+    let pose = centre_parallel_jaws(hand, structure, object, &palm.pose, preshape.1, adj);
+    let fingers = adjust_fingers(hand, structure, object, &pose, preshape.1, adj);
     let all = vec![true; structure.palm_links.len()];
     let tol = free_threshold(adj);
     if fingers.penetrating()
-        || links_penetration(hand, object, &palm.pose, &fingers.joints, &all, tol) > tol
+        || links_penetration(hand, object, &pose, &fingers.joints, &all, tol) > tol
     {
         return Err(Rejection::FingerPenetrates);
     }
@@ -142,7 +143,7 @@ pub fn final_configuration_within(
     let bodies: Vec<_> = hand
         .root_bodies(&fingers.joints)
         .into_iter()
-        .map(|b| b.moved(&palm.pose))
+        .map(|b| b.moved(&pose))
         .collect();
     let st = &params.stability;
     let contacts = hand_contacts(
@@ -161,7 +162,7 @@ pub fn final_configuration_within(
         preshape: preshape.0.to_string(),
         placement_rank: candidate.rank,
         sample: candidate.placement.sample,
-        pose: Pose::from_isometry(&palm.pose),
+        pose: Pose::from_isometry(&pose),
         joints: fingers.joints,
         dissimilarity: candidate.placement.dissimilarity,
         epsilon: q.epsilon,
@@ -351,20 +352,11 @@ pub fn object_min_width(mesh: &crate::mesh::SurfaceMesh) -> f64 {
     widths.iter().copied().fold(f64::INFINITY, f64::min)
 }
 
-/// The largest span of the hand opened fully (every finger joint at its lower limit): the
+/// The largest span of the hand opened fully (every finger joint at its opening limit): the
 /// diameter of its bodies' bounding sphere about the hand's centre, an upper bound on any
 /// aperture.
 pub fn hand_span(hand: &impl ArticulatedHand, structure: &HandStructure, joints: &[f64]) -> f64 {
-    let mut q = joints.to_vec();
-    for (_, js) in &structure.fingers {
-        for &j in js {
-            if let (Some(v), Some(l)) = (q.get_mut(j), structure.limits.get(j)) {
-                *v = l[0];
-            }
-        }
-    }
-    hand.apply_couplings(&mut q);
-    let bodies = hand.root_bodies(&q);
+    let bodies = hand.root_bodies(&structure.opened(hand, joints));
     let mut best: f64 = 0.0;
     for a in &bodies {
         for b in &bodies {
@@ -375,6 +367,73 @@ pub fn hand_span(hand: &impl ArticulatedHand, structure: &HandStructure, joints:
         }
     }
     best
+}
+
+/// The placements of one preshape (joint values `joints`) on an object, best first: for a
+/// parallel jaw ([`jaw_grip`]) its antipodal placements, for any other hand the survivors of
+/// matching its hand patch, by Ds.
+fn place(
+    object: &ObjectModel,
+    descriptors: &[graspdb_schema::PatchDescriptor],
+    hand_descriptor: &graspdb_schema::PatchDescriptor,
+    kin: &crate::hand::kinematics::HandKinematics,
+    structure: &HandStructure,
+    joints: &[f64],
+    params: &BuildParameters,
+) -> Result<Vec<HandPlacement>, PlanError> {
+    Ok(match jaw_grip(kin, structure, joints) {
+        Some(grip) => crate::matching::antipodal::antipodal_placements(
+            object,
+            descriptors,
+            &grip,
+            params.stability.friction,
+        ),
+        None => {
+            crate::matching::match_object(hand_descriptor, descriptors, &params.matching)?
+                .placements
+        }
+    })
+}
+
+/// The placements `plan` finishes for one preshape, without finishing them (`render
+/// --placements`): what [`plan_with_descriptors`] ranks.
+pub fn plan_placements(
+    mesh: &crate::mesh::SurfaceMesh,
+    descriptors: &[graspdb_schema::PatchDescriptor],
+    hand_descriptor: &graspdb_schema::PatchDescriptor,
+    kin: &crate::hand::kinematics::HandKinematics,
+    preshape: &str,
+    params: &BuildParameters,
+    budget: &MemoryBudget,
+) -> Result<Vec<HandPlacement>, PlanError> {
+    let joints = kin.preshape(preshape)?;
+    let structure = HandStructure::new(kin.model())?;
+    let object = ObjectModel::within(mesh, params.adjustment.surface_spacing, budget)?;
+    place(
+        &object,
+        descriptors,
+        hand_descriptor,
+        kin,
+        &structure,
+        &joints,
+        params,
+    )
+}
+
+/// The grip of a hand whose one finger is a parallel jaw (`adjustment::parallel_jaw`): such a
+/// hand is placed on antipodal point pairs (`matching::antipodal`) instead of by matching its
+/// hand patch. `None` for any other hand.
+pub fn jaw_grip(
+    kin: &crate::hand::kinematics::HandKinematics,
+    structure: &HandStructure,
+    joints: &[f64],
+) -> Option<crate::adjustment::parallel_jaw::JawGrip> {
+    let [jaw] = ParallelJaw::find(kin, structure, joints).try_into().ok()?;
+    if structure.fingers.len() != 1 {
+        return None;
+    }
+    let (anchor, _) = crate::hand::contact_zone::anchor(kin, joints);
+    jaw.grip(kin, structure, joints, &anchor)
 }
 
 /// Descriptor parameters from the build's geodesic parameters (objects and hand alike).
@@ -493,13 +552,21 @@ pub fn plan_with_descriptors(
         },
     )?;
     let t = Instant::now();
-    let matched = crate::matching::match_object(hand_descriptor, descriptors, &params.matching)?;
+    let structure = HandStructure::new(kin.model())?;
+    let object = ObjectModel::within(mesh, params.adjustment.surface_spacing, budget)?;
+    let placements = place(
+        &object,
+        descriptors,
+        hand_descriptor,
+        kin,
+        &structure,
+        &joints,
+        params,
+    )?;
     let matching = t.elapsed().as_secs_f64();
     let t = Instant::now();
-    let object = ObjectModel::within(mesh, params.adjustment.surface_spacing, budget)?;
-    let structure = HandStructure::new(kin.model())?;
-    let top = (params.matching.top_candidates as usize).min(matched.placements.len());
-    let candidates: Vec<Candidate<'_>> = matched.placements[..top]
+    let top = (params.matching.top_candidates as usize).min(placements.len());
+    let candidates: Vec<Candidate<'_>> = placements[..top]
         .iter()
         .enumerate()
         .filter_map(|(rank, p)| {
@@ -541,7 +608,7 @@ pub fn plan_with_descriptors(
         ..StageTimings::default()
     };
     Ok(PlanResult {
-        placements: matched.placements,
+        placements,
         grasps: done.grasps,
         reasons: done.reasons,
         timings,

@@ -16,6 +16,7 @@ mod list_merge_cli;
 mod mesh_unit_flags;
 mod paper_section_vi;
 mod plan_cli;
+mod plan_parallel_jaw;
 mod python_client;
 mod quality_cli;
 mod query_json;

@@ -171,65 +171,32 @@ pub fn adjust_fingers(
     joints: &[f64],
     params: &AdjustmentParams,
 ) -> FingerOutcome {
-    let tol = super::free_threshold(params);
-    let base_step = params.finger_step.abs().max(1e-4);
     let mut q = joints.to_vec();
     hand.apply_couplings(&mut q);
     let mut evaluations = 0usize;
     let mut states = Vec::with_capacity(structure.fingers.len());
     for (_, finger_joints) in &structure.fingers {
         let mut finger_states = Vec::with_capacity(finger_joints.len());
-        for (i, &j) in finger_joints.iter().enumerate() {
-            let (Some(links), Some(&[lo, hi])) = (structure.moves.get(j), structure.limits.get(j))
-            else {
+        for i in 0..finger_joints.len() {
+            let joint = JointInFinger {
+                finger_joints,
+                index: i,
+            };
+            let Some(links) = finger_joints.get(i).and_then(|&j| structure.moves.get(j)) else {
                 continue;
             };
-            let sign = structure.closing_sign.get(j).copied().unwrap_or(1.0);
-            let step = base_step * structure.step_scale.get(j).copied().unwrap_or(1.0);
-            let (lower, upper) = if sign < 0.0 { (-hi, -lo) } else { (lo, hi) };
-            let dof = Dof { joint: j, sign };
-            // Whether the last configuration found too deep was so because of the hand's own
-            // links (the object was free there): that is what the joint ended against.
-            let deep_by_hand = std::cell::Cell::new(false);
-            let mut pen = |q: &[f64]| {
-                evaluations += 1;
-                let d = links_obstacle_depth(hand, structure, object, pose, q, links, tol);
-                if d.max() > tol {
-                    deep_by_hand.set(d.object <= tol);
-                }
-                d.max()
-            };
-            let start = q.get(j).map_or(lower, |v| sign * v);
-            let state = if pen(&q) > tol {
-                match open_until_free(hand, &mut q, dof, start, lower, step, tol, &mut pen) {
-                    FingerState::Penetrating => {
-                        // `links` are this joint's whole subtree, so a distal link still in
-                        // its preshape angle can keep it penetrating however far it opens.
-                        // Open the distal joints of this finger too, then close this one
-                        // again from its limit.
-                        for &k in finger_joints.iter().skip(i + 1) {
-                            if let Some(&[lo, hi]) = structure.limits.get(k) {
-                                let sign = structure.closing_sign.get(k).copied().unwrap_or(1.0);
-                                let open = if sign < 0.0 { -hi } else { lo };
-                                set_joint(hand, &mut q, Dof { joint: k, sign }, open);
-                            }
-                        }
-                        if pen(&q) > tol {
-                            FingerState::Penetrating
-                        } else {
-                            close_until_contact(
-                                hand, &mut q, dof, lower, upper, step, tol, &mut pen,
-                            )
-                        }
-                    }
-                    state => state,
-                }
-            } else {
-                close_until_contact(hand, &mut q, dof, start, upper, step, tol, &mut pen)
-            };
-            let state = match state {
-                FingerState::Contact if deep_by_hand.get() => FingerState::Blocked,
-                s => s,
+            let Some(state) = adjust_joint(
+                hand,
+                structure,
+                object,
+                pose,
+                &mut q,
+                joint,
+                links,
+                params,
+                &mut evaluations,
+            ) else {
+                continue;
             };
             finger_states.push(state);
         }
@@ -240,4 +207,77 @@ pub fn adjust_fingers(
         states,
         evaluations,
     }
+}
+
+/// Joint `finger_joints[index]` of a finger whose actuated joints, proximal first, are
+/// `finger_joints`.
+#[derive(Debug, Clone, Copy)]
+pub struct JointInFinger<'a> {
+    pub finger_joints: &'a [usize],
+    pub index: usize,
+}
+
+/// Adjusts one actuated joint in `q` as [`adjust_fingers`] does, with the penetration of the
+/// links marked in `links` deciding where it stops: its whole subtree for a finger, one side
+/// of a parallel jaw for [`super::parallel_jaw`]. `None` when the joint index or its limits
+/// are out of range (a validated model has them).
+#[allow(clippy::too_many_arguments)]
+pub fn adjust_joint(
+    hand: &impl ArticulatedHand,
+    structure: &HandStructure,
+    object: &ObjectModel,
+    pose: &Isometry3<f64>,
+    q: &mut [f64],
+    joint: JointInFinger<'_>,
+    links: &[bool],
+    params: &AdjustmentParams,
+    evaluations: &mut usize,
+) -> Option<FingerState> {
+    let tol = super::free_threshold(params);
+    let base_step = params.finger_step.abs().max(1e-4);
+    let j = *joint.finger_joints.get(joint.index)?;
+    let &[lo, hi] = structure.limits.get(j)?;
+    let sign = structure.closing_sign.get(j).copied().unwrap_or(1.0);
+    let step = base_step * structure.step_scale.get(j).copied().unwrap_or(1.0);
+    let (lower, upper) = if sign < 0.0 { (-hi, -lo) } else { (lo, hi) };
+    let dof = Dof { joint: j, sign };
+    // Whether the last configuration found too deep was so because of the hand's own links
+    // (the object was free there): that is what the joint ended against.
+    let deep_by_hand = std::cell::Cell::new(false);
+    let mut pen = |q: &[f64]| {
+        *evaluations += 1;
+        let d = links_obstacle_depth(hand, structure, object, pose, q, links, tol);
+        if d.max() > tol {
+            deep_by_hand.set(d.object <= tol);
+        }
+        d.max()
+    };
+    let start = q.get(j).map_or(lower, |v| sign * v);
+    let state = if pen(q) > tol {
+        match open_until_free(hand, q, dof, start, lower, step, tol, &mut pen) {
+            FingerState::Penetrating => {
+                // `links` are this joint's whole subtree, so a distal link still in its
+                // preshape angle can keep it penetrating however far it opens. Open the
+                // distal joints of this finger too, then close this one again from its limit.
+                for &k in joint.finger_joints.iter().skip(joint.index + 1) {
+                    if let (Some(v), Some(open)) = (q.get_mut(k), structure.open_value(k)) {
+                        *v = open;
+                    }
+                }
+                hand.apply_couplings(q);
+                if pen(q) > tol {
+                    FingerState::Penetrating
+                } else {
+                    close_until_contact(hand, q, dof, lower, upper, step, tol, &mut pen)
+                }
+            }
+            state => state,
+        }
+    } else {
+        close_until_contact(hand, q, dof, start, upper, step, tol, &mut pen)
+    };
+    Some(match state {
+        FingerState::Contact if deep_by_hand.get() => FingerState::Blocked,
+        s => s,
+    })
 }

@@ -9,6 +9,7 @@
 
 pub mod fingers;
 pub mod palm;
+pub mod parallel_jaw;
 
 use crate::collision::{
     body_penetration, deepest_self_overlap, HandBody, ObjectModel, SelfCollisionPairs, SelfOverlap,
@@ -18,6 +19,7 @@ use nalgebra::Isometry3;
 
 pub use fingers::{adjust_fingers, FingerOutcome, FingerState};
 pub use palm::{adjust_palm, palm_neighbourhood, PalmOutcome, PalmSample, PalmStart};
+pub use parallel_jaw::{centre_parallel_jaws, ParallelJaw};
 
 /// Measured depth at or below which the adjustment calls a body free: half the tolerance.
 /// Depth is measured at surface points ≤ `surface_spacing` apart, which can miss the deepest
@@ -168,6 +170,29 @@ impl HandStructure {
             step_scale,
             self_pairs: SelfCollisionPairs::new(model),
         })
+    }
+
+    /// The value at which joint `j` is fully open: its lower limit, or its upper one for a
+    /// joint whose finger closes by decreasing it (a jaw whose 0 is closed). `None` for an
+    /// unknown joint.
+    pub fn open_value(&self, j: usize) -> Option<f64> {
+        let &[lo, hi] = self.limits.get(j)?;
+        let closes_down = self.closing_sign.get(j).is_some_and(|s| *s < 0.0);
+        Some(if closes_down { hi } else { lo })
+    }
+
+    /// `joints` with every finger joint fully open ([`Self::open_value`]), couplings applied.
+    pub fn opened(&self, hand: &impl ArticulatedHand, joints: &[f64]) -> Vec<f64> {
+        let mut q = joints.to_vec();
+        for (_, js) in &self.fingers {
+            for &j in js {
+                if let (Some(v), Some(open)) = (q.get_mut(j), self.open_value(j)) {
+                    *v = open;
+                }
+            }
+        }
+        hand.apply_couplings(&mut q);
+        q
     }
 
     /// Links moved by any joint of finger `f`.

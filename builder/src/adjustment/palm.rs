@@ -135,15 +135,15 @@ pub fn adjust_palm(
 ) -> Option<PalmOutcome> {
     let (pose, pivot, joints) = (&start.pose, &start.pivot, start.joints);
     let tol = super::free_threshold(params);
-    // Each finger opened fully: its joints at their lower limits, couplings applied.
+    // Each finger opened fully, the others as in the preshape.
     let opened: Vec<Vec<f64>> = structure
         .fingers
         .iter()
         .map(|(_, js)| {
             let mut q = joints.to_vec();
             for &j in js {
-                if let (Some(v), Some(l)) = (q.get_mut(j), structure.limits.get(j)) {
-                    *v = l[0];
+                if let (Some(v), Some(open)) = (q.get_mut(j), structure.open_value(j)) {
+                    *v = open;
                 }
             }
             hand.apply_couplings(&mut q);

@@ -18,19 +18,22 @@ impl HandBody {
     /// Axis-aligned bounds in the object frame, from the support map in ±x, ±y, ±z (exact
     /// for the body), grown by `margin`.
     pub fn aabb(&self, margin: f64) -> (Point3<f64>, Point3<f64>) {
-        let r = self.pose.rotation;
-        let t = self.pose.translation.vector;
         let mut lo = Point3::origin();
         let mut hi = Point3::origin();
         for i in 0..3 {
             let mut e = Vector3::zeros();
             e[i] = 1.0;
-            let up = r * self.shape.support(&(r.inverse() * e)).coords;
-            let down = r * self.shape.support(&(r.inverse() * -e)).coords;
-            hi[i] = up[i] + t[i] + margin;
-            lo[i] = down[i] + t[i] - margin;
+            hi[i] = self.reach(&e) + margin;
+            lo[i] = -self.reach(&-e) - margin;
         }
         (lo, hi)
+    }
+
+    /// The largest `x · dir` over the body's points x (object frame): its support function.
+    pub fn reach(&self, dir: &Vector3<f64>) -> f64 {
+        let r = self.pose.rotation;
+        let far = r * self.shape.support(&(r.inverse() * dir)).coords;
+        (far + self.pose.translation.vector).dot(dir)
     }
 
     /// The same body moved by `m` (object ← object).

@@ -7,6 +7,7 @@
 //! survivor into an object ← hand-root pose. [`ranking::match_object`] runs the whole chain;
 //! [`hand_patch`] computes the hand side once per preshape.
 
+pub mod antipodal;
 pub mod dissimilarity;
 pub mod hand_patch;
 pub mod placement;

@@ -175,6 +175,32 @@ fn exact_epsilon(w: &[[f64; 6]]) -> f64 {
 
 #[test]
 fn franka_jaw_grasps_a_cylinder_as_computed_by_hand() {
+    let grasp = jaw_on_cylinder(0.0);
+    assert_eq!(
+        grasp.pose,
+        Pose::from_isometry(&Isometry3::translation(0.0, 0.0, -PAD_Z)),
+        "the palm was free and centred: kept"
+    );
+}
+
+/// Placed 6 mm off the cylinder's axis along the jaw axis, the jaw used to stop when the near
+/// pad touched, with every contact on one finger (ε = 0). The final configuration now slides
+/// the palm until both pads touch (`adjustment::parallel_jaw`): the grasp is the centred one.
+#[test]
+fn franka_jaw_off_centre_slides_until_both_pads_touch() {
+    let offset = 0.006;
+    let grasp = jaw_on_cylinder(offset);
+    let t = grasp.pose.translation;
+    println!("palm slid from y = {offset} to y = {:.6} m", t[1]);
+    // The contact values are bisected to finger_step × 0.02 m / 2⁶ ≈ 16 µm on each side.
+    assert!(t[1].abs() < 5e-5, "palm at {t:?}, not centred");
+    assert!(t[0].abs() < 1e-12 && (t[2] + PAD_Z).abs() < 1e-12, "{t:?}");
+}
+
+/// The Franka hand placed with its pads' centre `offset` along the jaw axis (hand y) from the
+/// cylinder's centre, then the final configuration; every check of the hand computation above
+/// on the grasp it returns.
+fn jaw_on_cylinder(offset: f64) -> graspdb_schema::grasp::Grasp {
     let hand = franka();
     let mesh = cylinder();
     let mut params = BuildParameters::default();
@@ -184,7 +210,7 @@ fn franka_jaw_grasps_a_cylinder_as_computed_by_hand() {
     let object = ObjectModel::new(&mesh, params.adjustment.surface_spacing).unwrap();
     let open = hand.preshape("open").unwrap();
     // Object ← hand: the pad centre (0, 0, PAD_Z) onto the cylinder's centre.
-    let pose = Isometry3::translation(0.0, 0.0, -PAD_Z);
+    let pose = Isometry3::translation(0.0, offset, -PAD_Z);
     let grasp = crate::toy::finish_placement(
         &hand,
         &object,
@@ -194,11 +220,6 @@ fn franka_jaw_grasps_a_cylinder_as_computed_by_hand() {
         &params,
     )
     .expect("a grasp");
-    assert_eq!(
-        grasp.pose,
-        Pose::from_isometry(&pose),
-        "the palm was free: kept"
-    );
 
     // Jaw opening = diameter.
     let j1 = hand.joint_index("finger_joint1").unwrap();
@@ -279,4 +300,5 @@ fn franka_jaw_grasps_a_cylinder_as_computed_by_hand() {
         grasp.epsilon
     );
     assert!(grasp.stable);
+    grasp
 }

@@ -7,10 +7,9 @@
 //! `hand_import_fit.rs` checks are exactly what `hand-import` makes from the descriptions with
 //! the shipped overlays. Skipped with a printed reason when `../shared/data` is absent.
 //!
-//! The Allegro, the Barrett and the Shadow pass. The Franka hand does not, and is not
-//! asserted here: its hand patch (a 17 mm pad, or the 40 mm-thick palm ridge between the
-//! fingers) is convex at R = 30 mm, so matching keeps 0–4 placements (docs/design/matching.md,
-//! "Imported hands").
+//! All four shipped imported hands are asserted. The Franka hand, a parallel jaw, is placed on
+//! antipodal point pairs instead of by its hand patch, which is convex at R = 30 mm
+//! (docs/design/matching.md §7).
 use graspdb_builder::collision::ObjectModel;
 use graspdb_builder::hand::HandKinematics;
 use graspdb_builder::mesh::io::load_mesh;
@@ -28,7 +27,9 @@ fn hand(file: &str) -> HandKinematics {
     HandKinematics::new(&HandModel::from_toml_str(&text, file).unwrap()).unwrap()
 }
 
-fn run(hand_file: &str) {
+/// Plans `hand_file` on both objects and returns, per object, the first stable grasp found.
+fn run(hand_file: &str) -> Vec<graspdb_schema::grasp::Grasp> {
+    let mut firsts = Vec::new();
     let params = BuildParameters::default();
     let kin = hand(hand_file);
     for object in [
@@ -36,7 +37,7 @@ fn run(hand_file: &str) {
         "meshes/bleach_bottle_ycb021.obj",
     ] {
         let Some(path) = graspdb_fixtures::shared_data::shared_file(object) else {
-            return;
+            return firsts;
         };
         let mesh = load_mesh(&path).unwrap().mesh;
         let model = ObjectModel::new(&mesh, params.adjustment.surface_spacing).unwrap();
@@ -69,15 +70,20 @@ fn run(hand_file: &str) {
             }
             tried.push(format!("{}: {}", p.name, plan.reasons.join("; ")));
             if let Some(g) = stable.first() {
-                found = Some((p.name.clone(), g.epsilon));
+                found = Some((p.name.clone(), (*g).clone()));
                 break;
             }
         }
-        let Some((preshape, eps)) = found else {
+        let Some((preshape, grasp)) = found else {
             panic!("{hand_file}: no stable grasp on {object}: {tried:?}");
         };
-        println!("{hand_file} on {object}: stable with {preshape}, ε = {eps:.4}");
+        println!(
+            "{hand_file} on {object}: stable with {preshape}, ε = {:.4}",
+            grasp.epsilon
+        );
+        firsts.push(grasp);
     }
+    firsts
 }
 
 #[test]
@@ -93,4 +99,24 @@ fn barrett_plans_stable_grasps_on_the_banana_and_the_bleach_bottle() {
 #[test]
 fn shadow_plans_stable_grasps_on_the_banana_and_the_bleach_bottle() {
     run("shadow.toml");
+}
+
+/// The Franka hand is a parallel jaw: it is placed on antipodal point pairs
+/// (`matching::antipodal`) and its palm slid until both pads touch
+/// (`adjustment::parallel_jaw`). A stable grasp must hold the object between both fingers (the
+/// palm may touch it too).
+#[test]
+fn franka_plans_stable_grasps_on_the_banana_and_the_bleach_bottle() {
+    let kin = hand("franka_hand.toml");
+    let link = |name: &str| kin.link_index(name).unwrap() as u16;
+    let fingers = [link("left_finger"), link("right_finger")];
+    for g in run("franka_hand.toml") {
+        for f in fingers {
+            assert!(
+                g.contacts.iter().any(|c| c.link == f),
+                "no contact on link {f}: {:?}",
+                g.contacts
+            );
+        }
+    }
 }
