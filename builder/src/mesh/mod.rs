@@ -119,6 +119,27 @@ pub fn cuboid_surface(lo: [f64; 3], hi: [f64; 3]) -> (Vec<Point3<f64>>, Vec<[u32
     (corners, triangles)
 }
 
+/// The outward triangles of a closed surface listed from its top: vertex 0 is the top (+z)
+/// pole, then `rings` rings of `around` vertices each (counter-clockwise seen from +z, ring 0
+/// next to the top), then the bottom pole. A fan at each pole (top, then bottom, per
+/// segment), then two triangles per quad, ring by ring.
+pub fn pole_ring_triangles(rings: usize, around: usize) -> Vec<[u32; 3]> {
+    let at = |i: usize, j: usize| (1 + i * around + j % around) as u32;
+    let bottom = (1 + rings * around) as u32;
+    let mut triangles = Vec::with_capacity(2 * around * rings);
+    for j in 0..around {
+        triangles.push([0, at(0, j), at(0, j + 1)]);
+        triangles.push([bottom, at(rings - 1, j + 1), at(rings - 1, j)]);
+    }
+    for i in 0..rings - 1 {
+        for j in 0..around {
+            triangles.push([at(i, j), at(i + 1, j), at(i + 1, j + 1)]);
+            triangles.push([at(i, j), at(i + 1, j + 1), at(i, j + 1)]);
+        }
+    }
+    triangles
+}
+
 /// Area-weighted unit vertex normals: the sum of the incident face area vectors, normalised.
 pub fn area_weighted_normals(
     positions: &[Point3<f64>],

@@ -2,7 +2,7 @@
 //! (paper Fig. 7). Both are closed, outward-oriented triangle meshes with every vertex on the
 //! ideal surface, so they shade and export like any object.
 
-use crate::mesh::SurfaceMesh;
+use crate::mesh::{pole_ring_triangles, SurfaceMesh};
 use nalgebra::{Point3, Rotation3, Unit, Vector3};
 use std::f64::consts::PI;
 
@@ -69,22 +69,7 @@ fn uv_surface(
         }
     }
     positions.push(point(-0.5 * PI, 0.0));
-    let south = (positions.len() - 1) as u32;
-    let ring = |r: usize, s: usize| (1 + (r - 1) * segments + s % segments) as u32;
-    let mut triangles = Vec::with_capacity(2 * segments * (rings - 1));
-    for s in 0..segments {
-        triangles.push([0, ring(1, s), ring(1, s + 1)]);
-        triangles.push([south, ring(rings - 1, s + 1), ring(rings - 1, s)]);
-    }
-    for r in 1..rings - 1 {
-        for s in 0..segments {
-            let (a, b) = (ring(r, s), ring(r, s + 1));
-            let (c, d) = (ring(r + 1, s), ring(r + 1, s + 1));
-            triangles.push([a, c, d]);
-            triangles.push([a, d, b]);
-        }
-    }
-    SurfaceMesh::new(positions, triangles)
+    SurfaceMesh::new(positions, pole_ring_triangles(rings - 1, segments))
 }
 
 /// An arrow from `tail` along `direction` of total `length`: a cylindrical shaft of
