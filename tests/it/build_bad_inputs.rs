@@ -52,8 +52,7 @@ fn broken_inputs() -> Vec<(&'static str, Vec<u8>, &'static [&'static str])> {
 #[test]
 fn broken_meshes_are_reported_and_good_ones_built_with_exit_status_3() {
     let t = tempfile::tempdir().unwrap();
-    let objects = t.path().join("objects");
-    let good = write_demo_objects(&objects, None);
+    let (objects, good) = demo_objects_in(t.path());
     let broken = broken_inputs();
     for (name, bytes, _) in &broken {
         std::fs::write(objects.join(name), bytes).unwrap();

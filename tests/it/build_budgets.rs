@@ -80,8 +80,7 @@ fn cube_obj(side: f64) -> String {
 #[test]
 fn millimetre_cube_fails_alone_naming_it_and_suggesting_unit_mm() {
     let t = tempfile::tempdir().unwrap();
-    let objects = t.path().join("objects");
-    write_demo_objects(&objects, None);
+    let (objects, _) = demo_objects_in(t.path());
     std::fs::write(objects.join("cube_mm.obj"), cube_obj(100.0)).unwrap();
     let store = t.path().join("store");
     assert_one_failure_naming(&build(&store, &objects, &[]), &["cube_mm.obj", "--unit mm"]);
@@ -112,8 +111,7 @@ fn millimetre_cube_fails_alone_naming_it_and_suggesting_unit_mm() {
 #[test]
 fn fifo_oversized_input_and_long_name_are_refused_alone() {
     let t = tempfile::tempdir().unwrap();
-    let objects = t.path().join("objects");
-    write_demo_objects(&objects, None);
+    let (objects, _) = demo_objects_in(t.path());
     let fifo = objects.join("pipe.obj");
     let made = std::process::Command::new("mkfifo")
         .arg(&fifo)
@@ -245,8 +243,7 @@ fn box_and_slab_obj() -> String {
 #[test]
 fn object_over_the_surface_point_budget_fails_alone_in_a_batch() {
     let t = tempfile::tempdir().unwrap();
-    let objects = t.path().join("objects");
-    write_demo_objects(&objects, None);
+    let (objects, _) = demo_objects_in(t.path());
     std::fs::write(objects.join("slab.obj"), box_and_slab_obj()).unwrap();
     let store = t.path().join("store");
     assert_one_failure_naming(
@@ -295,8 +292,7 @@ fn hand_over_the_mesh_budget_fails_the_build_and_leaves_the_store() {
 #[test]
 fn plan_and_inspect_over_budget_exit_1_naming_the_file() {
     let t = tempfile::tempdir().unwrap();
-    let objects = t.path().join("objects");
-    write_demo_objects(&objects, None);
+    let (objects, _) = demo_objects_in(t.path());
     let mesh = objects.join("demo_box.obj");
     let mesh = mesh.to_str().unwrap();
     let quick = ["--samples", SAMPLES];

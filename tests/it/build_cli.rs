@@ -53,8 +53,7 @@ fn default_hand_is_built_in_and_works_from_another_cwd() {
 #[test]
 fn no_change_rebuild_summary_says_units_skipped_not_0() {
     let t = tempfile::tempdir().unwrap();
-    let objects = t.path().join("objects");
-    let names = write_demo_objects(&objects, None);
+    let (objects, names) = demo_objects_in(t.path());
     let store = t.path().join("store");
     assert!(build(&store, &objects, &[]).status.success());
     let first = list_json(&store);
@@ -159,8 +158,7 @@ fn flipped_byte_in_built_store_is_detected_reported_and_rebuilt() {
 #[test]
 fn checkpoint_every_flag_commits_per_object_and_equals_a_plain_build() {
     let t = tempfile::tempdir().unwrap();
-    let objects = t.path().join("objects");
-    let names = write_demo_objects(&objects, None);
+    let (objects, names) = demo_objects_in(t.path());
     let (plain, ck) = (t.path().join("plain"), t.path().join("ck"));
     assert!(build(&plain, &objects, &[]).status.success());
     let out = build(&ck, &objects, &["--checkpoint-every", "1", "--keep", "10"]);

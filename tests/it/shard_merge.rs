@@ -14,10 +14,9 @@ fn merge(into: &std::path::Path, args: &[&str]) -> std::process::Output {
 #[test]
 fn two_shards_merged_equal_a_single_build() {
     let t = tempfile::tempdir().unwrap();
-    let objects = t.path().join("objects");
     // Three objects (the demo set includes the mug) so both shards are likely to own
     // something.
-    let names = write_demo_objects(&objects, None);
+    let (objects, names) = demo_objects_in(t.path());
 
     let single = t.path().join("single");
     let out = build(&single, &objects, &[]);

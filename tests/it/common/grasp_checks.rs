@@ -87,11 +87,5 @@ pub fn quality_epsilon(dir: &Path, grasp: &Value, centre: [f64; 3], rho: f64) ->
         .arg(&f)
         .output()
         .unwrap();
-    assert!(
-        out.status.success(),
-        "graspdb quality: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
-    v["epsilon"].as_f64().unwrap()
+    super::cli::json(&out)["epsilon"].as_f64().unwrap()
 }

@@ -73,11 +73,17 @@ pub fn write_demo_objects(dir: &Path, variant: Option<u32>) -> Vec<String> {
     names
 }
 
+/// The demo objects copied into `dir/objects` ([`write_demo_objects`]): (folder, names).
+pub fn demo_objects_in(dir: &Path) -> (PathBuf, Vec<String>) {
+    let objects = dir.join("objects");
+    let names = write_demo_objects(&objects, None);
+    (objects, names)
+}
+
 /// A store built in `dir/store` from the demo objects copied to `dir/objects` (asserting that
 /// the build succeeded): (objects folder, store).
 pub fn built_demo_store(dir: &Path) -> (PathBuf, PathBuf) {
-    let objects = dir.join("objects");
-    write_demo_objects(&objects, None);
+    let (objects, _) = demo_objects_in(dir);
     let store = dir.join("store");
     let out = build(&store, &objects, &[]);
     assert!(out.status.success(), "{}", stderr(&out));
