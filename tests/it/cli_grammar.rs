@@ -6,7 +6,7 @@
 
 use crate::common::cli::{graspdb, json, ok, plan, run, stderr, stdout};
 use graspdb_schema::store_records::GraspSet;
-use graspdb_schema::{Grasp, Pose, StoredMesh};
+use graspdb_schema::{Grasp, StoredMesh};
 use graspdb_store::StoreWriter;
 use std::path::{Path, PathBuf};
 use std::process::{Output, Stdio};
@@ -32,18 +32,11 @@ fn demo_box_folder(dir: &Path) -> PathBuf {
     objects
 }
 
+/// A grasp of the duo hand (one joint, at 0).
 fn grasp(stable: bool, epsilon: f64, ds: f64) -> Grasp {
     Grasp {
-        preshape: "open".into(),
-        placement_rank: 0,
-        sample: 0,
-        pose: Pose::IDENTITY,
         joints: vec![0.0],
-        dissimilarity: ds,
-        epsilon,
-        stable,
-        contacts: vec![],
-        bodies: vec![],
+        ..test_records::grasp("open", stable, epsilon, ds)
     }
 }
 

@@ -4,53 +4,18 @@ use crate::common::cli::{ok, run};
 use crate::common::realbuild::object_names;
 use crate::common::test_records;
 
-use graspdb_schema::hand::{ContactZone, Link, Preshape};
 use graspdb_schema::store_records::GraspSet;
 use graspdb_schema::*;
 use graspdb_store::StoreWriter;
-use std::collections::BTreeMap;
 use std::path::Path;
 
 fn hand() -> HandModel {
-    HandModel {
-        name: "sah".into(),
-        description: String::new(),
-        root: "palm".into(),
-        links: vec![Link {
-            name: "palm".into(),
-            bodies: vec![],
-        }],
-        joints: vec![],
-        fingers: vec![],
-        preshapes: ["paper_closed", "paper_open"]
-            .map(|n| Preshape {
-                name: n.into(),
-                description: String::new(),
-                joints: BTreeMap::new(),
-            })
-            .to_vec(),
-        contact_zone: ContactZone {
-            link: "palm".into(),
-            point: [0.0; 3],
-            palmar: [0.0, 0.0, 1.0],
-        },
-        self_collision: Default::default(),
-    }
+    test_records::palm_hand("sah", &["paper_closed", "paper_open"])
 }
 
 fn grasp(stable: bool) -> Grasp {
-    Grasp {
-        preshape: "paper_open".into(),
-        placement_rank: 0,
-        sample: 0,
-        pose: Pose::IDENTITY,
-        joints: vec![],
-        dissimilarity: 0.1,
-        epsilon: if stable { 0.02 } else { 0.0 },
-        stable,
-        contacts: vec![],
-        bodies: vec![],
-    }
+    let epsilon = if stable { 0.02 } else { 0.0 };
+    test_records::grasp("paper_open", stable, epsilon, 0.1)
 }
 
 /// A store with one object `name` (scale `scale`) holding `n` grasps, the first `s` stable.

@@ -6,10 +6,9 @@ use crate::common::test_records;
 use graspdb_fixtures::analytic_meshes::fan_capped_cylinder;
 
 use graspdb_builder::scene::primitives::uv_sphere;
-use graspdb_schema::hand::{ContactZone, Link, Preshape};
+use graspdb_schema::hand::Link;
 use graspdb_schema::store_records::GraspSet;
 use graspdb_schema::*;
-use std::collections::BTreeMap;
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 
@@ -130,9 +129,7 @@ fn exported_glb_and_ply_of_a_mesh_read_back() {
 
 fn test_hand() -> HandModel {
     HandModel {
-        name: "paddle".into(),
         description: "one-link test hand".into(),
-        root: "palm".into(),
         links: vec![Link {
             name: "palm".into(),
             // A flat paddle 8 cm above the object's centre.
@@ -145,19 +142,7 @@ fn test_hand() -> HandModel {
                 },
             }],
         }],
-        joints: vec![],
-        fingers: vec![],
-        preshapes: vec![Preshape {
-            name: "flat".into(),
-            description: String::new(),
-            joints: BTreeMap::new(),
-        }],
-        contact_zone: ContactZone {
-            link: "palm".into(),
-            point: [0.0, 0.0, 0.0],
-            palmar: [0.0, 0.0, 1.0],
-        },
-        self_collision: Default::default(),
+        ..test_records::palm_hand("paddle", &["flat"])
     }
 }
 

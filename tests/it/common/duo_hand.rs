@@ -1,9 +1,8 @@
 //! A two-link test hand ("duo": a palm and one finger, one body each, one revolute joint) for
 //! the CLI and service tests that write small stores through the store API.
 
-use graspdb_schema::hand::{ContactZone, HandModel, Joint, Link, Preshape, Superellipsoid};
+use graspdb_schema::hand::{ContactZone, HandModel, Joint, Link, Superellipsoid};
 use graspdb_schema::Pose;
-use std::collections::BTreeMap;
 
 /// The duo hand with the given preshapes (all joints at 0).
 pub fn duo_hand(preshapes: &[&str]) -> HandModel {
@@ -40,14 +39,7 @@ pub fn duo_hand(preshapes: &[&str]) -> HandModel {
             mimic: None,
         }],
         fingers: vec![],
-        preshapes: preshapes
-            .iter()
-            .map(|n| Preshape {
-                name: (*n).into(),
-                description: String::new(),
-                joints: BTreeMap::new(),
-            })
-            .collect(),
+        preshapes: super::test_records::preshapes(preshapes),
         contact_zone: ContactZone {
             link: "finger".into(),
             point: [0.0; 3],
