@@ -700,6 +700,11 @@ pub(crate) mod tests {
         }
     }
 
+    /// The stored positions (`source`) of what `q` selects, in the selection's order.
+    fn ids(idx: &GraspIndex, q: &Query<'_>) -> Vec<u32> {
+        idx.select(q).unwrap().iter().map(|e| e.source).collect()
+    }
+
     #[test]
     fn order_is_stable_first_then_epsilon_then_dissimilarity() {
         let idx = GraspIndex::build(input(vec![
@@ -710,9 +715,7 @@ pub(crate) mod tests {
             grasp("wide", -0.1, 0.0, 0.0),
         ]))
         .unwrap();
-        let sel = idx.select(&Query::new("mug")).unwrap();
-        let order: Vec<u32> = sel.iter().map(|e| e.source).collect();
-        assert_eq!(order, vec![3, 2, 1, 0, 4]);
+        assert_eq!(ids(&idx, &Query::new("mug")), vec![3, 2, 1, 0, 4]);
     }
 
     /// What broke: a grasp with ε = 1.3e-4 was reported stable (the rule was ε > 0), though
@@ -730,11 +733,9 @@ pub(crate) mod tests {
         ]))
         .unwrap();
         let mut q = Query::new("mug");
-        let ids =
-            |q: &Query| -> Vec<u32> { idx.select(q).unwrap().iter().map(|e| e.source).collect() };
-        assert_eq!(ids(&q), vec![1, 0, 2]);
+        assert_eq!(ids(&idx, &q), vec![1, 0, 2]);
         q.stable_only = true;
-        assert_eq!(ids(&q), vec![1]);
+        assert_eq!(ids(&idx, &q), vec![1]);
     }
 
     #[test]
@@ -747,14 +748,12 @@ pub(crate) mod tests {
         .unwrap();
         let mut q = Query::new("mug");
         q.stable_only = true;
-        let ids =
-            |q: &Query| -> Vec<u32> { idx.select(q).unwrap().iter().map(|e| e.source).collect() };
-        assert_eq!(ids(&q), vec![2, 1]);
+        assert_eq!(ids(&idx, &q), vec![2, 1]);
         q.min_epsilon = 0.3;
-        assert_eq!(ids(&q), vec![2]);
+        assert_eq!(ids(&idx, &q), vec![2]);
         q.min_epsilon = f64::NEG_INFINITY;
         q.preshape = Some("wide");
-        assert_eq!(ids(&q), vec![1]);
+        assert_eq!(ids(&idx, &q), vec![1]);
         q.preshape = Some("nope");
         assert_eq!(idx.select(&q).err(), Some(LookupError::UnknownPreshape));
         q.preshape = None;
@@ -776,17 +775,15 @@ pub(crate) mod tests {
         .unwrap();
         let mut q = Query::new("mug");
         q.approach = Some((Vector3::x(), 0.1));
-        let ids =
-            |q: &Query| -> Vec<u32> { idx.select(q).unwrap().iter().map(|e| e.source).collect() };
-        assert_eq!(ids(&q), vec![0]);
+        assert_eq!(ids(&idx, &q), vec![0]);
         q.approach = Some((Vector3::y(), 0.1));
-        assert_eq!(ids(&q), vec![1]);
+        assert_eq!(ids(&idx, &q), vec![1]);
         // Rotate the object by +90° about z: the hand's +x becomes the world's +y.
         q.object_pose = Isometry3::rotation(Vector3::z() * std::f64::consts::FRAC_PI_2);
-        assert_eq!(ids(&q), vec![0]);
+        assert_eq!(ids(&idx, &q), vec![0]);
         // A cone of π passes everything.
         q.approach = Some((Vector3::y(), std::f64::consts::PI));
-        assert_eq!(ids(&q), vec![0, 1]);
+        assert_eq!(ids(&idx, &q), vec![0, 1]);
     }
 
     #[test]
