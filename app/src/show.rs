@@ -9,7 +9,7 @@ use crate::lookup::{self, Filter};
 use graspdb_builder::hand::kinematics::HandKinematics;
 use graspdb_builder::mesh::SurfaceMesh;
 use graspdb_builder::pipeline::{
-    describe_hand_patch, describe_object, plan_placements, plan_with_descriptors,
+    describe_hand_patch, describe_object, plan_placements, plan_with_descriptors, Described,
 };
 use graspdb_builder::scene::{palette, ContactMarker, ContactStyle, HandBody, Scene};
 use graspdb_schema::hand::HandModel;
@@ -282,30 +282,21 @@ fn select_from_mesh(
     for p in &preshapes {
         let (hand_patch, _) = describe_hand_patch(&kin, p, &params, &load.budget)
             .map_err(|e| other(e.to_string()))?;
+        let input = Described {
+            mesh: &mesh,
+            descriptors: &descriptors,
+            hand_patch: &hand_patch,
+            kin: &kin,
+            preshape: p,
+        };
         if req.placements {
-            let matched = plan_placements(
-                &mesh,
-                &descriptors,
-                &hand_patch,
-                &kin,
-                p,
-                &params,
-                &load.budget,
-            )
-            .map_err(|e| other(format!("{file}: placing preshape {p:?}: {e}")))?;
+            let matched = plan_placements(&input, &params, &load.budget)
+                .map_err(|e| other(format!("{file}: placing preshape {p:?}: {e}")))?;
             notes.push(format!("  {p}: {} placements", matched.len()));
             placements.extend(matched.into_iter().map(|m| (p.clone(), m)));
         } else {
-            let plan = plan_with_descriptors(
-                &mesh,
-                &descriptors,
-                &hand_patch,
-                &kin,
-                p,
-                &params,
-                &load.budget,
-            )
-            .map_err(|e| other(format!("{file}: preshape {p:?}: {e}")))?;
+            let plan = plan_with_descriptors(&input, &params, &load.budget)
+                .map_err(|e| other(format!("{file}: preshape {p:?}: {e}")))?;
             let stable = plan.grasps.iter().filter(|g| g.is_stable()).count();
             notes.push(format!(
                 "  {p}: {} placements, {} finished ({} penetration-free grasps, {stable} stable)",

@@ -15,7 +15,9 @@
 
 use graspdb_builder::hand::kinematics::HandKinematics;
 use graspdb_builder::mesh::io::load_mesh;
-use graspdb_builder::pipeline::{describe_hand_patch, describe_object, plan_with_descriptors};
+use graspdb_builder::pipeline::{
+    describe_hand_patch, describe_object, plan_with_descriptors, Described,
+};
 use graspdb_schema::params::BuildParameters;
 use graspdb_schema::HandModel;
 use std::path::PathBuf;
@@ -92,16 +94,14 @@ fn main() {
             );
             for (name, mesh, d) in &meshes {
                 let t = std::time::Instant::now();
-                let plan = plan_with_descriptors(
+                let input = Described {
                     mesh,
-                    d,
-                    &hd,
-                    &kin,
-                    &p.name,
-                    &params,
-                    &Default::default(),
-                )
-                .unwrap();
+                    descriptors: d,
+                    hand_patch: &hd,
+                    kin: &kin,
+                    preshape: &p.name,
+                };
+                let plan = plan_with_descriptors(&input, &params, &Default::default()).unwrap();
                 let m = graspdb_builder::matching::match_object(&hd, d, &params.matching).unwrap();
                 let stable: Vec<_> = plan.grasps.iter().filter(|g| g.stable).collect();
                 let best = plan
@@ -214,16 +214,14 @@ fn scan(
                 .and_then(|s| s.parse::<usize>().ok());
             if full.is_some_and(|min| counts.iter().all(|&c| c >= min)) {
                 for (_, mesh, od) in meshes {
-                    let plan = plan_with_descriptors(
+                    let input = Described {
                         mesh,
-                        od,
-                        &d,
-                        &kin,
-                        &p.name,
-                        params,
-                        &Default::default(),
-                    )
-                    .unwrap();
+                        descriptors: od,
+                        hand_patch: &d,
+                        kin: &kin,
+                        preshape: &p.name,
+                    };
+                    let plan = plan_with_descriptors(&input, params, &Default::default()).unwrap();
                     let stable = plan.grasps.iter().filter(|g| g.stable).count();
                     let best = plan.grasps.iter().map(|g| g.epsilon).fold(0.0, f64::max);
                     finished.push(format!(

@@ -9,7 +9,8 @@
 
 use crate::adjustment::{
     adjust_fingers, adjust_palm, centre_parallel_jaws, free_threshold, hand_self_overlap,
-    links_penetration, palm_neighbourhood, ArticulatedHand, HandStructure, PalmStart, ParallelJaw,
+    links_penetration, palm_neighbourhood, ArticulatedHand, HandAtObject, HandStructure, PalmStart,
+    ParallelJaw,
 };
 use crate::budget::{BudgetError, MemoryBudget, Site};
 use crate::collision::ObjectModel;
@@ -116,7 +117,13 @@ pub fn final_configuration_within(
     };
     let palm = adjust_palm(hand, structure, object, &start, &hood, adj)
         .ok_or(Rejection::NoPenetrationFreePose)?;
-    let pose = centre_parallel_jaws(hand, structure, object, &palm.pose, preshape.1, adj);
+    let at = HandAtObject {
+        hand,
+        structure,
+        object,
+        params: adj,
+    };
+    let pose = centre_parallel_jaws(&at, &palm.pose, preshape.1);
     let fingers = adjust_fingers(hand, structure, object, &pose, preshape.1, adj);
     let all = vec![true; structure.palm_links.len()];
     let tol = free_threshold(adj);
@@ -373,51 +380,51 @@ pub fn hand_span(hand: &impl ArticulatedHand, structure: &HandStructure, joints:
 /// parallel jaw ([`jaw_grip`]) its antipodal placements, for any other hand the survivors of
 /// matching its hand patch, by Ds.
 fn place(
+    input: &Described<'_>,
     object: &ObjectModel,
-    descriptors: &[graspdb_schema::PatchDescriptor],
-    hand_descriptor: &graspdb_schema::PatchDescriptor,
-    kin: &crate::hand::kinematics::HandKinematics,
     structure: &HandStructure,
     joints: &[f64],
     params: &BuildParameters,
 ) -> Result<Vec<HandPlacement>, PlanError> {
-    Ok(match jaw_grip(kin, structure, joints) {
+    Ok(match jaw_grip(input.kin, structure, joints) {
         Some(grip) => crate::matching::antipodal::antipodal_placements(
             object,
-            descriptors,
+            input.descriptors,
             &grip,
             params.stability.friction,
         ),
         None => {
-            crate::matching::match_object(hand_descriptor, descriptors, &params.matching)?
+            crate::matching::match_object(input.hand_patch, input.descriptors, &params.matching)?
                 .placements
         }
     })
 }
 
+/// One object and one preshape, described: what [`plan_with_descriptors`] finishes and
+/// [`plan_placements`] places (the batch build reuses stored object descriptors and hand
+/// patches).
+#[derive(Debug, Clone, Copy)]
+pub struct Described<'a> {
+    pub mesh: &'a crate::mesh::SurfaceMesh,
+    /// The object's patch descriptors ([`describe_object`]); placements index them.
+    pub descriptors: &'a [graspdb_schema::PatchDescriptor],
+    /// The preshape's hand patch ([`describe_hand_patch`]).
+    pub hand_patch: &'a graspdb_schema::PatchDescriptor,
+    pub kin: &'a crate::hand::kinematics::HandKinematics,
+    pub preshape: &'a str,
+}
+
 /// The placements `plan` finishes for one preshape, without finishing them (`render
 /// --placements`): what [`plan_with_descriptors`] ranks.
 pub fn plan_placements(
-    mesh: &crate::mesh::SurfaceMesh,
-    descriptors: &[graspdb_schema::PatchDescriptor],
-    hand_descriptor: &graspdb_schema::PatchDescriptor,
-    kin: &crate::hand::kinematics::HandKinematics,
-    preshape: &str,
+    input: &Described<'_>,
     params: &BuildParameters,
     budget: &MemoryBudget,
 ) -> Result<Vec<HandPlacement>, PlanError> {
-    let joints = kin.preshape(preshape)?;
-    let structure = HandStructure::new(kin.model())?;
-    let object = ObjectModel::within(mesh, params.adjustment.surface_spacing, budget)?;
-    place(
-        &object,
-        descriptors,
-        hand_descriptor,
-        kin,
-        &structure,
-        &joints,
-        params,
-    )
+    let joints = input.kin.preshape(input.preshape)?;
+    let structure = HandStructure::new(input.kin.model())?;
+    let object = ObjectModel::within(input.mesh, params.adjustment.surface_spacing, budget)?;
+    place(input, &object, &structure, &joints, params)
 }
 
 /// The grip of a hand whose one finger is a parallel jaw (`adjustment::parallel_jaw`): such a
@@ -508,34 +515,36 @@ pub fn plan_object(
     let t = Instant::now();
     let descriptors = describe_object(mesh, params, budget)?;
     let described = t.elapsed().as_secs_f64();
-    let mut plan = plan_with_descriptors(
+    let input = Described {
         mesh,
-        &descriptors,
-        &hand_descriptor,
+        descriptors: &descriptors,
+        hand_patch: &hand_descriptor,
         kin,
         preshape,
-        params,
-        budget,
-    )?;
+    };
+    let mut plan = plan_with_descriptors(&input, params, budget)?;
     plan.timings.hand_patch = hand_patch;
     plan.timings.descriptors = described;
     Ok(plan)
 }
 
-/// [`plan_object`] from descriptors computed earlier (the batch build reuses stored object
-/// descriptors and hand patches): matching, then the final configuration of the top
+/// [`plan_object`] from descriptors computed earlier ([`Described`]): placement, then the
+/// final configuration of the top
 /// candidates, with the reasons when no stable grasp exists. The object's surface points and
 /// the largest wrench hull a grasp can have ([`check_hull`]) are checked against `budget`
 /// before anything of their size is allocated.
 pub fn plan_with_descriptors(
-    mesh: &crate::mesh::SurfaceMesh,
-    descriptors: &[graspdb_schema::PatchDescriptor],
-    hand_descriptor: &graspdb_schema::PatchDescriptor,
-    kin: &crate::hand::kinematics::HandKinematics,
-    preshape: &str,
+    input: &Described<'_>,
     params: &BuildParameters,
     budget: &MemoryBudget,
 ) -> Result<PlanResult, PlanError> {
+    let &Described {
+        mesh,
+        descriptors,
+        kin,
+        preshape,
+        ..
+    } = input;
     let joints = kin.preshape(preshape)?;
     check_hull(kin.model().links.len(), params, budget)?;
     // One palm neighbourhood per candidate in flight (one per rayon worker).
@@ -554,15 +563,7 @@ pub fn plan_with_descriptors(
     let t = Instant::now();
     let structure = HandStructure::new(kin.model())?;
     let object = ObjectModel::within(mesh, params.adjustment.surface_spacing, budget)?;
-    let placements = place(
-        &object,
-        descriptors,
-        hand_descriptor,
-        kin,
-        &structure,
-        &joints,
-        params,
-    )?;
+    let placements = place(input, &object, &structure, &joints, params)?;
     let matching = t.elapsed().as_secs_f64();
     let t = Instant::now();
     let top = (params.matching.top_candidates as usize).min(placements.len());

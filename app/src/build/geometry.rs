@@ -96,16 +96,15 @@ impl Stages for GeometryStages {
 
     fn plan(&self, unit: &PlanUnit<'_>) -> Result<PlanOutput, String> {
         let kin = HandKinematics::new(unit.hand).map_err(|e| e.to_string())?;
-        let planned = pipeline::plan_with_descriptors(
-            &unit.object.mesh,
-            unit.descriptors,
-            &unit.hand_patch.descriptor,
-            &kin,
-            &unit.hand_patch.preshape,
-            unit.params,
-            &self.budget,
-        )
-        .map_err(|e| e.to_string())?;
+        let input = pipeline::Described {
+            mesh: &unit.object.mesh,
+            descriptors: unit.descriptors,
+            hand_patch: &unit.hand_patch.descriptor,
+            kin: &kin,
+            preshape: &unit.hand_patch.preshape,
+        };
+        let planned = pipeline::plan_with_descriptors(&input, unit.params, &self.budget)
+            .map_err(|e| e.to_string())?;
         Ok(PlanOutput {
             placements: planned.placements,
             grasps: planned.grasps,

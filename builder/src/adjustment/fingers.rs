@@ -13,7 +13,7 @@
 //! closes by decreasing its values (a jaw whose 0 is closed) is adjusted alike; a prismatic
 //! joint steps `finger_step` × [`super::PRISMATIC_STEP_PER_RADIAN`] metres.
 
-use super::{links_obstacle_depth, ArticulatedHand, HandStructure};
+use super::{links_obstacle_depth, ArticulatedHand, HandAtObject, HandStructure};
 use crate::collision::ObjectModel;
 use graspdb_schema::params::AdjustmentParams;
 use nalgebra::Isometry3;
@@ -171,6 +171,12 @@ pub fn adjust_fingers(
     joints: &[f64],
     params: &AdjustmentParams,
 ) -> FingerOutcome {
+    let at = HandAtObject {
+        hand,
+        structure,
+        object,
+        params,
+    };
     let mut q = joints.to_vec();
     hand.apply_couplings(&mut q);
     let mut evaluations = 0usize;
@@ -185,17 +191,8 @@ pub fn adjust_fingers(
             let Some(links) = finger_joints.get(i).and_then(|&j| structure.moves.get(j)) else {
                 continue;
             };
-            let Some(state) = adjust_joint(
-                hand,
-                structure,
-                object,
-                pose,
-                &mut q,
-                joint,
-                links,
-                params,
-                &mut evaluations,
-            ) else {
+            let Some(state) = adjust_joint(&at, pose, &mut q, joint, links, &mut evaluations)
+            else {
                 continue;
             };
             finger_states.push(state);
@@ -221,18 +218,20 @@ pub struct JointInFinger<'a> {
 /// links marked in `links` deciding where it stops: its whole subtree for a finger, one side
 /// of a parallel jaw for [`super::parallel_jaw`]. `None` when the joint index or its limits
 /// are out of range (a validated model has them).
-#[allow(clippy::too_many_arguments)]
-pub fn adjust_joint(
-    hand: &impl ArticulatedHand,
-    structure: &HandStructure,
-    object: &ObjectModel,
+pub fn adjust_joint<H: ArticulatedHand>(
+    at: &HandAtObject<'_, H>,
     pose: &Isometry3<f64>,
     q: &mut [f64],
     joint: JointInFinger<'_>,
     links: &[bool],
-    params: &AdjustmentParams,
     evaluations: &mut usize,
 ) -> Option<FingerState> {
+    let HandAtObject {
+        hand,
+        structure,
+        object,
+        params,
+    } = *at;
     let tol = super::free_threshold(params);
     let base_step = params.finger_step.abs().max(1e-4);
     let j = *joint.finger_joints.get(joint.index)?;

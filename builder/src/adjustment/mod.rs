@@ -15,6 +15,7 @@ use crate::collision::{
     body_penetration, deepest_self_overlap, HandBody, ObjectModel, SelfCollisionPairs, SelfOverlap,
 };
 use graspdb_schema::hand::{HandModel, JointType};
+use graspdb_schema::params::AdjustmentParams;
 use nalgebra::Isometry3;
 
 pub use fingers::{adjust_fingers, FingerOutcome, FingerState};
@@ -37,6 +38,16 @@ pub trait ArticulatedHand {
     fn apply_couplings(&self, joints: &mut [f64]);
     /// Every superellipsoid posed in the hand-root frame (root ← body) for `joints`.
     fn root_bodies(&self, joints: &[f64]) -> Vec<HandBody>;
+}
+
+/// A hand about an object, with the adjustment's parameters: what a stage of the final
+/// configuration moves and measures.
+#[derive(Debug, Clone, Copy)]
+pub struct HandAtObject<'a, H> {
+    pub hand: &'a H,
+    pub structure: &'a HandStructure,
+    pub object: &'a ObjectModel,
+    pub params: &'a AdjustmentParams,
 }
 
 /// Which links each joint moves, and the fingers' joints, resolved once per hand.

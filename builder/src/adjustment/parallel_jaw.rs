@@ -16,10 +16,8 @@
 //! each jaw. It is kept only when the palm stays penetration-free there.
 
 use super::fingers::{adjust_joint, FingerState, JointInFinger};
-use super::{links_penetration, ArticulatedHand, HandStructure};
-use crate::collision::ObjectModel;
+use super::{links_penetration, ArticulatedHand, HandAtObject, HandStructure};
 use graspdb_schema::hand::JointType;
-use graspdb_schema::params::AdjustmentParams;
 use nalgebra::{Isometry3, Point3, Translation3, Vector3};
 
 /// Two displacement directions count as one axis when their unit vectors' cross product is
@@ -199,15 +197,13 @@ impl ParallelJaw {
 /// which a side touches nothing (it closes free, meets the other jaw, or cannot open out of
 /// the object) is left where matching put it, as is one whose slide would make the palm
 /// penetrate.
-pub fn centre_parallel_jaws(
-    hand: &impl ArticulatedHand,
-    structure: &HandStructure,
-    object: &ObjectModel,
+pub fn centre_parallel_jaws<H: ArticulatedHand>(
+    at: &HandAtObject<'_, H>,
     pose: &Isometry3<f64>,
     joints: &[f64],
-    params: &AdjustmentParams,
 ) -> Isometry3<f64> {
-    let tol = super::free_threshold(params);
+    let (hand, structure) = (at.hand, at.structure);
+    let tol = super::free_threshold(at.params);
     let mut pose = *pose;
     for jaw in ParallelJaw::find(hand, structure, joints) {
         let sign = structure
@@ -220,20 +216,11 @@ pub fn centre_parallel_jaws(
         for (side, links) in jaw.sides.iter().enumerate() {
             let mut q = joints.to_vec();
             hand.apply_couplings(&mut q);
-            let state = adjust_joint(
-                hand,
-                structure,
-                object,
-                &pose,
-                &mut q,
-                JointInFinger {
-                    finger_joints: &finger_joints,
-                    index: 0,
-                },
-                links,
-                params,
-                &mut 0,
-            );
+            let joint = JointInFinger {
+                finger_joints: &finger_joints,
+                index: 0,
+            };
+            let state = adjust_joint(at, &pose, &mut q, joint, links, &mut 0);
             if state == Some(FingerState::Contact) {
                 touch[side] = q.get(jaw.joint).map(|v| sign * v);
             }
@@ -242,7 +229,7 @@ pub fn centre_parallel_jaws(
             continue;
         };
         let slid = pose * Translation3::from(jaw.axis * jaw.slide([a, b]));
-        if links_penetration(hand, object, &slid, joints, &structure.palm_links, tol) <= tol {
+        if links_penetration(hand, at.object, &slid, joints, &structure.palm_links, tol) <= tol {
             pose = slid;
         }
     }
