@@ -175,6 +175,7 @@ fn per_candidate(c: &mut Criterion) {
                             (PRESHAPE, &joints),
                             cand,
                             params,
+                            &Default::default(),
                         );
                         black_box(r.ok());
                     }
@@ -205,6 +206,7 @@ fn per_candidate(c: &mut Criterion) {
                     (PRESHAPE, &joints),
                     &cand,
                     &params,
+                    &Default::default(),
                 )
                 .ok()?;
                 let model = friction_model(&params, &p.object);

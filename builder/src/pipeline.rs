@@ -72,29 +72,9 @@ pub fn contact_pairs(contacts: &[Contact]) -> Vec<(Point3<f64>, Vector3<f64>)> {
         .collect()
 }
 
-/// One placement → one grasp (stable or not), or the reason it has none (default memory
-/// budget for the wrench hull).
+/// One placement → one grasp (stable or not), or the reason it has none, with the wrench hull
+/// within `budget`.
 pub fn final_configuration(
-    hand: &impl ArticulatedHand,
-    structure: &HandStructure,
-    object: &ObjectModel,
-    preshape: (&str, &[f64]),
-    candidate: &Candidate<'_>,
-    params: &BuildParameters,
-) -> Result<Grasp, Rejection> {
-    final_configuration_within(
-        hand,
-        structure,
-        object,
-        preshape,
-        candidate,
-        params,
-        &MemoryBudget::default(),
-    )
-}
-
-/// [`final_configuration`] with the wrench hull within `budget`.
-pub fn final_configuration_within(
     hand: &impl ArticulatedHand,
     structure: &HandStructure,
     object: &ObjectModel,
@@ -206,7 +186,7 @@ pub struct Finalized {
     pub reasons: Vec<String>,
 }
 
-/// Runs [`final_configuration_within`] on every candidate (in parallel) and tallies the
+/// Runs [`final_configuration`] on every candidate (in parallel) and tallies the
 /// outcomes.
 pub fn finalize_placements<H: ArticulatedHand + Sync>(
     hand: &H,
@@ -219,7 +199,7 @@ pub fn finalize_placements<H: ArticulatedHand + Sync>(
 ) -> Finalized {
     let results: Vec<Result<Grasp, Rejection>> = candidates
         .par_iter()
-        .map(|c| final_configuration_within(hand, structure, object, preshape, c, params, budget))
+        .map(|c| final_configuration(hand, structure, object, preshape, c, params, budget))
         .collect();
     let mut grasps = Vec::new();
     let mut tally: std::collections::BTreeMap<String, usize> = Default::default();

@@ -63,102 +63,83 @@ impl FingerOutcome {
     }
 }
 
-/// A joint and the sign of its closing coordinate (sign · value grows as the finger closes).
-#[derive(Debug, Clone, Copy)]
-struct Dof {
+/// One joint moved in its closing coordinate (sign · value grows as the finger closes) within
+/// [lower, upper], in steps of `step`, against the penetration depth `pen` compared with
+/// `tol`.
+struct Sweep<'h, H, P> {
+    hand: &'h H,
     joint: usize,
     sign: f64,
-}
-
-/// Sets joint `j` to the closing coordinate `value`, couplings applied.
-fn set_joint(hand: &impl ArticulatedHand, q: &mut [f64], j: Dof, value: f64) {
-    if let Some(v) = q.get_mut(j.joint) {
-        *v = j.sign * value;
-    }
-    hand.apply_couplings(q);
-}
-
-/// Refines joint `j` between a free value and a penetrating one by bisection and returns the
-/// free end, the closest tested value at which the links do not penetrate (zero-depth contact).
-#[allow(clippy::too_many_arguments)]
-fn bisect_contact(
-    hand: &impl ArticulatedHand,
-    q: &mut [f64],
-    j: Dof,
-    mut free: f64,
-    mut deep: f64,
-    tol: f64,
-    pen: &mut impl FnMut(&[f64]) -> f64,
-) -> f64 {
-    for _ in 0..BISECTIONS {
-        let mid = 0.5 * (free + deep);
-        set_joint(hand, q, j, mid);
-        if pen(q) <= tol {
-            free = mid;
-        } else {
-            deep = mid;
-        }
-    }
-    free
-}
-
-/// Opens penetrating joint `j` from `start` in steps until free, then refines towards the
-/// contact; `Penetrating` (left at `lower`) when it is still penetrating at its limit.
-#[allow(clippy::too_many_arguments)]
-fn open_until_free(
-    hand: &impl ArticulatedHand,
-    q: &mut [f64],
-    j: Dof,
-    start: f64,
     lower: f64,
-    step: f64,
-    tol: f64,
-    pen: &mut impl FnMut(&[f64]) -> f64,
-) -> FingerState {
-    let mut deep = start;
-    loop {
-        let next = (deep - step).max(lower);
-        set_joint(hand, q, j, next);
-        if pen(q) <= tol {
-            // Free at `next`, penetrating at `deep`: refine towards the contact.
-            let free = bisect_contact(hand, q, j, next, deep, tol, pen);
-            set_joint(hand, q, j, free);
-            return FingerState::Contact;
-        }
-        if next <= lower {
-            return FingerState::Penetrating;
-        }
-        deep = next;
-    }
-}
-
-/// Closes free joint `j` from `start` in steps until the next step would penetrate, then
-/// refines the contact angle; `FreeAtLimit` when it reaches `upper` free.
-#[allow(clippy::too_many_arguments)]
-fn close_until_contact(
-    hand: &impl ArticulatedHand,
-    q: &mut [f64],
-    j: Dof,
-    start: f64,
     upper: f64,
     step: f64,
     tol: f64,
-    pen: &mut impl FnMut(&[f64]) -> f64,
-) -> FingerState {
-    let mut free = start;
-    set_joint(hand, q, j, free);
-    loop {
-        if free >= upper {
-            return FingerState::FreeAtLimit;
+    pen: P,
+}
+
+impl<H: ArticulatedHand, P: FnMut(&[f64]) -> f64> Sweep<'_, H, P> {
+    /// Sets the joint to the closing coordinate `value`, couplings applied.
+    fn set(&self, q: &mut [f64], value: f64) {
+        if let Some(v) = q.get_mut(self.joint) {
+            *v = self.sign * value;
         }
-        let next = (free + step).min(upper);
-        set_joint(hand, q, j, next);
-        if pen(q) > tol {
-            let free = bisect_contact(hand, q, j, free, next, tol, pen);
-            set_joint(hand, q, j, free);
-            return FingerState::Contact;
+        self.hand.apply_couplings(q);
+    }
+
+    /// Whether the links penetrate at `q`.
+    fn deep(&mut self, q: &[f64]) -> bool {
+        (self.pen)(q) > self.tol
+    }
+
+    /// Refines the joint between a free value and a penetrating one by bisection and leaves
+    /// it at the free end, the closest tested value at which the links do not penetrate
+    /// (zero-depth contact).
+    fn settle(&mut self, q: &mut [f64], mut free: f64, mut deep: f64) -> FingerState {
+        for _ in 0..BISECTIONS {
+            let mid = 0.5 * (free + deep);
+            self.set(q, mid);
+            if self.deep(q) {
+                deep = mid;
+            } else {
+                free = mid;
+            }
         }
-        free = next;
+        self.set(q, free);
+        FingerState::Contact
+    }
+
+    /// Opens the penetrating joint from `start` in steps until free, then refines towards
+    /// the contact; `Penetrating` (left at `lower`) when it still penetrates at its limit.
+    fn open_until_free(&mut self, q: &mut [f64], start: f64) -> FingerState {
+        let mut deep = start;
+        loop {
+            let next = (deep - self.step).max(self.lower);
+            self.set(q, next);
+            if !self.deep(q) {
+                // Free at `next`, penetrating at `deep`: refine towards the contact.
+                return self.settle(q, next, deep);
+            }
+            if next <= self.lower {
+                return FingerState::Penetrating;
+            }
+            deep = next;
+        }
+    }
+
+    /// Closes the free joint from `start` in steps until the next step would penetrate, then
+    /// refines the contact; `FreeAtLimit` when it reaches `upper` free.
+    fn close_until_contact(&mut self, q: &mut [f64], start: f64) -> FingerState {
+        let mut free = start;
+        self.set(q, free);
+        while free < self.upper {
+            let next = (free + self.step).min(self.upper);
+            self.set(q, next);
+            if self.deep(q) {
+                return self.settle(q, free, next);
+            }
+            free = next;
+        }
+        FingerState::FreeAtLimit
     }
 }
 
@@ -239,21 +220,29 @@ pub fn adjust_joint<H: ArticulatedHand>(
     let sign = structure.closing_sign.get(j).copied().unwrap_or(1.0);
     let step = base_step * structure.step_scale.get(j).copied().unwrap_or(1.0);
     let (lower, upper) = if sign < 0.0 { (-hi, -lo) } else { (lo, hi) };
-    let dof = Dof { joint: j, sign };
     // Whether the last configuration found too deep was so because of the hand's own links
     // (the object was free there): that is what the joint ended against.
     let deep_by_hand = std::cell::Cell::new(false);
-    let mut pen = |q: &[f64]| {
-        *evaluations += 1;
-        let d = links_obstacle_depth(hand, structure, object, pose, q, links, tol);
-        if d.max() > tol {
-            deep_by_hand.set(d.object <= tol);
-        }
-        d.max()
+    let mut sweep = Sweep {
+        hand,
+        joint: j,
+        sign,
+        lower,
+        upper,
+        step,
+        tol,
+        pen: |q: &[f64]| {
+            *evaluations += 1;
+            let d = links_obstacle_depth(hand, structure, object, pose, q, links, tol);
+            if d.max() > tol {
+                deep_by_hand.set(d.object <= tol);
+            }
+            d.max()
+        },
     };
     let start = q.get(j).map_or(lower, |v| sign * v);
-    let state = if pen(q) > tol {
-        match open_until_free(hand, q, dof, start, lower, step, tol, &mut pen) {
+    let state = if sweep.deep(q) {
+        match sweep.open_until_free(q, start) {
             FingerState::Penetrating => {
                 // `links` are this joint's whole subtree, so a distal link still in its
                 // preshape angle can keep it penetrating however far it opens. Open the
@@ -264,16 +253,16 @@ pub fn adjust_joint<H: ArticulatedHand>(
                     }
                 }
                 hand.apply_couplings(q);
-                if pen(q) > tol {
+                if sweep.deep(q) {
                     FingerState::Penetrating
                 } else {
-                    close_until_contact(hand, q, dof, lower, upper, step, tol, &mut pen)
+                    sweep.close_until_contact(q, lower)
                 }
             }
             state => state,
         }
     } else {
-        close_until_contact(hand, q, dof, start, upper, step, tol, &mut pen)
+        sweep.close_until_contact(q, start)
     };
     Some(match state {
         FingerState::Contact if deep_by_hand.get() => FingerState::Blocked,

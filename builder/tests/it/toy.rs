@@ -124,5 +124,13 @@ pub fn finish_placement(
         pivot,
         retreat,
     };
-    final_configuration(hand, &structure, object, preshape, &candidate, params)
+    final_configuration(
+        hand,
+        &structure,
+        object,
+        preshape,
+        &candidate,
+        params,
+        &Default::default(),
+    )
 }
