@@ -150,13 +150,15 @@ impl MemoryBudget {
     }
 
     /// `Ok` when `estimate` bytes fit; else the error for `site`, with `detail` (called only
-    /// on failure) naming the counts.
+    /// on failure) naming the counts. The estimate is a byte count, or an `f64` computed from
+    /// lengths ([`Estimate`]).
     pub fn check(
         &self,
         site: Site,
-        estimate: u64,
+        estimate: impl Estimate,
         detail: impl FnOnce() -> String,
     ) -> Result<(), BudgetError> {
+        let estimate = estimate.bytes();
         if estimate <= self.limit {
             Ok(())
         } else {
@@ -168,22 +170,30 @@ impl MemoryBudget {
             })
         }
     }
+}
 
-    /// [`MemoryBudget::check`] of a count in `f64` (counts computed from lengths can overflow
-    /// any integer, or be NaN for a broken input): non-finite or huge is over.
-    pub fn check_f64(
-        &self,
-        site: Site,
-        estimate: f64,
-        detail: impl FnOnce() -> String,
-    ) -> Result<(), BudgetError> {
-        let bytes = if estimate.is_finite() && estimate >= 0.0 {
+/// A byte estimate a [`MemoryBudget`] can check.
+pub trait Estimate {
+    /// The estimate in bytes.
+    fn bytes(self) -> u64;
+}
+
+impl Estimate for u64 {
+    fn bytes(self) -> u64 {
+        self
+    }
+}
+
+/// A count computed in `f64` from lengths can overflow any integer, or be NaN for a broken
+/// input: non-finite or huge is over any budget.
+impl Estimate for f64 {
+    fn bytes(self) -> u64 {
+        if self.is_finite() && self >= 0.0 {
             // `as` saturates at u64::MAX.
-            estimate.ceil() as u64
+            self.ceil() as u64
         } else {
             u64::MAX
-        };
-        self.check(site, bytes, detail)
+        }
     }
 }
 
@@ -222,7 +232,7 @@ mod tests {
             assert!(s.contains(part), "{part:?} in {s}");
         }
         for bad in [f64::NAN, f64::INFINITY, -1.0, 1e300] {
-            assert!(b.check_f64(Site::Geodesic, bad, String::new).is_err());
+            assert!(b.check(Site::Geodesic, bad, String::new).is_err());
         }
     }
 }

@@ -298,7 +298,7 @@ pub fn check_hull(
     let st = &params.stability;
     let contacts = links.saturating_mul(st.contacts_per_link as usize);
     let points = contacts.saturating_mul(st.cone_edges as usize);
-    budget.check_f64(Site::Hull, hull_bytes(points), || {
+    budget.check(Site::Hull, hull_bytes(points), || {
         format!(
             "up to {contacts} contacts ({links} links × {} per link) × {} cone edges = {points} \
              wrench points",

@@ -9,7 +9,8 @@
 
 use crate::out::outln;
 use anyhow::{bail, Context};
-use graspdb_builder::stability::{grasp_quality, grasp_quality_linf, FrictionModel};
+use graspdb_builder::budget::MemoryBudget;
+use graspdb_builder::stability::{grasp_quality_linf, grasp_quality_within, FrictionModel};
 use nalgebra::{Point3, Vector3};
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
@@ -152,9 +153,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         torque_scale,
         centre,
     };
+    let budget = MemoryBudget::default();
     let q = match args.metric {
-        Metric::L1 => grasp_quality(&contacts, &model),
-        Metric::Linf => grasp_quality_linf(&contacts, &model),
+        Metric::L1 => grasp_quality_within(&contacts, &model, &budget),
+        Metric::Linf => grasp_quality_linf(&contacts, &model, &budget),
     }
     .with_context(|| format!("{}", args.contacts.display()))?;
     let out = QualityOut {

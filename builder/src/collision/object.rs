@@ -372,7 +372,7 @@ pub fn surface_point_count(
         .map_or(1.0, |(lo, hi)| grid_cells(&lo, &hi, spacing));
     let over = |total: f64| {
         budget
-            .check_f64(
+            .check(
                 Site::SurfacePoints,
                 model_bytes(total, faces, cells),
                 || {

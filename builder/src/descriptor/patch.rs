@@ -299,7 +299,7 @@ pub fn check_describe(
     let (n, f) = (mesh.vertex_count(), mesh.triangles.len());
     let samples = samples.min(n);
     let workers = rayon::current_num_threads();
-    budget.check_f64(
+    budget.check(
         Site::Geodesic,
         describe_bytes(n, f, samples, params, workers),
         || {

@@ -179,7 +179,7 @@ pub fn check_grid(
 }
 
 fn check_layout(layout: &GridLayout, spacing: f64, budget: &MemoryBudget) -> Result<(), HandError> {
-    budget.check_f64(Site::HandMesh, layout.bytes(spacing), || {
+    budget.check(Site::HandMesh, layout.bytes(spacing), || {
         let [nx, ny, nz] = layout.dims;
         format!(
             "a {nx} × {ny} × {nz} grid at spacing {spacing} m and about {:.2e} triangles",

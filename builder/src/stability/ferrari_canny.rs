@@ -219,7 +219,7 @@ fn build_hull(
     points: &[Wrench],
     budget: &MemoryBudget,
 ) -> Result<Option<qhull::Qh<'static>>, StabilityError> {
-    budget.check_f64(Site::Hull, hull_bytes(points.len()), || {
+    budget.check(Site::Hull, hull_bytes(points.len()), || {
         format!(
             "{} wrench points in 6-D, about {:.2e} facets",
             points.len(),
@@ -392,17 +392,9 @@ pub fn epsilon_linf_within(
     epsilon_l1_within(&acc, budget)
 }
 
-/// ε∞ and the stability verdict of contacts `(point, outward normal)` under `model`, within
-/// the default [`MemoryBudget`].
+/// ε∞ and the stability verdict of contacts `(point, outward normal)` under `model`, every
+/// hull within `budget`.
 pub fn grasp_quality_linf(
-    contacts: &[(Point3<f64>, Vector3<f64>)],
-    model: &FrictionModel,
-) -> Result<GraspQuality, StabilityError> {
-    grasp_quality_linf_within(contacts, model, &MemoryBudget::default())
-}
-
-/// [`grasp_quality_linf`] within `budget`.
-pub fn grasp_quality_linf_within(
     contacts: &[(Point3<f64>, Vector3<f64>)],
     model: &FrictionModel,
     budget: &MemoryBudget,
@@ -492,7 +484,7 @@ mod budget_tests {
         let tiny = MemoryBudget::from_mib(1);
         for e in [
             grasp_quality_within(&c, &model(8), &tiny).unwrap_err(),
-            grasp_quality_linf_within(&c[..3], &model(8), &tiny).unwrap_err(),
+            grasp_quality_linf(&c[..3], &model(8), &tiny).unwrap_err(),
         ] {
             let StabilityError::Budget(b) = &e else {
                 panic!("{e}")

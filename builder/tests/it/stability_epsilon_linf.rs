@@ -3,6 +3,7 @@
 //! per contact), the exact identity CH(A ⊕ A) = 2·CH(A) (duplicating every contact doubles
 //! ε∞, while ε1 is unchanged), the zero cases, and the size cap.
 
+use graspdb_builder::budget::MemoryBudget;
 use graspdb_builder::stability::{
     epsilon_l1, epsilon_linf, grasp_quality, grasp_quality_linf, primitive_wrenches, FrictionModel,
     Wrench,
@@ -79,8 +80,12 @@ fn linf_duplicated_contacts_double_epsilon_and_l1_does_not_change() {
     })
     .collect();
     let twice: Vec<_> = once.iter().chain(once.iter()).copied().collect();
-    let e1 = grasp_quality_linf(&once, &m).unwrap().epsilon;
-    let e2 = grasp_quality_linf(&twice, &m).unwrap().epsilon;
+    let e1 = grasp_quality_linf(&once, &m, &MemoryBudget::default())
+        .unwrap()
+        .epsilon;
+    let e2 = grasp_quality_linf(&twice, &m, &MemoryBudget::default())
+        .unwrap()
+        .epsilon;
     assert!(e1 > 0.0);
     assert!((e2 - 2.0 * e1).abs() < 1e-6 * e1, "{e1} → {e2}");
     let l1_once = grasp_quality(&once, &m).unwrap().epsilon;
@@ -93,17 +98,27 @@ fn linf_duplicated_contacts_double_epsilon_and_l1_does_not_change() {
 fn linf_is_zero_without_force_closure() {
     let m = model(4);
     let pair = &poles()[..2];
-    let q = grasp_quality_linf(pair, &m).unwrap();
+    let q = grasp_quality_linf(pair, &m, &MemoryBudget::default()).unwrap();
     assert_eq!(q.epsilon, 0.0);
     assert!(!q.stable);
-    assert_eq!(grasp_quality_linf(&[], &m).unwrap().epsilon, 0.0);
+    assert_eq!(
+        grasp_quality_linf(&[], &m, &MemoryBudget::default())
+            .unwrap()
+            .epsilon,
+        0.0
+    );
     // One contact: every sum pushes inward along its normal, the origin is outside.
-    assert_eq!(grasp_quality_linf(&poles()[..1], &m).unwrap().epsilon, 0.0);
+    assert_eq!(
+        grasp_quality_linf(&poles()[..1], &m, &MemoryBudget::default())
+            .unwrap()
+            .epsilon,
+        0.0
+    );
 }
 
 #[test]
 fn linf_refuses_a_minkowski_sum_beyond_the_cap() {
     // 32-edge cones: 32³ = 32 768 sums at the third step, above the cap.
-    let e = grasp_quality_linf(&poles(), &model(32)).unwrap_err();
+    let e = grasp_quality_linf(&poles(), &model(32), &MemoryBudget::default()).unwrap_err();
     assert!(e.to_string().contains("Minkowski"), "{e}");
 }
