@@ -47,9 +47,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let hand_path = std::env::args()
         .nth(1)
         .unwrap_or_else(|| "data/hands/sah.toml".into());
-    let dir = graspdb_fixtures::shared_data::shared_data_dir()
-        .ok_or("../shared/data not found (set GRASPDB_SHARED_DATA)")?
-        .join("hands/sah_laas_move3d/links");
+    let dir = graspdb_fixtures::shared_data::sah_laas_links()
+        .ok_or("the LAAS SAH link meshes are not in ../shared/data (set GRASPDB_SHARED_DATA)")?;
     let model = HandModel::from_toml_str(&std::fs::read_to_string(&hand_path)?, &hand_path)?;
     let kin = HandKinematics::resolve(&model)?;
     let poses = kin.link_poses(&vec![0.0; kin.joint_count()]);

@@ -18,9 +18,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let out = std::env::args()
         .nth(1)
         .unwrap_or_else(|| "docs/img/sah_fit_over_laas_links.png".into());
-    let dir = graspdb_fixtures::shared_data::shared_data_dir()
-        .ok_or("../shared/data not found (set GRASPDB_SHARED_DATA)")?
-        .join("hands/sah_laas_move3d/links");
+    let dir = graspdb_fixtures::shared_data::sah_laas_links()
+        .ok_or("the LAAS SAH link meshes are not in ../shared/data (set GRASPDB_SHARED_DATA)")?;
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../data/hands/sah.toml");
     let model = HandModel::from_toml_str(&std::fs::read_to_string(path)?, path)?;
     let kin = HandKinematics::resolve(&model)?;

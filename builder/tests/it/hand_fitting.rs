@@ -318,14 +318,10 @@ fn bad_geometry_is_refused_naming_the_part() {
 #[test]
 fn laas_sah_link_meshes_fit_and_report() {
     use graspdb_builder::mesh::io::{parse_raw, MeshFormat};
-    let Some(data) = graspdb_fixtures::shared_data::shared_data_dir() else {
+    let Some(dir) = graspdb_fixtures::shared_data::sah_laas_links() else {
         return;
     };
-    let dir = data.join("hands/sah_laas_move3d/links");
-    let Ok(entries) = std::fs::read_dir(&dir) else {
-        eprintln!("skipped: {} is absent", dir.display());
-        return;
-    };
+    let entries = std::fs::read_dir(&dir).unwrap();
     let mut files: Vec<_> = entries.filter_map(|e| e.ok().map(|e| e.path())).collect();
     files.sort();
     let mut worst = 1.0f64;
