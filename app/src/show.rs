@@ -6,6 +6,7 @@
 
 use crate::input::{self, LoadOptions, DEFAULT_HAND};
 use crate::lookup::{self, Filter};
+use crate::plan::{self, PlanFailure};
 use graspdb_builder::hand::kinematics::HandKinematics;
 use graspdb_builder::mesh::SurfaceMesh;
 use graspdb_builder::pipeline::{
@@ -52,10 +53,9 @@ pub struct ShowRequest {
 /// Why a selection failed; refusals list the valid names.
 #[derive(Debug, thiserror::Error)]
 pub enum ShowFailure {
+    /// Loading the mesh, the hand or its preshape (as `plan` does).
     #[error(transparent)]
-    Input(#[from] input::InputError),
-    #[error(transparent)]
-    UnknownPreshape(#[from] input::UnknownPreshape),
+    Plan(#[from] PlanFailure),
     #[error(transparent)]
     Lookup(#[from] lookup::LookupFailure),
     #[error("{0}")]
@@ -220,27 +220,29 @@ fn select_from_mesh(
     path: &Path,
     load: &LoadOptions,
 ) -> Result<Selected, ShowFailure> {
-    let object = input::load_object(path, load)?;
-    let (name, mesh) = (object.name, object.prepared.mesh);
-    let mut notes = Vec::new();
     if req.mesh_only {
+        let object = input::load_object(path, load).map_err(PlanFailure::from)?;
         return Ok(Selected {
-            object_name: name,
-            object: mesh,
+            object_name: object.name,
+            object: object.prepared.mesh,
             hand: None,
             shown: Vec::new(),
             ranked: false,
-            notes,
+            notes: Vec::new(),
         });
     }
-    let hand = input::load_hand(req.hand.as_deref().unwrap_or(DEFAULT_HAND))?;
+    // The object, the hand, its kinematics and a given preshape, as `plan` loads them.
+    let hand_spec = req.hand.as_deref().unwrap_or(DEFAULT_HAND);
+    let plan::Inputs {
+        object,
+        hand,
+        kinematics: kin,
+    } = plan::inputs(path, load, hand_spec, req.preshape.as_deref())?;
+    let (name, mesh) = (object.name, object.prepared.mesh);
     let (model, origin) = (hand.model, hand.origin);
-    let kin = HandKinematics::new(&model).map_err(|e| other(format!("hand {origin}: {e}")))?;
+    let mut notes = Vec::new();
     let preshapes: Vec<String> = match (&req.preshape, req.top) {
-        (Some(p), _) => {
-            input::check_preshape(&model, p)?;
-            vec![p.clone()]
-        }
+        (Some(p), _) => vec![p.clone()],
         (None, Some(_)) => model.preshapes.iter().map(|p| p.name.clone()).collect(),
         (None, None) => {
             if model.preshapes.iter().any(|q| q.name == DEFAULT_PRESHAPE) {
