@@ -2,12 +2,12 @@
 //! chunks keeps their work; the next build does only the rest and equals a clean build.
 
 use crate::build_common::*;
-use graspdb_app::build::run_build;
 use graspdb_app::build::stages::{ObjectFile, PlanOutput, PlanUnit, PreparedObject, Stages};
+use graspdb_app::build::{run_build, BuildOptions};
 use graspdb_schema::store_records::HandPatchRecord;
 use graspdb_schema::{BuildParameters, HandModel, PatchDescriptor};
 use graspdb_store::Store;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// The counting stages, but the process "dies" (panics) when it loads `crash_on`.
 struct Crashing {
@@ -45,13 +45,20 @@ impl Stages for Crashing {
     }
 }
 
+/// A [`fixture`] of `n` objects under `root` and the options that build it into `root/store`
+/// with a checkpoint every 2 changed objects: (objects, hand, store, options).
+fn checkpointing_every_2(root: &Path, n: usize) -> (PathBuf, PathBuf, PathBuf, BuildOptions) {
+    let (objects, hand) = fixture(root, n);
+    let store = root.join("store");
+    let mut o = options(&store, &objects, &hand);
+    o.checkpoint_every = Some(2);
+    (objects, hand, store, o)
+}
+
 #[test]
 fn build_dying_in_third_chunk_keeps_two_checkpoints_and_resumes_from_them() {
     let t = tempfile::tempdir().unwrap();
-    let (objects, hand) = fixture(t.path(), 6);
-    let store = t.path().join("store");
-    let mut o = options(&store, &objects, &hand);
-    o.checkpoint_every = Some(2);
+    let (objects, hand, store, o) = checkpointing_every_2(t.path(), 6);
     let crashing = Crashing {
         inner: CountingStages::default(),
         crash_on: "obj4.off",
@@ -102,10 +109,7 @@ fn build_dying_in_third_chunk_keeps_two_checkpoints_and_resumes_from_them() {
 #[test]
 fn checkpoints_commit_one_generation_per_changed_chunk() {
     let t = tempfile::tempdir().unwrap();
-    let (objects, hand) = fixture(t.path(), 5);
-    let store = t.path().join("store");
-    let mut o = options(&store, &objects, &hand);
-    o.checkpoint_every = Some(2);
+    let (objects, _, _, mut o) = checkpointing_every_2(t.path(), 5);
     o.keep = 10;
     // Chunks [0,1], [2,3], [4]: two checkpoints and the final commit.
     let s = run_build(&o, &CountingStages::default()).unwrap();
