@@ -10,7 +10,8 @@ pub struct HandPlacement {
     pub sample: u32,
     /// Object ← hand root.
     pub pose: Pose,
-    /// Ds, eq. 5.
+    /// Ds, eq. 5; for a parallel jaw's antipodal placements (`graspdb_builder::matching::
+    /// antipodal`), the pair's antipodal angle in radians, which ranks them alike.
     pub dissimilarity: f64,
     /// Si of the object patch.
     pub shape_index: f64,
@@ -44,7 +45,7 @@ pub struct Grasp {
     /// Joint values in `HandModel::joints` order (rad for revolute joints, m for prismatic
     /// ones), couplings applied.
     pub joints: Vec<f64>,
-    /// Ds of the placement (eq. 5).
+    /// Ds of the placement (eq. 5), or its antipodal angle for a parallel jaw ([`HandPlacement`]).
     pub dissimilarity: f64,
     /// Ferrari–Canny ε (L1, the hull of the union of primitive wrenches).
     pub epsilon: f64,
