@@ -28,18 +28,27 @@ fn next(state: &mut u64) -> u64 {
 
 /// The current generation, if any, is complete as a reader sees it.
 fn assert_served_generation_complete(store: &Path, names: &[String], round: u32) {
-    if graspdb_store::Store::current_generation_id(store)
+    let published = graspdb_store::Store::current_generation_id(store)
         .unwrap()
-        .is_none()
-    {
-        // Killed before the first commit: nothing is served, and readers say so cleanly.
+        .is_some();
+    if !published {
         let out = run(&["list", "--store", store.to_str().unwrap(), "--json"]);
-        assert!(
-            !out.status.success(),
-            "round {round}: list of an empty store"
-        );
         assert!(!stderr(&out).contains("panicked"), "{}", stderr(&out));
-        return;
+        if !out.status.success() {
+            // Killed before the first generation file was complete: nothing is served, and
+            // readers say so cleanly.
+            return;
+        }
+        // Killed after the first generation file was renamed into place but before CURRENT
+        // named it: readers serve that complete generation and say CURRENT is missing
+        // (docs/design/store.md; the next build writes CURRENT). This window is a few
+        // microseconds wide; a CI run on 2026-12-21 hit it and the test, which expected a
+        // refusal, failed.
+        assert!(
+            stderr(&out).contains("CURRENT is missing"),
+            "round {round}: {}",
+            stderr(&out)
+        );
     }
     let list = list_json(store);
     assert_eq!(object_names(&list), names, "round {round}: {list}");
@@ -48,8 +57,11 @@ fn assert_served_generation_complete(store: &Path, names: &[String], round: u32)
         let q = query_json(store, n);
         assert!(q.is_object() || q.is_array(), "round {round}: {q}");
     }
-    let s = graspdb_store::Store::open_all(store).unwrap();
-    s.verify().unwrap();
+    // Without CURRENT the store is served but not intact: verify says so until a build.
+    if published {
+        let s = graspdb_store::Store::open_all(store).unwrap();
+        s.verify().unwrap();
+    }
 }
 
 /// Rewrites demo object `i` of [`DEMO_OBJECTS`] in `dir` followed by `# variant v` (the other
