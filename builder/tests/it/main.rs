@@ -4,6 +4,7 @@
 mod adjustment_self_collision;
 mod adjustment_toy_hand;
 mod adjustment_two_joint_finger;
+mod antipodal_placements;
 mod binary_ply;
 mod budgets;
 mod collision_cell_pruning;
