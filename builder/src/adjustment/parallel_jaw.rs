@@ -45,7 +45,8 @@ pub struct ParallelJaw {
 pub struct JawGrip {
     /// Unit direction in which jaw A closes ([`ParallelJaw::axis`]).
     pub axis: Vector3<f64>,
-    /// Unit direction from the palm towards the jaws, perpendicular to `axis`.
+    /// Unit direction from the hand root's origin towards the grip centre, perpendicular to
+    /// `axis`: how the palm approaches.
     pub approach: Vector3<f64>,
     /// The point midway between the open jaws' inner faces, level with the contact zone's
     /// anchor: where the middle of a held object's chord goes.
@@ -140,7 +141,8 @@ impl ParallelJaw {
     }
 
     /// Where the jaw holds an object, in the hand-root frame, with the hand fully open
-    /// ([`JawGrip`]); `None` when the open jaws leave no gap or the hand has no palm body.
+    /// ([`JawGrip`]); `None` when the open jaws leave no gap or the grip centre lies on the
+    /// jaw axis through the root's origin (no approach direction).
     pub fn grip(
         &self,
         hand: &impl ArticulatedHand,
@@ -164,18 +166,14 @@ impl ParallelJaw {
             .map(|b| -b.reach(&-u))
             .fold(f64::INFINITY, f64::min);
         let width = b_inner - a_inner;
-        let palm: Vec<_> = bodies
-            .iter()
-            .filter(|b| on(&structure.palm_links, b.link))
-            .map(|b| b.pose.translation.vector)
-            .collect();
-        if !(width > 0.0 && width.is_finite()) || palm.is_empty() {
+        if !(width > 0.0 && width.is_finite()) {
             return None;
         }
         let centre = anchor + u * (0.5 * (a_inner + b_inner) - anchor.coords.dot(&u));
-        let palm_centre = palm.iter().sum::<Vector3<f64>>() / palm.len() as f64;
-        let towards = centre.coords - palm_centre;
-        let approach = towards - u * towards.dot(&u);
+        // From the root frame's origin, the description's wrist or flange (the Franka's
+        // `hand` frame is the flange, its z the approach), not from the fitted palm bodies,
+        // whose centroid is wherever the fit put it.
+        let approach = centre.coords - u * centre.coords.dot(&u);
         let approach = approach.try_normalize(1e-9)?;
         Some(JawGrip {
             axis: u,

@@ -302,3 +302,58 @@ fn jaw_on_cylinder(offset: f64) -> graspdb_schema::grasp::Grasp {
     assert!(grasp.stable);
     grasp
 }
+
+/// The Franka hand's one finger is found to be a parallel jaw from its kinematics: jaws that
+/// move 1 m per metre of `finger_joint2` along the hand's ±y (hand.xml: each finger slides
+/// along its y, the right one turned by π), the left finger and the right one; the open jaw's
+/// grip is 2 × 0.04 m wide between the pads' inner faces (on each finger's y = 0 plane). The
+/// SAH, whose fingers are revolute, has none.
+#[test]
+fn the_franka_finger_is_a_parallel_jaw_and_the_sah_has_none() {
+    use graspdb_builder::adjustment::{HandStructure, ParallelJaw};
+    let hand = franka();
+    let structure = HandStructure::new(hand.model()).unwrap();
+    let open = hand.preshape("open").unwrap();
+    let jaws = ParallelJaw::find(&hand, &structure, &open);
+    assert_eq!(jaws.len(), 1, "{jaws:?}");
+    let jaw = &jaws[0];
+    assert_eq!(jaw.joint, hand.joint_index("finger_joint2").unwrap());
+    assert!((jaw.axis.y.abs() - 1.0).abs() < 1e-12, "{:?}", jaw.axis);
+    for r in jaw.rates {
+        assert!((r - 1.0).abs() < 1e-9, "{:?}", jaw.rates);
+    }
+    let left = hand.link_index("left_finger").unwrap();
+    let right = hand.link_index("right_finger").unwrap();
+    // Jaw A is the one that closes along +axis: the left finger (at +y) closes along −y.
+    let (a, b) = if jaw.axis.y < 0.0 {
+        (left, right)
+    } else {
+        (right, left)
+    };
+    assert!(jaw.sides[0][a] && jaw.sides[1][b], "{:?}", jaw.sides);
+    assert_eq!(jaw.sides[0].iter().filter(|s| **s).count(), 1);
+    let (anchor, _) = graspdb_builder::hand::contact_zone::anchor(&hand, &open);
+    let grip = jaw.grip(&hand, &structure, &open, &anchor).unwrap();
+    println!("open grip {grip:?}");
+    assert!(
+        (grip.width - 2.0 * (0.04 + PAD_FACE)).abs() < 1e-6,
+        "{}",
+        grip.width
+    );
+    assert!(grip.centre.y.abs() < 1e-9 && (grip.centre.z - PAD_Z).abs() < 0.01);
+    assert!(
+        (grip.approach - Vector3::z()).norm() < 1e-9,
+        "{:?}",
+        grip.approach
+    );
+
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../data/hands/sah.toml");
+    let sah =
+        HandModel::from_toml_str(&std::fs::read_to_string(&path).unwrap(), "sah.toml").unwrap();
+    let sah = HandKinematics::new(&sah).unwrap();
+    let s = HandStructure::new(sah.model()).unwrap();
+    for p in &sah.model().preshapes {
+        let q = sah.preshape(&p.name).unwrap();
+        assert!(ParallelJaw::find(&sah, &s, &q).is_empty(), "{}", p.name);
+    }
+}
