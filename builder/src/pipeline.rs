@@ -254,7 +254,8 @@ pub fn finalize_placements<H: ArticulatedHand + Sync>(
 /// Everything `plan` needs of one object and one preshape.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlanResult {
-    /// Ranked placements from matching (all survivors of both filters, by Ds).
+    /// Ranked placements: matching's (all survivors of both filters, by Ds), or for a
+    /// parallel jaw its antipodal ones (by antipodal angle, [`jaw_grip`]).
     pub placements: Vec<HandPlacement>,
     /// Penetration-free grasps of the top candidates, in rank order (stable, ε, Ds).
     pub grasps: Vec<Grasp>,
