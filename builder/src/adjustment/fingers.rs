@@ -247,12 +247,8 @@ pub fn adjust_joint<H: ArticulatedHand>(
                 // `links` are this joint's whole subtree, so a distal link still in its
                 // preshape angle can keep it penetrating however far it opens. Open the
                 // distal joints of this finger too, then close this one again from its limit.
-                for &k in joint.finger_joints.iter().skip(joint.index + 1) {
-                    if let (Some(v), Some(open)) = (q.get_mut(k), structure.open_value(k)) {
-                        *v = open;
-                    }
-                }
-                hand.apply_couplings(q);
+                let distal = joint.finger_joints.iter().skip(joint.index + 1);
+                structure.open_joints(hand, q, distal);
                 if sweep.deep(q) {
                     FingerState::Penetrating
                 } else {

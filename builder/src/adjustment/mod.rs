@@ -192,17 +192,26 @@ impl HandStructure {
         Some(if closes_down { hi } else { lo })
     }
 
-    /// `joints` with every finger joint fully open ([`Self::open_value`]), couplings applied.
-    pub fn opened(&self, hand: &impl ArticulatedHand, joints: &[f64]) -> Vec<f64> {
-        let mut q = joints.to_vec();
-        for (_, js) in &self.fingers {
-            for &j in js {
-                if let (Some(v), Some(open)) = (q.get_mut(j), self.open_value(j)) {
-                    *v = open;
-                }
+    /// Sets each joint of `which` in `q` fully open ([`Self::open_value`]), then applies the
+    /// hand's couplings.
+    pub fn open_joints<'j>(
+        &self,
+        hand: &impl ArticulatedHand,
+        q: &mut [f64],
+        which: impl IntoIterator<Item = &'j usize>,
+    ) {
+        for &j in which {
+            if let (Some(v), Some(open)) = (q.get_mut(j), self.open_value(j)) {
+                *v = open;
             }
         }
-        hand.apply_couplings(&mut q);
+        hand.apply_couplings(q);
+    }
+
+    /// `joints` with every finger joint fully open, couplings applied.
+    pub fn opened(&self, hand: &impl ArticulatedHand, joints: &[f64]) -> Vec<f64> {
+        let mut q = joints.to_vec();
+        self.open_joints(hand, &mut q, self.fingers.iter().flat_map(|(_, js)| js));
         q
     }
 

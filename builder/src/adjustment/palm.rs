@@ -141,12 +141,7 @@ pub fn adjust_palm(
         .iter()
         .map(|(_, js)| {
             let mut q = joints.to_vec();
-            for &j in js {
-                if let (Some(v), Some(open)) = (q.get_mut(j), structure.open_value(j)) {
-                    *v = open;
-                }
-            }
-            hand.apply_couplings(&mut q);
+            structure.open_joints(hand, &mut q, js);
             q
         })
         .collect();
