@@ -26,6 +26,16 @@ pub struct GraspQuality {
     pub stable: bool,
 }
 
+impl GraspQuality {
+    /// The quality of a grasp whose ε is `epsilon`: `stable` follows from it.
+    pub fn from_epsilon(epsilon: f64) -> GraspQuality {
+        GraspQuality {
+            epsilon,
+            stable: super::is_stable(epsilon),
+        }
+    }
+}
+
 /// Ratio of the smallest to the largest spread (eigenvalue of the wrench covariance) below
 /// which the wrenches are taken to span fewer than 6 dimensions: the hull is flat, ε = 0.
 const RANK_TOLERANCE: f64 = 1e-12;
@@ -73,14 +83,14 @@ pub fn epsilon_l1_within(
     }
     loop {
         if subset.len() + 7 >= n {
-            return epsilon_l1_full_hull_within(wrenches, budget);
+            return whole_hull_epsilon(wrenches, budget);
         }
         let points: Vec<Wrench> = subset.iter().map(|&i| wrenches[i]).collect();
         if points.len() < 7 || affine_rank_deficient(&points) {
-            return epsilon_l1_full_hull_within(wrenches, budget);
+            return whole_hull_epsilon(wrenches, budget);
         }
         let Some(mut facets) = hull_facets(&points, budget)? else {
-            return epsilon_l1_full_hull_within(wrenches, budget);
+            return whole_hull_epsilon(wrenches, budget);
         };
         facets.sort_by(|a, b| a.0.total_cmp(&b.0));
         let mut added = false;
@@ -113,7 +123,7 @@ pub fn epsilon_l1_within(
         }
         if !added {
             // Every facet was valid except none at all: an empty hull (qhull gave no facet).
-            return epsilon_l1_full_hull_within(wrenches, budget);
+            return whole_hull_epsilon(wrenches, budget);
         }
     }
 }
@@ -128,17 +138,15 @@ pub const SUPPORT_TOLERANCE: f64 = 1e-10;
 /// facet distance. The reference for [`epsilon_l1`] (same value, far slower for the 100–150
 /// wrenches of a pipeline grasp). Within the default [`MemoryBudget`].
 pub fn epsilon_l1_full_hull(wrenches: &[Wrench]) -> Result<f64, StabilityError> {
-    epsilon_l1_full_hull_within(wrenches, &MemoryBudget::default())
+    match trivial_epsilon(wrenches)? {
+        Some(early) => Ok(early),
+        None => whole_hull_epsilon(wrenches, &MemoryBudget::default()),
+    }
 }
 
-/// [`epsilon_l1_full_hull`] within `budget`.
-pub fn epsilon_l1_full_hull_within(
-    wrenches: &[Wrench],
-    budget: &MemoryBudget,
-) -> Result<f64, StabilityError> {
-    if let Some(early) = trivial_epsilon(wrenches)? {
-        return Ok(early);
-    }
+/// ε from the hull of all of `wrenches`, which [`trivial_epsilon`] has already let through
+/// (the fallback of [`epsilon_l1_within`] comes here without checking them again).
+fn whole_hull_epsilon(wrenches: &[Wrench], budget: &MemoryBudget) -> Result<f64, StabilityError> {
     let Some(facets) = hull_facets(wrenches, budget)? else {
         return Ok(0.0);
     };
@@ -407,10 +415,7 @@ pub fn grasp_quality_linf(
     };
     let sets: Vec<Vec<Wrench>> = wrenches.chunks(per.max(1)).map(<[_]>::to_vec).collect();
     let epsilon = epsilon_linf_within(&sets, budget)?;
-    Ok(GraspQuality {
-        epsilon,
-        stable: super::is_stable(epsilon),
-    })
+    Ok(GraspQuality::from_epsilon(epsilon))
 }
 
 /// ε and the stability verdict of contacts `(point, outward normal)` under `model`, within
@@ -430,10 +435,7 @@ pub fn grasp_quality_within(
 ) -> Result<GraspQuality, StabilityError> {
     let wrenches = primitive_wrenches(contacts, model)?;
     let epsilon = epsilon_l1_within(&wrenches, budget)?;
-    Ok(GraspQuality {
-        epsilon,
-        stable: super::is_stable(epsilon),
-    })
+    Ok(GraspQuality::from_epsilon(epsilon))
 }
 
 #[cfg(test)]
