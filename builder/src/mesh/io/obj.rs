@@ -41,24 +41,12 @@ pub(super) fn parse(bytes: &[u8], origin: &str) -> Result<RawMesh, MeshError> {
     for model in &models {
         let mesh = &model.mesh;
         let base = raw.positions.len();
-        let (chunks, rest) = mesh.positions.as_chunks::<3>();
-        if !rest.is_empty() {
-            return Err(malformed(format!(
-                "object {:?} has a position array whose length {} is not a multiple of 3",
-                model.name,
-                mesh.positions.len()
-            )));
-        }
+        let points =
+            triples(&mesh.positions, &model.name, "position array length").map_err(malformed)?;
         raw.positions
-            .extend(chunks.iter().map(|&[x, y, z]| Point3::new(x, y, z)));
-        let (tris, rest) = mesh.indices.as_chunks::<3>();
-        if !rest.is_empty() {
-            return Err(malformed(format!(
-                "object {:?}: triangulated index count {} is not a multiple of 3",
-                model.name,
-                mesh.indices.len()
-            )));
-        }
+            .extend(points.iter().map(|&[x, y, z]| Point3::new(x, y, z)));
+        let tris =
+            triples(&mesh.indices, &model.name, "triangulated index count").map_err(malformed)?;
         for tri in tris {
             let mut out = [0u32; 3];
             for (o, &i) in out.iter_mut().zip(tri) {
@@ -75,4 +63,17 @@ pub(super) fn parse(bytes: &[u8], origin: &str) -> Result<RawMesh, MeshError> {
         ));
     }
     Ok(raw)
+}
+
+/// `values` of object `object` as triples (tobj's flat x, y, z and triangle index arrays), or
+/// why not: `count` names what the length counts.
+fn triples<'v, T>(values: &'v [T], object: &str, count: &str) -> Result<&'v [[T; 3]], String> {
+    let (triples, rest) = values.as_chunks::<3>();
+    if !rest.is_empty() {
+        return Err(format!(
+            "object {object:?}: {count} {} is not a multiple of 3",
+            values.len()
+        ));
+    }
+    Ok(triples)
 }
