@@ -122,67 +122,27 @@ impl GraspJson {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use graspdb_schema::hand::{ContactZone, Joint, Link};
+    use graspdb_test_records as test_records;
 
     #[test]
     fn names_links_and_joints() {
-        let hand = HandModel {
-            name: "h".into(),
-            description: String::new(),
-            root: "palm".into(),
-            links: vec![
-                Link {
-                    name: "palm".into(),
-                    bodies: vec![],
-                },
-                Link {
-                    name: "tip".into(),
-                    bodies: vec![],
-                },
-            ],
-            joints: vec![Joint {
-                name: "j0".into(),
-                kind: graspdb_schema::JointType::Revolute,
-                parent: "palm".into(),
-                child: "tip".into(),
-                origin: Pose::IDENTITY,
-                axis: [0.0, 0.0, 1.0],
-                limits: [0.0, 1.0],
-                mimic: None,
-            }],
-            fingers: vec![],
-            preshapes: vec![],
-            contact_zone: ContactZone {
-                link: "palm".into(),
-                point: [0.0; 3],
-                palmar: [0.0, 0.0, 1.0],
-            },
-            self_collision: Default::default(),
-        };
+        let hand = test_records::duo_hand(&["p"]);
         let g = Grasp {
-            preshape: "p".into(),
             placement_rank: 3,
             sample: 7,
-            pose: Pose::IDENTITY,
             joints: vec![0.5],
-            dissimilarity: 1.0,
-            epsilon: 0.1,
-            stable: true,
-            contacts: vec![Contact {
-                point: [1.0, 0.0, 0.0],
-                normal: [1.0, 0.0, 0.0],
-                link: 1,
-            }],
+            contacts: vec![test_records::contact([1.0, 0.0, 0.0], [1.0, 0.0, 0.0], 1)],
             bodies: vec![BodyPose {
                 link: 0,
                 pose: Pose::IDENTITY,
                 semi_axes: [0.01; 3],
                 exponents: [1.0, 1.0],
             }],
+            ..test_records::grasp("p", true, 0.1, 1.0)
         };
         let j = GraspJson::from_grasp(0, &g, &hand);
         assert_eq!(j.joints.get("j0"), Some(&0.5));
-        assert_eq!(j.contacts[0].link, "tip");
+        assert_eq!(j.contacts[0].link, "finger");
         assert_eq!(j.bodies[0].link, "palm");
     }
 }

@@ -11,8 +11,7 @@ use graspdb_store::StoreWriter;
 use std::path::{Path, PathBuf};
 use std::process::{Output, Stdio};
 
-use crate::common::duo_hand;
-use crate::common::test_records;
+use graspdb_test_records as test_records;
 
 const REASON: &str = "no stable grasp: a reason the build recorded";
 
@@ -44,7 +43,7 @@ fn grasp(stable: bool, epsilon: f64, ds: f64) -> Grasp {
 /// "sphere" with none (and a stored reason).
 fn write_store(dir: &Path) {
     let w = StoreWriter::begin(dir).unwrap();
-    w.put_hand(&duo_hand::duo_hand(&["open"])).unwrap();
+    w.put_hand(&test_records::duo_hand(&["open"])).unwrap();
     for name in ["cube", "sphere"] {
         w.put_object(
             &test_records::object_record(name),
@@ -54,13 +53,8 @@ fn write_store(dir: &Path) {
         .unwrap();
     }
     let set = |object: &str, grasps, reasons| GraspSet {
-        object: object.into(),
-        hand: "duo".into(),
-        preshape: "open".into(),
-        grasps,
         reasons,
-        input_hash: 0,
-        timings: Default::default(),
+        ..test_records::grasp_set(object, "duo", "open", grasps)
     };
     let grasps = vec![
         grasp(false, 0.0, 0.1),

@@ -19,6 +19,7 @@ const RULES: &[(&str, &[&str], &str)] = &[
             "graspdb-client",
             "graspdb-app",
             "graspdb-fixtures",
+            "graspdb-test-records",
         ],
         "builder is geometry only: no store, no progress bars, no service",
     ),
@@ -47,13 +48,13 @@ const RULES: &[(&str, &[&str], &str)] = &[
     ),
     (
         "graspdb",
-        &["graspdb-fixtures"],
-        "test meshes and the shared-data finder are for tests only, never in the binary",
+        &["graspdb-fixtures", "graspdb-test-records"],
+        "test meshes, test records and the shared-data finder are for tests only, never in the binary",
     ),
     (
         "graspdb-app",
-        &["graspdb-fixtures"],
-        "test meshes and the shared-data finder are for tests only",
+        &["graspdb-fixtures", "graspdb-test-records"],
+        "test meshes, test records and the shared-data finder are for tests only",
     ),
 ];
 

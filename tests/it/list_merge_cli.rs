@@ -2,7 +2,7 @@
 
 use crate::common::cli::{ok, run};
 use crate::common::realbuild::object_names;
-use crate::common::test_records;
+use graspdb_test_records as test_records;
 
 use graspdb_schema::store_records::GraspSet;
 use graspdb_schema::*;
@@ -34,14 +34,10 @@ fn write_store(dir: &Path, objects: &[(&str, f64, usize, usize)]) {
             ..test_records::object_record(name)
         };
         w.put_object(&rec, &StoredMesh::default(), &[]).unwrap();
+        let grasps = (0..n).map(|i| grasp(i < s)).collect();
         let set = GraspSet {
-            object: name.into(),
-            hand: "sah".into(),
-            preshape: "paper_open".into(),
-            grasps: (0..n).map(|i| grasp(i < s)).collect(),
-            reasons: vec![],
             input_hash: 3,
-            timings: Default::default(),
+            ..test_records::grasp_set(name, "sah", "paper_open", grasps)
         };
         w.put_results(&set, &[]).unwrap();
     }

@@ -3,8 +3,7 @@
 //! `--via-service` returning the same grasps as the direct query, contacts and bodies included.
 
 use graspdb_schema::hand::HandModel;
-use graspdb_schema::store_records::GraspSet;
-use graspdb_schema::{BodyPose, Contact, Grasp, ObjectRecord};
+use graspdb_schema::{BodyPose, Grasp, ObjectRecord};
 use graspdb_schema::{Pose, StoredMesh};
 use graspdb_store::StoreWriter;
 use serde_json::Value;
@@ -13,37 +12,27 @@ use std::process::Command;
 use std::time::{Duration, Instant};
 
 use crate::common::cli::json;
-use crate::common::duo_hand;
+
 use crate::common::json_close;
 use crate::common::served_store;
-use crate::common::test_records;
+use graspdb_test_records as test_records;
 
 const BIN: &str = env!("CARGO_BIN_EXE_graspdb");
 const H: f64 = std::f64::consts::FRAC_1_SQRT_2;
 
 fn hand() -> HandModel {
-    duo_hand::duo_hand(&["open"])
+    test_records::duo_hand(&["open"])
 }
 
 /// The best grasp (stable, ε 0.2) has hand-checkable values; the others only vary.
 fn grasps() -> Vec<Grasp> {
     let best = Grasp {
-        preshape: "open".into(),
-        placement_rank: 0,
-        sample: 0,
         pose: Pose {
             translation: [0.0, 0.0, 0.1],
             rotation: [0.0, 0.0, 0.0, 1.0],
         },
         joints: vec![0.3],
-        dissimilarity: 1.5,
-        epsilon: 0.2,
-        stable: true,
-        contacts: vec![Contact {
-            point: [0.01, 0.0, 0.0],
-            normal: [1.0, 0.0, 0.0],
-            link: 1,
-        }],
+        contacts: vec![test_records::contact([0.01, 0.0, 0.0], [1.0, 0.0, 0.0], 1)],
         bodies: vec![
             BodyPose {
                 link: 0,
@@ -64,6 +53,7 @@ fn grasps() -> Vec<Grasp> {
                 exponents: [1.0, 1.0],
             },
         ],
+        ..test_records::grasp("open", true, 0.2, 1.5)
     };
     let mut out = vec![];
     for i in 0..12 {
@@ -98,15 +88,7 @@ fn write_store(dir: &Path) {
     )
     .unwrap();
     w.put_results(
-        &GraspSet {
-            object: "cube".into(),
-            hand: "duo".into(),
-            preshape: "open".into(),
-            grasps: grasps(),
-            reasons: vec![],
-            input_hash: 0,
-            timings: Default::default(),
-        },
+        &test_records::grasp_set("cube", "duo", "open", grasps()),
         &[],
     )
     .unwrap();

@@ -2,8 +2,8 @@
 //! camera model, re-read exports, and clear errors for bad options.
 
 use crate::common::cli::{glb_node_names, graspdb, ok, write_off};
-use crate::common::test_records;
 use graspdb_fixtures::analytic_meshes::fan_capped_cylinder;
+use graspdb_test_records as test_records;
 
 use graspdb_builder::scene::primitives::uv_sphere;
 use graspdb_schema::hand::Link;
@@ -167,33 +167,22 @@ fn ball_store(dir: &Path) -> PathBuf {
     let grasps = (0..3)
         .map(|i| {
             let a = i as f64;
+            // No bodies: the CLI poses the hand by forward kinematics.
             Grasp {
-                preshape: "flat".into(),
                 placement_rank: i,
                 sample: i,
-                pose: Pose::IDENTITY,
-                joints: vec![],
-                dissimilarity: 0.1 * a,
-                epsilon: 0.05 - 0.01 * a,
-                stable: true,
-                contacts: vec![Contact {
-                    point: [0.05 * a.cos(), 0.0, 0.05 * a.sin()],
-                    normal: [a.cos(), 0.0, a.sin()],
-                    link: 0,
-                }],
-                // Empty: the CLI poses the hand by forward kinematics.
-                bodies: vec![],
+                contacts: vec![test_records::contact(
+                    [0.05 * a.cos(), 0.0, 0.05 * a.sin()],
+                    [a.cos(), 0.0, a.sin()],
+                    0,
+                )],
+                ..test_records::grasp("flat", true, 0.05 - 0.01 * a, 0.1 * a)
             }
         })
         .collect();
     let set = GraspSet {
-        object: "ball".into(),
-        hand: "paddle".into(),
-        preshape: "flat".into(),
-        grasps,
-        reasons: vec![],
         input_hash: 3,
-        timings: Default::default(),
+        ..test_records::grasp_set("ball", "paddle", "flat", grasps)
     };
     let w = graspdb_store::StoreWriter::begin(&store).unwrap();
     w.put_hand(&test_hand()).unwrap();

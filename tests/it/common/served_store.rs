@@ -2,13 +2,13 @@
 //! store API, `graspdb serve` on it as a killed-on-drop child, and a client that waits until it
 //! answers. Used by the tests that talk to a real server from Rust, Python, C and C++.
 
-use super::{duo_hand, json_close, test_records};
+use super::json_close;
 use graspdb_client::{ClientOptions, QueryClient};
 use graspdb_schema::hand::HandModel;
 use graspdb_schema::ipc::{self, QueryRequest, Status};
-use graspdb_schema::store_records::GraspSet;
 use graspdb_schema::{Contact, Grasp, ObjectRecord, Pose, StoredMesh};
 use graspdb_store::StoreWriter;
+use graspdb_test_records as test_records;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::sync::atomic::{AtomicU32, Ordering};
@@ -27,7 +27,7 @@ pub fn unique_service(tag: &str) -> String {
 
 /// A two-link hand with one body per link and two preshapes.
 pub fn hand() -> HandModel {
-    duo_hand::duo_hand(&["open", "closed"])
+    test_records::duo_hand(&["open", "closed"])
 }
 
 /// Deterministic grasps with varied qualities and poses; `salt` changes every value.
@@ -90,15 +90,7 @@ pub fn write_store(dir: &Path, objects: usize, salt: f64) -> u64 {
         .unwrap();
         for p in &h.preshapes {
             w.put_results(
-                &GraspSet {
-                    object: name.clone(),
-                    hand: h.name.clone(),
-                    preshape: p.name.clone(),
-                    grasps: grasps(o, &p.name, 30, salt),
-                    reasons: vec![],
-                    input_hash: 0,
-                    timings: Default::default(),
-                },
+                &test_records::grasp_set(&name, &h.name, &p.name, grasps(o, &p.name, 30, salt)),
                 &[],
             )
             .unwrap();

@@ -1,33 +1,11 @@
 //! Small, fully specified records for the store tests.
 
-use graspdb_schema::hand::{ContactZone, Link, Preshape};
 use graspdb_schema::store_records::{GraspSet, HandPatchRecord, StageTiming};
 use graspdb_schema::*;
-use std::collections::BTreeMap;
+use graspdb_test_records as test_records;
 
 pub fn hand(name: &str) -> HandModel {
-    HandModel {
-        name: name.to_string(),
-        description: "test hand".into(),
-        root: "palm".into(),
-        links: vec![Link {
-            name: "palm".into(),
-            bodies: vec![],
-        }],
-        joints: vec![],
-        fingers: vec![],
-        preshapes: vec![Preshape {
-            name: "open".into(),
-            description: String::new(),
-            joints: BTreeMap::new(),
-        }],
-        contact_zone: ContactZone {
-            link: "palm".into(),
-            point: [0.0, 0.0, 0.01],
-            palmar: [0.0, 0.0, 1.0],
-        },
-        self_collision: Default::default(),
-    }
+    test_records::palm_hand(name, &["open"])
 }
 
 pub fn descriptor(vertex: u32) -> PatchDescriptor {
@@ -50,20 +28,15 @@ pub fn descriptor(vertex: u32) -> PatchDescriptor {
 
 pub fn object(name: &str, n: u32) -> (ObjectRecord, StoredMesh, Vec<PatchDescriptor>) {
     let rec = ObjectRecord {
-        name: name.to_string(),
         file: format!("{name}.off"),
         mesh_hash: 42,
-        object_scale: 1.0,
-        friction: 0.5,
         vertex_count: 4,
         face_count: 4,
         area: 1.0,
         volume: 0.1,
-        closed: true,
         descriptors: n,
-        warnings: vec![],
         input_hash: 7,
-        timings: Default::default(),
+        ..test_records::object_record(name)
     };
     let mesh = StoredMesh {
         positions: vec![[0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
@@ -75,7 +48,6 @@ pub fn object(name: &str, n: u32) -> (ObjectRecord, StoredMesh, Vec<PatchDescrip
 
 pub fn grasp(preshape: &str, rank: u32) -> Grasp {
     Grasp {
-        preshape: preshape.to_string(),
         placement_rank: rank,
         sample: rank * 3,
         pose: Pose {
@@ -83,15 +55,8 @@ pub fn grasp(preshape: &str, rank: u32) -> Grasp {
             rotation: [0.0, 0.0, 0.0, 1.0],
         },
         joints: vec![0.1, 0.2],
-        dissimilarity: 0.25 * rank as f64,
-        epsilon: 0.01,
-        stable: true,
-        contacts: vec![Contact {
-            point: [0.0, 0.0, 0.05],
-            normal: [0.0, 0.0, 1.0],
-            link: 0,
-        }],
-        bodies: vec![],
+        contacts: vec![test_records::contact([0.0, 0.0, 0.05], [0.0, 0.0, 1.0], 0)],
+        ..test_records::grasp(preshape, true, 0.01, 0.25 * rank as f64)
     }
 }
 
@@ -106,14 +71,10 @@ pub fn placement(rank: u32) -> HandPlacement {
 }
 
 pub fn set(object: &str, hand: &str, preshape: &str, n: u32) -> GraspSet {
+    let grasps = (0..n).map(|r| grasp(preshape, r)).collect();
     GraspSet {
-        object: object.into(),
-        hand: hand.into(),
-        preshape: preshape.into(),
-        grasps: (0..n).map(|r| grasp(preshape, r)).collect(),
-        reasons: vec![],
         input_hash: 99,
-        timings: Default::default(),
+        ..test_records::grasp_set(object, hand, preshape, grasps)
     }
 }
 
@@ -130,11 +91,6 @@ pub fn hand_patch(hand: &str, preshape: &str) -> HandPatchRecord {
 
 pub fn metadata() -> BuildMetadata {
     BuildMetadata {
-        schema_version: SCHEMA_VERSION,
-        builder_version: "test".into(),
-        parameters: BuildParameters::default(),
-        hands: vec![("sah".into(), vec!["open".into()])],
-        shard: None,
         started_unix: 1,
         finished_unix: 2,
         wall_seconds: 1.0,
@@ -144,11 +100,11 @@ pub fn metadata() -> BuildMetadata {
             items: 2,
         }],
         units_built: 2,
-        units_skipped: 0,
         failed: vec![FailedInput {
             file: "broken.off".into(),
             reason: "empty file".into(),
         }],
+        ..test_records::metadata(&[("sah", &["open"])])
     }
 }
 
