@@ -1,5 +1,6 @@
 //! `graspdb verify`: checks every generation and record of a store and says what is intact.
 
+use crate::out::{outln, print_json};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -19,36 +20,39 @@ pub struct Args {
 pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     let r = graspdb_store::verify::verify_store(&a.store)?;
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&r)?);
+        print_json(&r)?;
     } else {
         match (r.current, &r.current_problem) {
-            (_, Some(p)) => println!("CURRENT: {p}"),
-            (Some(c), None) => println!("CURRENT: generation {c}"),
+            (_, Some(p)) => outln!("CURRENT: {p}")?,
+            (Some(c), None) => outln!("CURRENT: generation {c}")?,
             (None, None) => {}
         }
         if let Some(id) = &r.store_id {
-            println!("store id: {id}");
+            outln!("store id: {id}")?;
         }
         for g in &r.generations {
-            println!(
+            outln!(
                 "generation {}: {} ({} records) {}",
-                g.generation, g.status, g.records, g.file
-            );
+                g.generation,
+                g.status,
+                g.records,
+                g.file
+            )?;
             for d in &g.damaged {
-                println!("  damaged: tree `{}` key {}: {}", d.tree, d.key, d.reason);
+                outln!("  damaged: tree `{}` key {}: {}", d.tree, d.key, d.reason)?;
             }
             for n in &g.notes {
-                println!("  {n}");
+                outln!("  {n}")?;
             }
         }
         match r.serving {
-            Some(s) => println!("readers serve generation {s}"),
-            None => println!("readers serve nothing"),
+            Some(s) => outln!("readers serve generation {s}")?,
+            None => outln!("readers serve nothing")?,
         }
         if let Some(n) = &r.serving_note {
-            println!("  {n}");
+            outln!("  {n}")?;
         }
-        println!("{}", if r.intact { "intact" } else { "NOT intact" });
+        outln!("{}", if r.intact { "intact" } else { "NOT intact" })?;
     }
     Ok(if r.intact {
         ExitCode::SUCCESS

@@ -249,6 +249,9 @@ fn closed_stdout_is_a_quiet_exit_for_every_command() {
     let commands: Vec<Vec<&str>> = vec![
         vec!["list", "--store", store],
         vec!["list", "--store", store, "--json"],
+        // Regression: verify printed with `println!`, which panics on a closed stdout.
+        vec!["verify", "--store", store],
+        vec!["verify", "--store", store, "--json"],
         vec!["query", "--store", store, "--object", "cube"],
         vec!["query", "--store", store, "--object", "cube", "--json"],
         vec!["query", "--store", store, "--object", "sphere"],
