@@ -7,54 +7,51 @@ use graspdb_store::Store;
 
 #[test]
 fn unchanged_rebuild_computes_nothing_and_changes_nothing() {
-    let t = tempfile::tempdir().unwrap();
-    let (objects, hand) = fixture(t.path(), 3);
-    let store = t.path().join("store");
+    let f = BuildFixture::new(3);
     let st = CountingStages::default();
-    let s1 = run_build(&options(&store, &objects, &hand), &st).unwrap();
+    let s1 = f.build(&st);
     // 3 objects × 2 preshapes; one grasp per vertex (4), half of them stable.
     assert_eq!((s1.units_built, s1.units_skipped), (6, 0));
     assert_eq!((s1.grasps, s1.stable), (24, 12));
     assert_eq!(st.counts(), [3, 3, 2, 6]);
-    let before = Store::open_all(&store).unwrap().content().unwrap();
-    let s2 = run_build(&options(&store, &objects, &hand), &st).unwrap();
+    let before = Store::open_all(&f.store).unwrap().content().unwrap();
+    let s2 = f.build(&st);
     assert_eq!(
         (s2.units_built, s2.units_skipped, s2.objects_skipped),
         (0, 6, 3)
     );
     assert_eq!(st.counts(), [3, 3, 2, 6], "nothing recomputed");
     assert_eq!(s2.generation, s1.generation + 1);
-    assert_eq!(Store::open_all(&store).unwrap().content().unwrap(), before);
+    assert_eq!(
+        Store::open_all(&f.store).unwrap().content().unwrap(),
+        before
+    );
 }
 
 /// Regression: the rebuild summary said "0 skipped" after a no-change rebuild, because a wholly
 /// unchanged object did not report its skipped units (only partly rebuilt objects did).
 #[test]
 fn rebuild_summary_said_0_skipped_for_unchanged_objects() {
-    let t = tempfile::tempdir().unwrap();
-    let (objects, hand) = fixture(t.path(), 2);
-    let store = t.path().join("store");
+    let f = BuildFixture::new(2);
     let st = CountingStages::default();
-    let s1 = run_build(&options(&store, &objects, &hand), &st).unwrap();
+    let s1 = f.build(&st);
     assert_eq!((s1.units_built, s1.units_skipped), (4, 0));
-    let s2 = run_build(&options(&store, &objects, &hand), &st).unwrap();
+    let s2 = f.build(&st);
     // 2 objects × 2 preshapes, all current.
     assert_eq!(
         (s2.units_built, s2.units_skipped, s2.objects_skipped),
         (0, 4, 2)
     );
     // The metadata the store records (and `list` prints) says the same.
-    let meta = Store::open(&store).unwrap().metadata().unwrap();
+    let meta = Store::open(&f.store).unwrap().metadata().unwrap();
     assert_eq!((meta.units_built, meta.units_skipped), (0, 4));
 }
 
 #[test]
 fn new_preshape_reuses_object_descriptors_and_changed_mesh_rebuilds_only_itself() {
-    let t = tempfile::tempdir().unwrap();
-    let (objects, hand) = fixture(t.path(), 3);
-    let store = t.path().join("store");
+    let f = BuildFixture::new(3);
     let st = CountingStages::default();
-    let mut o = options(&store, &objects, &hand);
+    let mut o = f.options();
     o.preshapes = vec!["open".into()];
     run_build(&o, &st).unwrap();
     assert_eq!(st.counts(), [3, 3, 1, 3]);
@@ -64,12 +61,12 @@ fn new_preshape_reuses_object_descriptors_and_changed_mesh_rebuilds_only_itself(
     assert_eq!((s.units_built, s.units_skipped), (3, 3));
     assert_eq!(st.counts(), [3, 3, 2, 6]);
     // Change one mesh: only that object is loaded, described and planned (both preshapes).
-    std::fs::write(objects.join("obj1.off"), tetra_off(0.2, 0.01)).unwrap();
+    std::fs::write(f.objects.join("obj1.off"), tetra_off(0.2, 0.01)).unwrap();
     let s = run_build(&o, &st).unwrap();
     assert_eq!((s.units_built, s.objects_skipped), (2, 2));
     assert_eq!(s.units_skipped, 4, "2 unchanged objects × 2 preshapes");
     assert_eq!(st.counts(), [4, 4, 2, 8]);
-    let store = Store::open(&store).unwrap();
+    let store = Store::open(&f.store).unwrap();
     let rec = store.object("obj1").unwrap().unwrap();
     assert!(
         (rec.volume - 0.2f64.powi(3) / 6.0).abs() < 1e-12,
@@ -79,20 +76,14 @@ fn new_preshape_reuses_object_descriptors_and_changed_mesh_rebuilds_only_itself(
 
 #[test]
 fn manifest_sets_scale_and_friction_and_rejects_bad_values() {
-    let t = tempfile::tempdir().unwrap();
-    let (objects, hand) = fixture(t.path(), 2);
+    let f = BuildFixture::new(2);
     std::fs::write(
-        objects.join("objects.toml"),
+        f.objects.join("objects.toml"),
         "[objects.obj0]\nlongest_side = 0.3\nfriction = 0.8\n[objects.obj1]\nscale = 2.0\n",
     )
     .unwrap();
-    let store = t.path().join("store");
-    run_build(
-        &options(&store, &objects, &hand),
-        &CountingStages::default(),
-    )
-    .unwrap();
-    let s = Store::open(&store).unwrap();
+    f.build(&CountingStages::default());
+    let s = Store::open(&f.store).unwrap();
     let o0 = s.object("obj0").unwrap().unwrap();
     assert!((o0.object_scale - 0.3 / 0.05).abs() < 1e-12);
     assert_eq!(o0.friction, 0.8);
@@ -102,15 +93,11 @@ fn manifest_sets_scale_and_friction_and_rejects_bad_values() {
     assert!((s.grasps("obj0", "toy").unwrap()[0].epsilon - 0.008).abs() < 1e-12);
 
     std::fs::write(
-        objects.join("objects.toml"),
+        f.objects.join("objects.toml"),
         "[objects.obj0]\nfriction = -1\n",
     )
     .unwrap();
-    let sum = run_build(
-        &options(&store, &objects, &hand),
-        &CountingStages::default(),
-    )
-    .unwrap();
+    let sum = f.build(&CountingStages::default());
     assert_eq!(sum.failed.len(), 1);
     assert!(sum.failed[0].file.ends_with("objects.toml"));
     assert!(
@@ -122,16 +109,15 @@ fn manifest_sets_scale_and_friction_and_rejects_bad_values() {
 
 #[test]
 fn broken_inputs_are_reported_and_good_ones_built() {
-    let t = tempfile::tempdir().unwrap();
-    let (objects, hand) = fixture(t.path(), 2);
+    let f = BuildFixture::new(2);
+    let objects = &f.objects;
     std::fs::write(objects.join("empty.off"), "").unwrap();
     std::fs::write(objects.join("nan.off"), tetra_off(f64::NAN, 0.0)).unwrap();
     std::fs::write(objects.join("garbage.stl"), [0xffu8, 0, 7, 1]).unwrap();
     std::fs::write(objects.join("obj0.OFF"), tetra_off(0.1, 0.0)).unwrap();
     std::fs::write(objects.join("readme.txt"), "not a mesh").unwrap();
-    let store = t.path().join("store");
-    let mut o = options(&store, &objects, &hand);
-    o.objects.push(t.path().join("missing.ply"));
+    let mut o = f.options();
+    o.objects.push(f.dir.path().join("missing.ply"));
     let sum = run_build(&o, &CountingStages::default()).unwrap();
     let files: Vec<&str> = sum.failed.iter().map(|f| f.file.as_str()).collect();
     assert_eq!(sum.failed.len(), 5, "{:#?}", sum.failed);
@@ -148,7 +134,7 @@ fn broken_inputs_are_reported_and_good_ones_built() {
         );
     }
     assert!(sum.failed.iter().all(|f| !f.reason.is_empty()));
-    let s = Store::open(&store).unwrap();
+    let s = Store::open(&f.store).unwrap();
     let names: Vec<String> = s.objects().unwrap().into_iter().map(|o| o.name).collect();
     assert_eq!(names, vec!["obj0", "obj1"]);
     assert_eq!(s.metadata().unwrap().failed, sum.failed);

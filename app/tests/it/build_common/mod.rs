@@ -10,7 +10,7 @@ use graspdb_builder::mesh::SurfaceMesh;
 use graspdb_schema::store_records::HandPatchRecord;
 use graspdb_schema::*;
 use nalgebra::Point3;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 #[derive(Default)]
@@ -232,8 +232,42 @@ point = [0.0, 0.0, 0.0]
 palmar = [0.0, 0.0, 1.0]
 "#;
 
+/// A temporary folder holding `n` objects (`objects/`), the toy hand (`toy.toml`) and the path
+/// of a store not yet built (`store/`): the set-up of most build tests.
+pub struct BuildFixture {
+    /// Removed when the fixture is dropped.
+    pub dir: tempfile::TempDir,
+    pub objects: PathBuf,
+    pub hand: PathBuf,
+    pub store: PathBuf,
+}
+
+impl BuildFixture {
+    pub fn new(n: usize) -> BuildFixture {
+        let dir = tempfile::tempdir().unwrap();
+        let (objects, hand) = fixture(dir.path(), n);
+        let store = dir.path().join("store");
+        BuildFixture {
+            dir,
+            objects,
+            hand,
+            store,
+        }
+    }
+
+    /// [`options`] that build the objects with the toy hand into the store.
+    pub fn options(&self) -> graspdb_app::build::BuildOptions {
+        options(&self.store, &self.objects, &self.hand)
+    }
+
+    /// One build with [`BuildFixture::options`].
+    pub fn build(&self, stages: &dyn Stages) -> graspdb_app::build::BuildSummary {
+        graspdb_app::build::run_build(&self.options(), stages).unwrap()
+    }
+}
+
 /// Writes `n` objects and the hand into `root`; returns (objects dir, hand file).
-pub fn fixture(root: &Path, n: usize) -> (std::path::PathBuf, std::path::PathBuf) {
+pub fn fixture(root: &Path, n: usize) -> (PathBuf, PathBuf) {
     let objects = root.join("objects");
     std::fs::create_dir_all(&objects).unwrap();
     for i in 0..n {
