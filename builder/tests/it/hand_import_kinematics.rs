@@ -385,7 +385,8 @@ fn check(tag: &str, model: &HandModel, d: &Desc, overlay: Option<&Overlay>, tria
     let mut couplings = d.couplings.clone();
     for c in overlay.map_or(&[][..], |o| &o.couplings[..]) {
         couplings.retain(|x| x.0 != c.joint);
-        couplings.push((c.joint.clone(), c.leader.clone(), c.multiplier, c.offset));
+        let m = &c.mimic;
+        couplings.push((c.joint.clone(), m.joint.clone(), m.multiplier, m.offset));
     }
     let mut rng = Lcg(0x5eed ^ tag.len() as u64);
     for trial in 0..trials {

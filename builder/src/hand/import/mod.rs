@@ -216,11 +216,7 @@ pub fn import_description(
                 ),
             });
         };
-        j.mimic = Some(Mimic {
-            joint: c.leader.clone(),
-            multiplier: c.multiplier,
-            offset: c.offset,
-        });
+        j.mimic = Some(c.mimic.clone());
     }
     resolve_mimic_chains(&mut desc.joints, &mut notes);
 

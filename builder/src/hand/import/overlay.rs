@@ -27,8 +27,10 @@
 //! max_bodies = 3
 //! ```
 
-use graspdb_schema::hand::{ContactZone, Finger, Preshape, SelfCollision};
-use serde::Deserialize;
+use graspdb_schema::hand::{ContactZone, Finger, Mimic, Preshape, SelfCollision};
+use serde::de::{Error as _, MapAccess, Visitor};
+use serde::{Deserialize, Deserializer};
+use std::fmt;
 
 /// An overlay file. Unknown keys are refused.
 #[derive(Debug, Clone, PartialEq, Default, Deserialize)]
@@ -52,20 +54,61 @@ pub struct Overlay {
     pub fit: Option<FitOverlay>,
 }
 
-/// `joint = multiplier · leader + offset`.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields)]
+/// `joint = multiplier · leader + offset`: the [`Mimic`] the importer gives the follower
+/// `joint` (the mimic's own `joint` is the leader). Written as a table of `joint`, `leader`,
+/// `multiplier` (default 1) and `offset` (default 0), unknown keys refused; read by hand
+/// because the table's `leader` is the mimic's `joint`.
+#[derive(Debug, Clone, PartialEq)]
 pub struct Coupling {
     pub joint: String,
-    pub leader: String,
-    #[serde(default = "one")]
-    pub multiplier: f64,
-    #[serde(default)]
-    pub offset: f64,
+    pub mimic: Mimic,
 }
 
-fn one() -> f64 {
-    1.0
+/// The keys of a coupling table.
+#[derive(Deserialize)]
+#[serde(field_identifier, rename_all = "lowercase")]
+enum CouplingKey {
+    Joint,
+    Leader,
+    Multiplier,
+    Offset,
+}
+
+impl<'de> Deserialize<'de> for Coupling {
+    fn deserialize<D: Deserializer<'de>>(de: D) -> Result<Coupling, D::Error> {
+        const KEYS: &[&str] = &["joint", "leader", "multiplier", "offset"];
+        de.deserialize_struct("Coupling", KEYS, CouplingVisitor)
+    }
+}
+
+struct CouplingVisitor;
+
+impl<'de> Visitor<'de> for CouplingVisitor {
+    type Value = Coupling;
+
+    fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        f.write_str("struct Coupling")
+    }
+
+    fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<Coupling, A::Error> {
+        let (mut joint, mut leader, mut multiplier, mut offset) = (None, None, None, None);
+        while let Some(key) = map.next_key()? {
+            match key {
+                CouplingKey::Joint => joint = Some(map.next_value()?),
+                CouplingKey::Leader => leader = Some(map.next_value()?),
+                CouplingKey::Multiplier => multiplier = Some(map.next_value()?),
+                CouplingKey::Offset => offset = Some(map.next_value()?),
+            }
+        }
+        Ok(Coupling {
+            joint: joint.ok_or_else(|| A::Error::missing_field("joint"))?,
+            mimic: Mimic {
+                joint: leader.ok_or_else(|| A::Error::missing_field("leader"))?,
+                multiplier: multiplier.unwrap_or(1.0),
+                offset: offset.unwrap_or(0.0),
+            },
+        })
+    }
 }
 
 /// Fitter settings an overlay may change.
@@ -84,5 +127,60 @@ impl Overlay {
             file: origin.to_string(),
             message: e.to_string(),
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn couplings(text: &str) -> Result<Vec<Coupling>, String> {
+        Overlay::from_toml_str(text, "o.toml")
+            .map(|o| o.couplings)
+            .map_err(|e| e.to_string())
+    }
+
+    #[test]
+    fn a_coupling_table_reads_as_the_followers_mimic() {
+        let text = "[[couplings]]\njoint = \"j21\"\nleader = \"j11\"\n\
+                    [[couplings]]\njoint = \"j13\"\nleader = \"j12\"\nmultiplier = 0.5\n\
+                    offset = -0.25\n";
+        let want = |joint: &str, leader: &str, multiplier: f64, offset: f64| Coupling {
+            joint: joint.to_string(),
+            mimic: Mimic {
+                joint: leader.to_string(),
+                multiplier,
+                offset,
+            },
+        };
+        assert_eq!(
+            couplings(text).unwrap(),
+            [want("j21", "j11", 1.0, 0.0), want("j13", "j12", 0.5, -0.25)]
+        );
+    }
+
+    #[test]
+    fn a_coupling_table_refuses_missing_unknown_and_mistyped_keys() {
+        for (text, says) in [
+            (
+                "joint = \"a\"\nmultiplier = 2.0\n",
+                "missing field `leader`",
+            ),
+            ("leader = \"a\"\n", "missing field `joint`"),
+            (
+                "joint = \"a\"\nleader = \"b\"\ngain = 2.0\n",
+                "unknown field `gain`, expected one of `joint`, `leader`, `multiplier`, `offset`",
+            ),
+            (
+                "joint = \"a\"\nleader = \"b\"\nmultiplier = \"x\"\n",
+                "invalid type: string \"x\", expected f64",
+            ),
+            ("joint = \"a\"\nleader = 4\n", "line 3"),
+        ] {
+            let err = couplings(&format!("[[couplings]]\n{text}")).unwrap_err();
+            assert!(err.contains(says), "{text:?}: {err}");
+        }
+        let err = couplings("couplings = [3]\n").unwrap_err();
+        assert!(err.contains("expected struct Coupling"), "{err}");
     }
 }
