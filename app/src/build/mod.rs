@@ -110,8 +110,13 @@ pub struct BuildSummary {
 pub enum BuildError {
     #[error(transparent)]
     Store(#[from] StoreError),
-    #[error("--hand {path}: {reason}")]
-    Hand { path: PathBuf, reason: String },
+    /// A `--hand` spec that is neither a hand file nor a known hand, or a file that cannot
+    /// be read (the message names the spec or file).
+    #[error(transparent)]
+    Input(#[from] input::InputError),
+    /// A hand that was read but cannot be used: `hand` is the spec or the hand's name.
+    #[error("--hand {hand}: {reason}")]
+    Hand { hand: String, reason: String },
     #[error("no hand given and none stored")]
     NoHand,
     #[error("preshape {preshape:?} is in none of the hands (they have: {known})")]
@@ -467,7 +472,7 @@ fn load_hands(
         .unwrap_or_default();
     for spec in &opts.hands {
         let hand_err = |reason: String| BuildError::Hand {
-            path: PathBuf::from(spec),
+            hand: spec.clone(),
             reason,
         };
         if !Path::new(spec).is_file() && stored.contains(&spec.as_str()) {
@@ -476,8 +481,7 @@ fn load_hands(
                 continue;
             }
         }
-        let (origin, text) =
-            input::hand_text(spec, &stored).map_err(|e| hand_err(e.to_string()))?;
+        let (origin, text) = input::hand_text(spec, &stored)?;
         let model = stages
             .load_hand(Path::new(&origin), &text)
             .map_err(hand_err)?;
@@ -494,10 +498,12 @@ fn load_hands(
     }
     if models.is_empty() {
         if let Some((origin, text)) = &opts.default_hand {
-            let path = PathBuf::from(origin);
             let model = stages
-                .load_hand(&path, text)
-                .map_err(|reason| BuildError::Hand { path, reason })?;
+                .load_hand(Path::new(origin), text)
+                .map_err(|reason| BuildError::Hand {
+                    hand: origin.clone(),
+                    reason,
+                })?;
             models.push(model);
         }
     }
@@ -555,7 +561,7 @@ pub fn run_build_reporting(
             stages
                 .check_hand(&hj.model, p, &opts.params)
                 .map_err(|reason| BuildError::Hand {
-                    path: PathBuf::from(&hj.model.name),
+                    hand: hj.model.name.clone(),
                     reason: format!("preshape {p}: {reason}; nothing was published"),
                 })?;
         }
@@ -619,7 +625,7 @@ pub fn run_build_reporting(
                 .find(|f| f.file.starts_with(&format!("hand {}, ", hj.model.name)))
                 .map_or(String::new(), |f| f.reason.clone());
             return Err(BuildError::Hand {
-                path: PathBuf::from(&hj.model.name),
+                hand: hj.model.name.clone(),
                 reason: format!(
                     "no preshape of this hand can be meshed ({why}); nothing was published"
                 ),

@@ -217,3 +217,21 @@ fn failing_hand_patch_is_reported_and_other_preshapes_build() {
     let e = run_build(&o, &CountingStages::default()).unwrap_err();
     assert!(e.to_string().contains("nope"), "{e}");
 }
+
+/// Regression: an unknown `--hand` was refused as `--hand x: --hand "x": neither a hand file
+/// nor a known hand (...)`, the prefix twice, because the build wrapped the loader's error.
+#[test]
+fn unknown_hand_was_named_twice_in_the_error() {
+    let f = BuildFixture::new(1);
+    let mut o = f.options();
+    o.hands = vec!["no_such_hand".into()];
+    let err = run_build(&o, &CountingStages::default())
+        .unwrap_err()
+        .to_string();
+    assert_eq!(err.matches("--hand").count(), 1, "{err}");
+    assert!(
+        err.contains("no_such_hand") && err.contains("hands: "),
+        "{err}"
+    );
+    assert!(!f.store.join("CURRENT").exists(), "nothing published");
+}
