@@ -13,9 +13,9 @@
 
 use graspdb_builder::collision::convert;
 use graspdb_builder::hand::fitting::{fit_link, FitOptions, LinkGeometry};
-use graspdb_builder::hand::kinematics::HandKinematics;
-use graspdb_schema::HandModel;
 use nalgebra::Point3;
+
+mod support;
 
 /// Most bodies per link mesh.
 const MAX_BODIES: usize = 3;
@@ -44,13 +44,7 @@ const LINKS: &[(&str, &str)] = &[
 ];
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let hand_path = std::env::args()
-        .nth(1)
-        .unwrap_or_else(|| "data/hands/sah.toml".into());
-    let dir = graspdb_fixtures::shared_data::sah_laas_links()
-        .ok_or("the LAAS SAH link meshes are not in ../shared/data (set GRASPDB_SHARED_DATA)")?;
-    let model = HandModel::from_toml_str(&std::fs::read_to_string(&hand_path)?, &hand_path)?;
-    let kin = HandKinematics::resolve(&model)?;
+    let (dir, kin) = support::sah_and_laas_links(&support::first_arg_or("data/hands/sah.toml"))?;
     let poses = kin.link_poses(&vec![0.0; kin.joint_count()]);
     let opts = FitOptions {
         max_bodies: MAX_BODIES,

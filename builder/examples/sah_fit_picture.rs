@@ -7,22 +7,19 @@
 //!
 //! `cargo run --release -p graspdb-builder --example sah_fit_picture -- docs/img/sah_fit_over_laas_links.png`
 
-use graspdb_builder::hand::kinematics::HandKinematics;
 use graspdb_builder::scene::grid::{render_grid, GridOptions, Tile};
 use graspdb_builder::scene::raster::{RenderOptions, View};
 use graspdb_builder::scene::{hand_body_mesh, palette, HandBody, Scene};
-use graspdb_schema::HandModel;
 use nalgebra::{Isometry3, Vector3};
 
+mod support;
+
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let out = std::env::args()
-        .nth(1)
-        .unwrap_or_else(|| "docs/img/sah_fit_over_laas_links.png".into());
-    let dir = graspdb_fixtures::shared_data::sah_laas_links()
-        .ok_or("the LAAS SAH link meshes are not in ../shared/data (set GRASPDB_SHARED_DATA)")?;
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../data/hands/sah.toml");
-    let model = HandModel::from_toml_str(&std::fs::read_to_string(path)?, path)?;
-    let kin = HandKinematics::resolve(&model)?;
+    let out = support::first_arg_or("docs/img/sah_fit_over_laas_links.png");
+    let (dir, kin) = support::sah_and_laas_links(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../data/hands/sah.toml"
+    ))?;
 
     let mut links = Vec::new();
     for entry in std::fs::read_dir(&dir)? {
