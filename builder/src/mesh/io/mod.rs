@@ -116,11 +116,67 @@ pub fn parse_raw_within(
     origin: &str,
     budget: &MemoryBudget,
 ) -> Result<RawMesh, MeshError> {
+    let src = Source {
+        file: origin,
+        format,
+    };
     match format {
-        MeshFormat::Obj => obj::parse(bytes, origin),
-        MeshFormat::Off => off::parse(bytes, origin, budget),
-        MeshFormat::Ply => ply::parse(bytes, origin, budget),
-        MeshFormat::Stl => stl::parse(bytes, origin),
+        MeshFormat::Obj => obj::parse(bytes, src),
+        MeshFormat::Off => off::parse(bytes, src, budget),
+        MeshFormat::Ply => ply::parse(bytes, src, budget),
+        MeshFormat::Stl => stl::parse(bytes, src),
+    }
+}
+
+/// The file a parser reads and the format it reads it as, which every error about the
+/// file's content names: the parsers' errors are built here so that every format words them
+/// alike.
+#[derive(Debug, Clone, Copy)]
+struct Source<'a> {
+    file: &'a str,
+    format: MeshFormat,
+}
+
+impl Source<'_> {
+    /// [`MeshError::Malformed`]: the file says something it may not.
+    fn malformed(self, reason: String) -> MeshError {
+        MeshError::Malformed {
+            file: self.file.to_string(),
+            format: self.format,
+            reason,
+        }
+    }
+
+    /// [`MeshError::Truncated`]: the file ends too soon.
+    fn truncated(self, reason: String) -> MeshError {
+        MeshError::Truncated {
+            file: self.file.to_string(),
+            format: self.format,
+            reason,
+        }
+    }
+
+    /// A reader library's error: truncated when the data ran out (`UnexpectedEof`),
+    /// malformed otherwise.
+    fn of_reader(self, kind: std::io::ErrorKind, reason: String) -> MeshError {
+        if kind == std::io::ErrorKind::UnexpectedEof {
+            self.truncated(reason)
+        } else {
+            self.malformed(reason)
+        }
+    }
+
+    /// [`MeshError::AbsurdCount`]: the header claims `claimed` `what`, but the `bytes`-byte
+    /// file can hold at most `max`.
+    fn absurd_count(self, what: &'static str, claimed: u64, bytes: usize, max: u64) -> MeshError {
+        MeshError::AbsurdCount {
+            file: self.file.to_string(),
+            format: self.format,
+            what,
+            claimed,
+            bytes,
+            max,
+        }
     }
 }
 

@@ -8,12 +8,11 @@ use std::io::Cursor;
 
 use nalgebra::Point3;
 
-use super::{MeshError, MeshFormat, RawMesh};
+use super::{MeshError, RawMesh, Source};
 
-pub(super) fn parse(bytes: &[u8], origin: &str) -> Result<RawMesh, MeshError> {
-    let malformed = |reason: String| MeshError::malformed(origin, MeshFormat::Obj, reason);
+pub(super) fn parse(bytes: &[u8], src: Source) -> Result<RawMesh, MeshError> {
     if std::str::from_utf8(bytes).is_err() {
-        return Err(malformed("not UTF-8 text (binary data?)".to_string()));
+        return Err(src.malformed("not UTF-8 text (binary data?)".to_string()));
     }
     // The struct update covers fields that tobj's optional features (merging, reordering)
     // add if anything else in the build enables them.
@@ -31,27 +30,27 @@ pub(super) fn parse(bytes: &[u8], origin: &str) -> Result<RawMesh, MeshError> {
     })
     .map_err(|e| match e {
         tobj::LoadError::FaceVertexOutOfBounds => MeshError::IndexOutOfRange {
-            file: origin.to_string(),
+            file: src.file.to_string(),
             detail: "a face refers to a vertex that is not defined".to_string(),
         },
-        other => malformed(format!("tobj: {other}")),
+        other => src.malformed(format!("tobj: {other}")),
     })?;
 
     let mut raw = RawMesh::default();
     for model in &models {
         let mesh = &model.mesh;
         let base = raw.positions.len();
-        let points =
-            triples(&mesh.positions, &model.name, "position array length").map_err(malformed)?;
+        let points = triples(&mesh.positions, &model.name, "position array length")
+            .map_err(|r| src.malformed(r))?;
         raw.positions
             .extend(points.iter().map(|&[x, y, z]| Point3::new(x, y, z)));
-        let tris =
-            triples(&mesh.indices, &model.name, "triangulated index count").map_err(malformed)?;
+        let tris = triples(&mesh.indices, &model.name, "triangulated index count")
+            .map_err(|r| src.malformed(r))?;
         for tri in tris {
             let mut out = [0u32; 3];
             for (o, &i) in out.iter_mut().zip(tri) {
                 let global = base as i64 + i64::from(i);
-                *o = super::index_u32(global, raw.triangles.len(), raw.positions.len(), origin)?;
+                *o = super::index_u32(global, raw.triangles.len(), raw.positions.len(), src.file)?;
             }
             raw.triangles.push(out);
         }

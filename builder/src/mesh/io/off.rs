@@ -7,7 +7,8 @@
 //! next line, `#` comments, blank lines, extra per-vertex values (normals, colours, texture
 //! coordinates) and per-face colours, all of which are ignored. Polygons are fan-triangulated.
 
-use super::{MeshError, MeshFormat, RawMesh};
+use super::{MeshError, RawMesh, Source};
+use crate::budget::MemoryBudget;
 use nalgebra::Point3;
 
 /// Fewest bytes a vertex line can take (`"0 0 0\n"`), to bound the claimed vertex count.
@@ -17,13 +18,11 @@ const MIN_FACE_BYTES: u64 = 4;
 
 pub(super) fn parse(
     bytes: &[u8],
-    origin: &str,
-    budget: &crate::budget::MemoryBudget,
+    src: Source,
+    budget: &MemoryBudget,
 ) -> Result<RawMesh, MeshError> {
-    let malformed = |reason: String| MeshError::malformed(origin, MeshFormat::Off, reason);
-    let truncated = |reason: String| MeshError::truncated(origin, MeshFormat::Off, reason);
     let text = std::str::from_utf8(bytes)
-        .map_err(|e| malformed(format!("not UTF-8 text (binary data?): {e}")))?;
+        .map_err(|e| src.malformed(format!("not UTF-8 text (binary data?): {e}")))?;
     // Some exporters start with a byte-order mark (the CGAL elephant does).
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
 
@@ -35,38 +34,34 @@ pub(super) fn parse(
 
     let (_, header) = lines
         .next()
-        .ok_or_else(|| truncated("no header line".to_string()))?;
+        .ok_or_else(|| src.truncated("no header line".to_string()))?;
     let mut tokens = header.split_whitespace();
     let keyword = tokens.next().unwrap_or("");
     let Some(prefix) = keyword.strip_suffix("OFF") else {
-        return Err(malformed(format!(
-            "first line {keyword:?} is not an OFF header"
-        )));
+        return Err(src.malformed(format!("first line {keyword:?} is not an OFF header")));
     };
     if prefix.contains('4') || prefix.contains('n') {
-        return Err(malformed(format!(
-            "{keyword} (non-3-D OFF) is not supported"
-        )));
+        return Err(src.malformed(format!("{keyword} (non-3-D OFF) is not supported")));
     }
     if !prefix.chars().all(|c| matches!(c, 'S' | 'T' | 'C' | 'N')) {
-        return Err(malformed(format!("unknown OFF header {keyword:?}")));
+        return Err(src.malformed(format!("unknown OFF header {keyword:?}")));
     }
     let mut rest: Vec<&str> = tokens.collect();
     if rest.first() == Some(&"BINARY") {
-        return Err(malformed("binary OFF is not supported".to_string()));
+        return Err(src.malformed("binary OFF is not supported".to_string()));
     }
     if rest.is_empty() {
         let (_, counts) = lines
             .next()
-            .ok_or_else(|| truncated("no vertex/face count line".to_string()))?;
+            .ok_or_else(|| src.truncated("no vertex/face count line".to_string()))?;
         rest = counts.split_whitespace().collect();
     }
     let count = |i: usize, what: &str| -> Result<u64, MeshError> {
         let tok = rest
             .get(i)
-            .ok_or_else(|| malformed(format!("count line lacks the {what} count")))?;
+            .ok_or_else(|| src.malformed(format!("count line lacks the {what} count")))?;
         tok.parse::<u64>().map_err(|_| {
-            malformed(format!(
+            src.malformed(format!(
                 "{what} count {tok:?} is not a non-negative integer"
             ))
         })
@@ -75,14 +70,7 @@ pub(super) fn parse(
     let nf = count(1, "face")?;
 
     let len = bytes.len() as u64;
-    let absurd = |what: &'static str, claimed: u64, max: u64| MeshError::AbsurdCount {
-        file: origin.to_string(),
-        format: MeshFormat::Off,
-        what,
-        claimed,
-        bytes: bytes.len(),
-        max,
-    };
+    let absurd = |what, claimed, max| src.absurd_count(what, claimed, bytes.len(), max);
     if nv > len / MIN_VERTEX_BYTES || nv > u32::MAX as u64 {
         return Err(absurd("vertices", nv, len / MIN_VERTEX_BYTES));
     }
@@ -97,7 +85,7 @@ pub(super) fn parse(
             super::raw_bytes(nv, nf),
             || format!("the OFF header claims {nv} vertices and {nf} faces"),
         )
-        .map_err(|e| super::budget_error(origin, e))?;
+        .map_err(|e| super::budget_error(src.file, e))?;
     let (nv, nf) = (nv as usize, nf as usize);
 
     let mut raw = RawMesh {
@@ -108,17 +96,17 @@ pub(super) fn parse(
     for v in 0..nv {
         let (line_no, line) = lines
             .next()
-            .ok_or_else(|| truncated(format!("expected {nv} vertices, found {v}")))?;
+            .ok_or_else(|| src.truncated(format!("expected {nv} vertices, found {v}")))?;
         let mut xyz = [0.0f64; 3];
         let mut toks = line.split_whitespace();
         for c in &mut xyz {
             let tok = toks.next().ok_or_else(|| {
-                malformed(format!(
+                src.malformed(format!(
                     "line {line_no}: vertex {v} has fewer than 3 coordinates"
                 ))
             })?;
             *c = tok.parse::<f64>().map_err(|_| {
-                malformed(format!(
+                src.malformed(format!(
                     "line {line_no}: vertex {v} coordinate {tok:?} is not a number"
                 ))
             })?;
@@ -131,27 +119,27 @@ pub(super) fn parse(
     for f in 0..nf {
         let (line_no, line) = lines
             .next()
-            .ok_or_else(|| truncated(format!("expected {nf} faces, found {f}")))?;
+            .ok_or_else(|| src.truncated(format!("expected {nf} faces, found {f}")))?;
         let mut toks = line.split_whitespace();
         let n_tok = toks.next().unwrap_or("");
         let n: usize = n_tok.parse().map_err(|_| {
-            malformed(format!(
+            src.malformed(format!(
                 "line {line_no}: face {f} corner count {n_tok:?} is not an integer"
             ))
         })?;
         polygon.clear();
         for k in 0..n {
             let tok = toks.next().ok_or_else(|| {
-                malformed(format!(
+                src.malformed(format!(
                     "line {line_no}: face {f} lists {k} of its {n} corners"
                 ))
             })?;
             let index: i64 = tok.parse().map_err(|_| {
-                malformed(format!(
+                src.malformed(format!(
                     "line {line_no}: face {f} index {tok:?} is not an integer"
                 ))
             })?;
-            polygon.push(super::index_u32(index, f, nv, origin)?);
+            polygon.push(super::index_u32(index, f, nv, src.file)?);
         }
         if !super::push_fan(&polygon, &mut raw.triangles) {
             short_faces += 1;

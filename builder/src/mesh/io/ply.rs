@@ -14,7 +14,8 @@ use ply_rs_bw::ply::{
     Encoding, Header, Property, PropertyAccess, PropertyAccessResult, PropertyType, ScalarType,
 };
 
-use super::{MeshError, MeshFormat, RawMesh};
+use super::{MeshError, RawMesh, Source};
+use crate::budget::MemoryBudget;
 
 /// One `vertex` element: the coordinates found, and which were present.
 struct PlyVertex {
@@ -122,14 +123,13 @@ fn min_element_bytes<'a>(
 
 pub(super) fn parse(
     bytes: &[u8],
-    origin: &str,
-    budget: &crate::budget::MemoryBudget,
+    src: Source,
+    budget: &MemoryBudget,
 ) -> Result<RawMesh, MeshError> {
-    let malformed = |reason: String| MeshError::malformed(origin, MeshFormat::Ply, reason);
     let mut reader = Reader::new(Cursor::new(bytes));
     let header: Header = Parser::<Skip>::new()
         .read_header(&mut reader)
-        .map_err(|e| malformed(format!("header: {e}")))?;
+        .map_err(|e| src.malformed(format!("header: {e}")))?;
 
     // Bound every claimed count by the bytes after the header.
     let left = (bytes.len() as u64).saturating_sub(reader.get_ref().position());
@@ -141,20 +141,14 @@ pub(super) fn parse(
         );
         let max = left.saturating_sub(need) / per;
         if def.count as u64 > max {
-            return Err(MeshError::AbsurdCount {
-                file: origin.to_string(),
-                format: MeshFormat::Ply,
-                what: if name == "face" {
-                    "faces"
-                } else if name == "vertex" {
-                    "vertices"
-                } else {
-                    "elements"
-                },
-                claimed: def.count as u64,
-                bytes: bytes.len(),
-                max,
-            });
+            let what = if name == "face" {
+                "faces"
+            } else if name == "vertex" {
+                "vertices"
+            } else {
+                "elements"
+            };
+            return Err(src.absurd_count(what, def.count as u64, bytes.len(), max));
         }
         need += def.count as u64 * per;
     }
@@ -174,31 +168,29 @@ pub(super) fn parse(
                 .saturating_add(nf.saturating_mul(per_face)),
             || format!("the PLY header claims {nv} vertices and {nf} faces"),
         )
-        .map_err(|e| super::budget_error(origin, e))?;
+        .map_err(|e| super::budget_error(src.file, e))?;
 
     let vertex_def = header
         .elements
         .get("vertex")
-        .ok_or_else(|| malformed("no \"vertex\" element".to_string()))?;
+        .ok_or_else(|| src.malformed("no \"vertex\" element".to_string()))?;
     for axis in ["x", "y", "z"] {
         if !vertex_def.properties.contains_key(axis) {
-            return Err(malformed(format!(
-                "\"vertex\" element has no {axis:?} property"
-            )));
+            return Err(src.malformed(format!("\"vertex\" element has no {axis:?} property")));
         }
     }
     if let Some(face_def) = header.elements.get("face") {
         if !face_def.properties.contains_key("vertex_indices")
             && !face_def.properties.contains_key("vertex_index")
         {
-            return Err(malformed(
-                "\"face\" element has no \"vertex_indices\" list".to_string(),
-            ));
+            return Err(
+                src.malformed("\"face\" element has no \"vertex_indices\" list".to_string())
+            );
         }
     }
 
     let payload_err = |what: &str, e: ply_rs_bw::parser::ParseError| {
-        MeshError::of_reader(origin, MeshFormat::Ply, e.kind(), format!("{what}: {e}"))
+        src.of_reader(e.kind(), format!("{what}: {e}"))
     };
 
     let mut raw = RawMesh::default();
@@ -233,7 +225,7 @@ pub(super) fn parse(
     for (f, face) in faces.iter().enumerate() {
         polygon.clear();
         for &i in &face.corners {
-            polygon.push(super::index_u32(i, f, nv, origin)?);
+            polygon.push(super::index_u32(i, f, nv, src.file)?);
         }
         if !super::push_fan(&polygon, &mut raw.triangles) {
             short_faces += 1;

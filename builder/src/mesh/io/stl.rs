@@ -9,13 +9,12 @@ use std::io::Cursor;
 
 use nalgebra::Point3;
 
-use super::{MeshError, MeshFormat, RawMesh};
+use super::{MeshError, RawMesh, Source};
 
 const HEADER: usize = 80;
 const TRIANGLE: u64 = 50;
 
-pub(super) fn parse(bytes: &[u8], origin: &str) -> Result<RawMesh, MeshError> {
-    let malformed = |reason: String| MeshError::malformed(origin, MeshFormat::Stl, reason);
+pub(super) fn parse(bytes: &[u8], src: Source) -> Result<RawMesh, MeshError> {
     let len = bytes.len() as u64;
     let claimed = bytes
         .get(HEADER..HEADER + 4)
@@ -36,14 +35,8 @@ pub(super) fn parse(bytes: &[u8], origin: &str) -> Result<RawMesh, MeshError> {
         let n = claimed.unwrap_or(0);
         let need = 84 + TRIANGLE * n;
         if need > len {
-            return Err(MeshError::AbsurdCount {
-                file: origin.to_string(),
-                format: MeshFormat::Stl,
-                what: "triangles",
-                claimed: n,
-                bytes: bytes.len(),
-                max: len.saturating_sub(84) / TRIANGLE,
-            });
+            let max = len.saturating_sub(84) / TRIANGLE;
+            return Err(src.absurd_count("triangles", n, bytes.len(), max));
         }
         if need < len {
             warnings.push(format!(
@@ -58,7 +51,7 @@ pub(super) fn parse(bytes: &[u8], origin: &str) -> Result<RawMesh, MeshError> {
         }
     } else if looks_ascii {
         let text = std::str::from_utf8(bytes)
-            .map_err(|e| malformed(format!("starts with \"solid\" but is not text: {e}")))?;
+            .map_err(|e| src.malformed(format!("starts with \"solid\" but is not text: {e}")))?;
         let body = text.trim_start();
         // `stl_io` wants "solid <name>"; give it a name when the file has none.
         let after = body.get(5..).unwrap_or("");
@@ -68,11 +61,9 @@ pub(super) fn parse(bytes: &[u8], origin: &str) -> Result<RawMesh, MeshError> {
             format!("solid mesh{after}").into_bytes()
         };
     } else {
-        return Err(MeshError::truncated(
-            origin,
-            MeshFormat::Stl,
-            format!("{len} bytes: neither ascii (\"solid ...\") nor a binary header"),
-        ));
+        return Err(src.truncated(format!(
+            "{len} bytes: neither ascii (\"solid ...\") nor a binary header"
+        )));
     }
 
     let mesh = stl_io::read_stl(&mut Cursor::new(&mut data)).map_err(|e| {
@@ -82,7 +73,7 @@ pub(super) fn parse(bytes: &[u8], origin: &str) -> Result<RawMesh, MeshError> {
         } else {
             format!("stl_io: {e}")
         };
-        MeshError::of_reader(origin, MeshFormat::Stl, e.kind(), reason)
+        src.of_reader(e.kind(), reason)
     })?;
     let nv = mesh.vertices.len();
     let mut raw = RawMesh {
@@ -97,7 +88,7 @@ pub(super) fn parse(bytes: &[u8], origin: &str) -> Result<RawMesh, MeshError> {
     for (f, face) in mesh.faces.iter().enumerate() {
         let mut t = [0u32; 3];
         for (o, &i) in t.iter_mut().zip(&face.vertices) {
-            *o = super::index_u32(i64::try_from(i).unwrap_or(-1), f, nv, origin)?;
+            *o = super::index_u32(i64::try_from(i).unwrap_or(-1), f, nv, src.file)?;
         }
         raw.triangles.push(t);
     }
