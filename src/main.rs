@@ -11,6 +11,7 @@ mod mesh_args;
 mod out;
 mod progress;
 mod selection;
+mod store_args;
 mod table;
 
 /// A database of enveloping grasps for multi-fingered robot hands (Li, Saut et al. 2011),

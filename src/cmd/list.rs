@@ -1,16 +1,15 @@
 //! `graspdb list`: hands, preshapes, objects, counts and build parameters of a store.
 
 use crate::out::outln;
+use crate::store_args::StoreDir;
 use graspdb_store::Store;
 use serde_json::json;
-use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[derive(clap::Args)]
 pub struct Args {
-    /// Store directory.
-    #[arg(long)]
-    store: PathBuf,
+    #[command(flatten)]
+    store: StoreDir,
     /// Print JSON: {"generation","store_id","hands":[{"name","preshapes"}],"objects":[{"name",
     /// "object_scale","grasps","stable","timings"}],"failed":[{"file","reason"}],"parameters"},
     /// plus
@@ -24,7 +23,7 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> anyhow::Result<ExitCode> {
-    let store = Store::open(&a.store)?;
+    let store = Store::open(&a.store.dir)?;
     let meta = store.metadata()?;
     let hands = store.hands()?;
     let mut objects = Vec::new();
@@ -73,7 +72,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     }
     outln!(
         "store {} ({}) generation {} (schema {}, graspdb {})",
-        a.store.display(),
+        a.store.dir.display(),
         store.store_id(),
         store.generation(),
         meta.schema_version,

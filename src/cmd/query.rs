@@ -9,13 +9,13 @@
 //! version 3), for the same store (the reply's `store_id`) and generation only: a server of
 //! another store is refused, even at the same generation number.
 
+use crate::store_args::StoreDir;
 use anyhow::{bail, Context};
 use graspdb_app::json::GraspJson;
 use graspdb_app::lookup::{self, Filter, ObjectGrasps};
 use graspdb_app::service;
 use graspdb_client::{ClientOptions, QueryClient};
 use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion, Vector3};
-use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Duration;
 
@@ -36,9 +36,8 @@ pub enum SortBy {
 
 #[derive(clap::Args)]
 pub struct Args {
-    /// The store directory.
-    #[arg(long)]
-    store: PathBuf,
+    #[command(flatten)]
+    store: StoreDir,
     /// Object name (the mesh file's stem); an unknown name lists the close ones.
     #[arg(long)]
     object: String,
@@ -144,7 +143,7 @@ impl Args {
 }
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    let store = match lookup::open_store(&args.store) {
+    let store = match lookup::open_store(&args.store.dir) {
         Ok(s) => s,
         Err(e) => {
             eprintln!("graspdb query: {e}");
@@ -249,7 +248,7 @@ fn via_service(
             eprintln!(
                 "graspdb query: {e} (service {}, store {})",
                 args.service,
-                args.store.display()
+                args.store.dir.display()
             );
             Ok(Err(ExitCode::from(1)))
         }

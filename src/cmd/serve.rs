@@ -1,12 +1,12 @@
 //! `graspdb serve --store DIR [--service NAME] [--wait spin|block|hybrid]`: the iceoryx2 query
 //! server over the current store generation, reloading when a new generation appears.
 
+use crate::store_args::StoreDir;
 use anyhow::Context;
 use graspdb_client::WaitMode;
 use graspdb_query::source::{build_index, spawn_reloader, SourceIdentity, StoreSource};
 use graspdb_query::{QueryServer, ServerOptions};
 use graspdb_store::{Store, StoreError};
-use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -14,9 +14,8 @@ use std::time::Duration;
 
 #[derive(clap::Args)]
 pub struct Args {
-    /// The store directory (as given to `graspdb build --store`).
-    #[arg(long)]
-    store: PathBuf,
+    #[command(flatten)]
+    store: StoreDir,
     /// iceoryx2 service name of the endpoint.
     #[arg(long, default_value = graspdb_client::service::DEFAULT_SERVICE)]
     service: String,
@@ -39,18 +38,18 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     // store's own message; an existing store with no finished build yet is served as
     // "not ready" until its first generation appears.
     // One server per service name: a second one is refused, naming the store the first serves.
-    let _owner = match graspdb_query::owner::ServiceOwner::claim(&args.service, &args.store) {
+    let _owner = match graspdb_query::owner::ServiceOwner::claim(&args.service, &args.store.dir) {
         Ok(o) => o,
         Err(e) => {
             eprintln!("graspdb serve: {e}");
             return Ok(ExitCode::FAILURE);
         }
     };
-    let source = StoreSource::new(&args.store);
-    let (index, generation) = match Store::open(&args.store) {
+    let source = StoreSource::new(&args.store.dir);
+    let (index, generation) = match Store::open(&args.store.dir) {
         Ok(store) => {
             let ix = build_index(&source)
-                .with_context(|| format!("loading the store {}", args.store.display()))?;
+                .with_context(|| format!("loading the store {}", args.store.dir.display()))?;
             let identity = SourceIdentity {
                 store: store.store_id().0,
                 generation: ix.generation(),
@@ -60,12 +59,15 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         Err(StoreError::NoGeneration { .. }) => {
             eprintln!(
                 "graspdb serve: {} has no finished build yet; answering \"not ready\" until one appears",
-                args.store.display()
+                args.store.dir.display()
             );
             (None, None)
         }
         Err(e) => {
-            eprintln!("graspdb serve: cannot serve {}: {e}", args.store.display());
+            eprintln!(
+                "graspdb serve: cannot serve {}: {e}",
+                args.store.dir.display()
+            );
             return Ok(ExitCode::FAILURE);
         }
     };

@@ -1,14 +1,13 @@
 //! `graspdb verify`: checks every generation and record of a store and says what is intact.
 
 use crate::out::{outln, print_json};
-use std::path::PathBuf;
+use crate::store_args::StoreDir;
 use std::process::ExitCode;
 
 #[derive(clap::Args)]
 pub struct Args {
-    /// Store directory.
-    #[arg(long)]
-    store: PathBuf,
+    #[command(flatten)]
+    store: StoreDir,
     /// Print JSON: {"store","current","current_problem","store_id","generations":[{"generation",
     /// "file","status":"intact"|"damaged"|"unreadable","records","store_id","damaged":[{"tree",
     /// "key","reason"}],"notes"}],"serving","serving_note","intact"}.
@@ -18,7 +17,7 @@ pub struct Args {
 
 /// Exit status 0 when everything is intact, 1 when anything is damaged or missing.
 pub fn run(a: Args) -> anyhow::Result<ExitCode> {
-    let r = graspdb_store::verify::verify_store(&a.store)?;
+    let r = graspdb_store::verify::verify_store(&a.store.dir)?;
     if a.json {
         print_json(&r)?;
     } else {
