@@ -8,7 +8,7 @@
 use crate::index::{GraspIndex, GraspSet, IndexInput, ObjectInfo};
 use crate::server::{QueryServer, ServerOptions};
 use crate::source::{build_index, IndexSource, SourceError};
-use crate::uds::{UdsClient, UdsRequest, UdsServer, UdsWait};
+use crate::uds::{UdsClient, UdsServer, UdsWait};
 use graspdb_client::WaitMode;
 use graspdb_client::{ClientOptions, QueryClient};
 use graspdb_schema::hand::{ContactZone, HandModel, Joint, Link, Preshape};
@@ -382,19 +382,18 @@ pub fn run_uds_with(
         return Err(BenchError::NothingToQuery);
     }
     let server = UdsServer::start_with(socket, index, wait)?;
-    let reqs: Vec<UdsRequest> = requests.iter().map(UdsRequest::from_request).collect();
     let result = client_threads(window, Instant::now(), |_| {
         let mut c = UdsClient::connect_with(server.path(), wait)?;
-        let reqs = reqs.clone();
+        let reqs = requests.to_vec();
         let mut i = 0usize;
         Ok(move |id: u64| -> Result<(), BenchError> {
-            let mut r = reqs[i % reqs.len()].clone();
+            let mut r = reqs[i % reqs.len()];
             i += 1;
             r.request_id = id;
             let reply = c.query(&r)?;
             if reply.status != Status::Ok as u32 {
                 return Err(BenchError::BadReply {
-                    object: r.object,
+                    object: ipc::read_name(&r.object).unwrap_or("?").to_string(),
                     status: Status::from_code(reply.status),
                 });
             }

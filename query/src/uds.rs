@@ -8,13 +8,14 @@
 //!   polls its own; both spin, then yield (the same [`graspdb_client::wait::Backoff`] the iceoryx2
 //!   peers use), so neither side sleeps in the kernel.
 //!
-//! Frame: a little-endian `u32` length, then the bincode (`config::standard()`) encoding of
-//! [`UdsRequest`] or [`UdsReply`]. Requests are decoded with a size limit.
+//! Frame: a little-endian `u32` length, then the bincode (`config::standard()`, serde) encoding
+//! of a [`QueryRequest`] or a [`UdsReply`]: the shared-memory types themselves, names written
+//! at their length (`graspdb_schema::ipc`'s serde form). Requests are decoded with a size limit.
 
 use crate::answer::answer;
 use crate::index::GraspIndex;
 use graspdb_client::wait::Backoff;
-use graspdb_schema::ipc::{self, QueryReply, QueryRequest, Status, NAME_LEN};
+use graspdb_schema::ipc::{QueryReply, QueryRequest, ReplyGrasp, Status};
 use serde::{Deserialize, Serialize};
 use std::io::{Read, Write};
 use std::os::unix::net::{UnixListener, UnixStream};
@@ -23,42 +24,13 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::thread::JoinHandle;
 
-/// Largest accepted frame (requests are ~300 bytes, replies ~4 KiB).
+/// Largest accepted frame (a request is ~80 bytes, a reply of 10 grasps ~1.6 KiB, of
+/// `MAX_K` ~5.3 KiB).
 pub const MAX_FRAME: usize = 64 * 1024;
 
-/// A request on the socket: the fields of [`QueryRequest`], names as strings.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct UdsRequest {
-    pub request_id: u64,
-    pub flags: u32,
-    pub object: String,
-    pub hand: String,
-    pub preshape: String,
-    pub k: u32,
-    pub min_epsilon: f32,
-    pub object_translation: [f32; 3],
-    pub object_rotation: [f32; 4],
-    pub approach_axis: [f32; 3],
-    pub approach_max_angle: f32,
-}
-
-/// One grasp of a socket reply: the fields of `ReplyGrasp`, variable-length where natural.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct UdsGrasp {
-    pub rank: u32,
-    pub preshape_index: u32,
-    pub preshape: String,
-    pub translation: [f32; 3],
-    pub rotation: [f32; 4],
-    pub joints: Vec<f32>,
-    pub dissimilarity: f32,
-    pub epsilon: f32,
-    pub stable: bool,
-    pub contact_count: u32,
-    pub grasp_id: u64,
-}
-
-/// A reply on the socket.
+/// A reply on the socket: the header of the [`QueryReply`] and the grasps it carries (a reply
+/// grasp as the shared memory holds it, serialised as `ReplyGrasp`'s serde form). A
+/// describe-hand request is answered with its status only: the baseline is for grasp queries.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct UdsReply {
     pub request_id: u64,
@@ -66,7 +38,9 @@ pub struct UdsReply {
     pub detail: u32,
     pub generation: u64,
     pub matched: u32,
-    pub grasps: Vec<UdsGrasp>,
+    /// How many of each grasp's `joints` are meaningful (`ReplyGrasp::joints(joint_count)`).
+    pub joint_count: u32,
+    pub grasps: Vec<ReplyGrasp>,
 }
 
 /// A socket failure, naming the socket path.
@@ -81,50 +55,6 @@ pub enum UdsError {
     Frame { path: PathBuf, reason: String },
 }
 
-impl UdsRequest {
-    /// The socket form of a shared-memory request (names read up to their NUL; an unterminated
-    /// name becomes a string the server will refuse as too long).
-    pub fn from_request(r: &QueryRequest) -> UdsRequest {
-        let name = |f: &[u8; NAME_LEN]| {
-            let end = f.iter().position(|&b| b == 0).unwrap_or(NAME_LEN);
-            String::from_utf8_lossy(f.get(..end).unwrap_or(&[])).into_owned()
-        };
-        UdsRequest {
-            request_id: r.request_id,
-            flags: r.flags,
-            object: name(&r.object),
-            hand: name(&r.hand),
-            preshape: name(&r.preshape),
-            k: r.k,
-            min_epsilon: r.min_epsilon,
-            object_translation: r.object_translation,
-            object_rotation: r.object_rotation,
-            approach_axis: r.approach_axis,
-            approach_max_angle: r.approach_max_angle,
-        }
-    }
-
-    /// The shared-memory form, or `None` when a name does not fit (the server answers
-    /// `BadRequest` then, as the iceoryx2 server does for an unterminated name).
-    fn to_request(&self) -> Result<QueryRequest, ipc::RequestError> {
-        Ok(QueryRequest {
-            version: ipc::PROTOCOL_VERSION,
-            flags: self.flags,
-            request_id: self.request_id,
-            object: ipc::write_name(&self.object).ok_or(ipc::RequestError::ObjectName)?,
-            hand: ipc::write_name(&self.hand).ok_or(ipc::RequestError::HandName)?,
-            preshape: ipc::write_name(&self.preshape).ok_or(ipc::RequestError::PreshapeName)?,
-            k: self.k,
-            min_epsilon: self.min_epsilon,
-            object_translation: self.object_translation,
-            object_rotation: self.object_rotation,
-            approach_axis: self.approach_axis,
-            approach_max_angle: self.approach_max_angle,
-            kind: ipc::RequestKind::Grasps as u32,
-        })
-    }
-}
-
 impl UdsReply {
     fn from_reply(r: &QueryReply) -> UdsReply {
         UdsReply {
@@ -133,23 +63,8 @@ impl UdsReply {
             detail: r.detail,
             generation: r.generation,
             matched: r.matched,
-            grasps: r
-                .grasps()
-                .iter()
-                .map(|g| UdsGrasp {
-                    rank: g.rank,
-                    preshape_index: g.preshape_index,
-                    preshape: g.preshape_name().unwrap_or("").to_string(),
-                    translation: g.translation,
-                    rotation: g.rotation,
-                    joints: g.joints(r.joint_count).to_vec(),
-                    dissimilarity: g.dissimilarity,
-                    epsilon: g.epsilon,
-                    stable: g.stable != 0,
-                    contact_count: g.contact_count,
-                    grasp_id: g.grasp_id,
-                })
-                .collect(),
+            joint_count: r.joint_count,
+            grasps: r.grasps().to_vec(),
         }
     }
 }
@@ -291,19 +206,13 @@ impl Drop for UdsServer {
 
 /// The encoded reply to one request frame (`None` only if the reply cannot be encoded).
 fn reply_to(frame: &[u8], index: &GraspIndex) -> Option<Vec<u8>> {
-    let decoded: Result<(UdsRequest, usize), _> =
+    let decoded: Result<(QueryRequest, usize), _> =
         bincode::serde::decode_from_slice(frame, config());
     let mut reply = QueryReply::empty(0, Status::Ok);
-    match decoded.map(|(r, _)| (r.request_id, r.to_request())) {
-        Ok((_, Ok(req))) => answer(Some(index), &req, &mut reply),
-        Ok((id, Err(e))) => {
-            reply.request_id = id;
-            reply.status = Status::BadRequest as u32;
-            reply.detail = e.code();
-        }
-        Err(_) => {
-            reply.status = Status::BadRequest as u32;
-        }
+    match decoded {
+        // `answer` validates, so a name that did not fit is refused as over shared memory.
+        Ok((req, _)) => answer(Some(index), &req, &mut reply),
+        Err(_) => reply.status = Status::BadRequest as u32,
     }
     bincode::serde::encode_to_vec(UdsReply::from_reply(&reply), config()).ok()
 }
@@ -500,7 +409,7 @@ impl UdsClient {
     }
 
     /// Sends one request and waits for its reply.
-    pub fn query(&mut self, request: &UdsRequest) -> Result<UdsReply, UdsError> {
+    pub fn query(&mut self, request: &QueryRequest) -> Result<UdsReply, UdsError> {
         let path = self.path.clone();
         let io = |source| UdsError::Io {
             path: path.clone(),
@@ -529,5 +438,44 @@ impl UdsClient {
                 path: self.path.clone(),
                 reason: e.to_string(),
             })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::bench::{bench_requests, synthetic_input};
+    use graspdb_schema::ipc::{RequestError, NAME_LEN};
+
+    /// The socket carries what `answer` writes to shared memory, in both disciplines, and a
+    /// name too long for the shared-memory field is refused as there, with the id echoed.
+    #[test]
+    fn socket_replies_are_the_shared_memory_answer() {
+        let index = Arc::new(GraspIndex::build(synthetic_input(2, 50, 1)).unwrap());
+        let dir = tempfile::tempdir().unwrap();
+        for wait in [UdsWait::Blocking, UdsWait::BusyPoll] {
+            let server = UdsServer::start_with(&dir.path().join("s"), index.clone(), wait).unwrap();
+            let mut client = UdsClient::connect_with(server.path(), wait).unwrap();
+            for req in bench_requests(&index) {
+                let mut want = QueryReply::empty(0, Status::Ok);
+                answer(Some(&index), &req, &mut want);
+                let got = client.query(&req).unwrap();
+                assert_eq!(got, UdsReply::from_reply(&want), "{wait}");
+                assert_eq!(got.grasps.len(), want.count as usize);
+                assert!(!got.grasps.is_empty());
+            }
+            let mut bad = bench_requests(&index)[0];
+            bad.request_id = 77;
+            bad.object = [b'o'; NAME_LEN];
+            let got = client.query(&bad).unwrap();
+            assert_eq!(
+                (got.request_id, got.status, got.detail),
+                (
+                    77,
+                    Status::BadRequest as u32,
+                    RequestError::ObjectName.code()
+                )
+            );
+        }
     }
 }

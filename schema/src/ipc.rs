@@ -11,6 +11,7 @@
 
 use iceoryx2_bb_derive_macros::ZeroCopySend;
 use iceoryx2_bb_elementary_traits::zero_copy_send::ZeroCopySend;
+use serde::{Deserialize, Serialize};
 
 /// Bytes of every fixed-length name field, the terminating NUL included (so at most 63 bytes
 /// of UTF-8).
@@ -67,8 +68,12 @@ impl RequestKind {
 
 /// A query: "the best k grasps of this object for this hand, given where the object is", or
 /// (with `kind` = [`RequestKind::DescribeHand`]) "describe this hand".
+///
+/// Serde (the Unix-socket baseline's bincode frames) writes the fields in layout order, each
+/// name as its bytes up to the NUL ([`name_serde`]); the byte layout above is only the shared
+/// memory's.
 #[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend, Serialize, Deserialize)]
 #[type_name("graspdb::QueryRequest")]
 pub struct QueryRequest {
     /// Must equal [`PROTOCOL_VERSION`].
@@ -78,10 +83,13 @@ pub struct QueryRequest {
     /// Chosen by the client, echoed in the reply.
     pub request_id: u64,
     /// Object name (mesh file stem), NUL-terminated UTF-8; bytes after the NUL are ignored.
+    #[serde(with = "name_serde")]
     pub object: [u8; NAME_LEN],
     /// Hand name, NUL-terminated; empty = the server's default hand (the first by name).
+    #[serde(with = "name_serde")]
     pub hand: [u8; NAME_LEN],
     /// Preshape name, NUL-terminated; empty = every preshape.
+    #[serde(with = "name_serde")]
     pub preshape: [u8; NAME_LEN],
     /// Number of grasps wanted, 1..=[`MAX_K`].
     pub k: u32,
@@ -276,6 +284,62 @@ pub fn write_name_cut(dst: &mut [u8; NAME_LEN], name: &str) {
     }
 }
 
+/// Serde form of a fixed-length name field: its bytes up to the first NUL (all `NAME_LEN` of
+/// them when there is none), so an encoding carries a name at its own length. Read back, the
+/// bytes make the field the shared memory would hold: NUL-padded, cut at `NAME_LEN`. A name
+/// that does not fit therefore arrives unterminated and is refused by
+/// [`QueryRequest::validate`] as that field's error, as over shared memory; it is not a
+/// decoding error, so the reply can still echo the request id.
+mod name_serde {
+    use super::NAME_LEN;
+    use serde::de::{Error, SeqAccess, Visitor};
+    use serde::{Deserializer, Serializer};
+
+    pub fn serialize<S: Serializer>(field: &[u8; NAME_LEN], s: S) -> Result<S::Ok, S::Error> {
+        let end = field.iter().position(|&b| b == 0).unwrap_or(NAME_LEN);
+        s.serialize_bytes(field.get(..end).unwrap_or(&[]))
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<[u8; NAME_LEN], D::Error> {
+        d.deserialize_bytes(NameVisitor)
+    }
+
+    struct NameVisitor;
+
+    impl<'de> Visitor<'de> for NameVisitor {
+        type Value = [u8; NAME_LEN];
+
+        fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+            f.write_str("the bytes of a name")
+        }
+
+        fn visit_bytes<E: Error>(self, v: &[u8]) -> Result<Self::Value, E> {
+            let mut field = [0u8; NAME_LEN];
+            for (dst, src) in field.iter_mut().zip(v) {
+                *dst = *src;
+            }
+            Ok(field)
+        }
+
+        fn visit_str<E: Error>(self, v: &str) -> Result<Self::Value, E> {
+            self.visit_bytes(v.as_bytes())
+        }
+
+        /// Formats without a byte type (JSON) write the bytes as a sequence of numbers.
+        fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Self::Value, A::Error> {
+            let mut field = [0u8; NAME_LEN];
+            let mut n = 0;
+            while let Some(b) = seq.next_element::<u8>()? {
+                if let Some(dst) = field.get_mut(n) {
+                    *dst = b;
+                }
+                n += 1;
+            }
+            Ok(field)
+        }
+    }
+}
+
 /// The wire `grasp_id` of the grasp at `position` (0-based) in the stored grasp list of
 /// preshape `preshape_index` (the hand's preshape order, as in the hand description) of its
 /// (object, hand) pair: `preshape_index · 2³² + position`. Both halves are readable without
@@ -427,9 +491,10 @@ impl QueryRequest {
     }
 }
 
-/// One grasp of a reply, everything in the world frame.
+/// One grasp of a reply, everything in the world frame. Serde writes it as
+/// [`QueryRequest`] is written (fields in layout order, the name up to its NUL).
 #[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend, Serialize, Deserialize)]
 #[type_name("graspdb::ReplyGrasp")]
 pub struct ReplyGrasp {
     /// Id of the grasp within its (object, hand) pair: [`grasp_id`]`(preshape_index,
@@ -440,6 +505,7 @@ pub struct ReplyGrasp {
     /// Index of the preshape in the hand's preshape list (the hand description's order).
     pub preshape_index: u32,
     /// Preshape name, NUL-terminated.
+    #[serde(with = "name_serde")]
     pub preshape: [u8; NAME_LEN],
     /// World ← hand root translation (m).
     pub translation: [f32; 3],
@@ -1014,6 +1080,56 @@ mod tests {
             canonical_quaternion([0.0, 0.0, -1.0, -0.0]),
             [0.0, 0.0, 1.0, 0.0]
         );
+    }
+
+    #[test]
+    fn serde_form_carries_names_at_their_length_and_round_trips() {
+        let cfg = bincode::config::standard();
+        let mut r = QueryRequest::new(7, "mug", 10).unwrap();
+        r.preshape = write_name("wide").unwrap();
+        let bytes = bincode::serde::encode_to_vec(r, cfg).unwrap();
+        // Three names of 3, 0 and 4 bytes, each with a 1-byte length: far below 3 × NAME_LEN.
+        assert!(bytes.len() < 80, "{} bytes", bytes.len());
+        let (back, _): (QueryRequest, usize) =
+            bincode::serde::decode_from_slice(&bytes, cfg).unwrap();
+        assert_eq!(back, r);
+
+        let mut g = ReplyGrasp::ZERO;
+        g.preshape = write_name("wide").unwrap();
+        g.joints[3] = 0.25;
+        g.stable = 1;
+        let bytes = bincode::serde::encode_to_vec(g, cfg).unwrap();
+        let (back, _): (ReplyGrasp, usize) =
+            bincode::serde::decode_from_slice(&bytes, cfg).unwrap();
+        assert_eq!(back, g);
+    }
+
+    #[test]
+    fn serde_form_of_a_name_that_does_not_fit_is_refused_by_validation() {
+        // A socket peer may send a name of any length: it decodes, unterminated, and the
+        // request is refused for that field, as an unterminated shared-memory name is.
+        let cfg = bincode::config::standard();
+        let good = QueryRequest::new(9, "mug", 1).unwrap();
+        // The fields before `object`, then the name (bincode writes a `u8` slice as it writes
+        // bytes: a length, then the bytes), then everything after it.
+        let head = |name: &[u8]| {
+            let fields = (good.version, good.flags, good.request_id, name);
+            bincode::serde::encode_to_vec(fields, cfg).unwrap()
+        };
+        let full = bincode::serde::encode_to_vec(good, cfg).unwrap();
+        let tail = &full[head(b"mug").len()..];
+        for len in [NAME_LEN - 1, NAME_LEN, NAME_LEN + 30] {
+            let mut frame = head(&vec![b'o'; len]);
+            frame.extend_from_slice(tail);
+            let (r, _): (QueryRequest, usize) =
+                bincode::serde::decode_from_slice(&frame, cfg).unwrap();
+            assert_eq!(r.request_id, 9);
+            if len < NAME_LEN {
+                assert_eq!(r.validate().unwrap().object, "o".repeat(len));
+            } else {
+                assert_eq!(r.validate(), Err(RequestError::ObjectName), "{len} bytes");
+            }
+        }
     }
 
     #[test]
