@@ -275,19 +275,11 @@ pub fn run_iceoryx_with(
                 ..ClientOptions::default()
             },
         )?;
-        let reqs = requests.to_vec();
-        let mut i = 0usize;
+        let mut next = in_turn(requests);
         Ok(move |id: u64| -> Result<(), BenchError> {
-            let mut r = reqs[i % reqs.len()];
-            i += 1;
-            r.request_id = id;
+            let r = next(id);
             let reply = c.query(&r)?;
-            if reply.status() != Some(Status::Ok) {
-                return Err(BenchError::BadReply {
-                    object: ipc::read_name(&r.object).unwrap_or("?").to_string(),
-                    status: reply.status(),
-                });
-            }
+            expect_ok(&r, reply.status)?;
             std::hint::black_box(reply.grasps().first().map(|g| g.epsilon));
             Ok(())
         })
@@ -384,19 +376,11 @@ pub fn run_uds_with(
     let server = UdsServer::start_with(socket, index, wait)?;
     let result = client_threads(window, Instant::now(), |_| {
         let mut c = UdsClient::connect_with(server.path(), wait)?;
-        let reqs = requests.to_vec();
-        let mut i = 0usize;
+        let mut next = in_turn(requests);
         Ok(move |id: u64| -> Result<(), BenchError> {
-            let mut r = reqs[i % reqs.len()];
-            i += 1;
-            r.request_id = id;
+            let r = next(id);
             let reply = c.query(&r)?;
-            if reply.status != Status::Ok as u32 {
-                return Err(BenchError::BadReply {
-                    object: ipc::read_name(&r.object).unwrap_or("?").to_string(),
-                    status: Status::from_code(reply.status),
-                });
-            }
+            expect_ok(&r, reply.status)?;
             std::hint::black_box(reply.grasps.first().map(|g| g.epsilon));
             Ok(())
         })
@@ -408,6 +392,31 @@ pub fn run_uds_with(
         window.clients,
         window.duration,
     ))
+}
+
+/// The bench's requests in turn (each client cycles through them all), each with the round
+/// trip's id. `requests` is not empty (the runs refuse that first).
+fn in_turn(requests: &[QueryRequest]) -> impl FnMut(u64) -> QueryRequest {
+    let reqs = requests.to_vec();
+    let mut i = 0usize;
+    move |id| {
+        let mut r = reqs[i % reqs.len()];
+        i += 1;
+        r.request_id = id;
+        r
+    }
+}
+
+/// `Ok` for a reply status `ok`, else the error naming the request's object: the bench only
+/// sends requests the index answers, so any other status is a fault.
+fn expect_ok(r: &QueryRequest, status: u32) -> Result<(), BenchError> {
+    match Status::from_code(status) {
+        Some(Status::Ok) => Ok(()),
+        status => Err(BenchError::BadReply {
+            object: ipc::read_name(&r.object).unwrap_or("?").to_string(),
+            status,
+        }),
+    }
 }
 
 /// Starts `clients` threads, each making its round-trip closure and calling it in a loop;
