@@ -6,7 +6,6 @@ use graspdb_schema::ipc::{
     self, HandDescription, QueryReply, QueryRequest, ReplyGrasp, RequestError, RequestKind, Status,
     ValidKind, ValidRequest, MAX_JOINTS, MAX_LINKS, MAX_PRESHAPES, PROTOCOL_VERSION,
 };
-use graspdb_schema::Pose;
 use nalgebra::Vector3;
 
 /// Fills `out` (which the caller has zeroed: every entry past `count` stays zero) with the answer
@@ -51,12 +50,9 @@ pub fn answer(index: Option<&GraspIndex>, req: &QueryRequest, out: &mut QueryRep
 }
 
 fn answer_grasps(index: &GraspIndex, v: &ValidRequest<'_>, out: &mut QueryReply) {
-    let object_pose = Pose {
-        translation: v.object_translation.map(f64::from),
-        rotation: v.object_rotation.map(f64::from),
-    };
-    // `validate` has normalised the quaternion, so this only guards the f32 → f64 step.
-    let Some(object_pose) = object_pose.to_isometry() else {
+    // `validate` has checked and normalised the pose, so this cannot fail; it is not unwrapped
+    // so that no request can reach a panic.
+    let Some(object_pose) = v.object_pose.to_isometry() else {
         out.status = Status::BadRequest as u32;
         out.detail = RequestError::Rotation.code();
         return;

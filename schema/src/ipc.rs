@@ -9,6 +9,7 @@
 //! trait-only crate) rather than from `iceoryx2` itself, so `schema` stays free of the POSIX
 //! layer; `iceoryx2::prelude::ZeroCopySend` is the same trait re-exported.
 
+use crate::pose::Pose;
 use iceoryx2_bb_derive_macros::ZeroCopySend;
 use iceoryx2_bb_elementary_traits::zero_copy_send::ZeroCopySend;
 use serde::{Deserialize, Serialize};
@@ -39,7 +40,7 @@ pub const KNOWN_FLAGS: u32 = FLAG_STABLE_ONLY | FLAG_APPROACH_CONE | FLAG_NOTIFY
 
 /// Largest tolerated deviation of |q| from 1 for the object pose quaternion (it is normalised
 /// after the check, since f32 round trips drift a little).
-pub const QUATERNION_NORM_TOLERANCE: f32 = crate::pose::Pose::QUATERNION_TOLERANCE as f32;
+pub const QUATERNION_NORM_TOLERANCE: f32 = Pose::QUATERNION_TOLERANCE as f32;
 /// Shortest approach axis accepted (its length is computed in f64, so no finite axis
 /// overflows).
 pub const MIN_APPROACH_AXIS_LEN: f64 = 1e-6;
@@ -234,9 +235,8 @@ pub struct ValidRequest<'a> {
     pub notify_reply: bool,
     /// Grasps need ε ≥ this (−∞ = no minimum).
     pub min_epsilon: f32,
-    pub object_translation: [f32; 3],
-    /// Unit quaternion `[x, y, z, w]`.
-    pub object_rotation: [f32; 4],
+    /// World ← object, the quaternion normalised (in f64, from the request's f32 values).
+    pub object_pose: Pose,
     /// Unit axis and half-angle, when the cone filter is on.
     pub approach: Option<([f32; 3], f32)>,
 }
@@ -457,7 +457,10 @@ impl QueryRequest {
         if (qn - 1.0).abs() > f64::from(QUATERNION_NORM_TOLERANCE) {
             return Err(RequestError::Rotation);
         }
-        let object_rotation = q.map(|v| (f64::from(v) / qn) as f32);
+        let object_pose = Pose {
+            translation: self.object_translation.map(f64::from),
+            rotation: q.map(|v| f64::from(v) / qn),
+        };
         let approach = if self.flags & FLAG_APPROACH_CONE != 0 {
             let a = self.approach_axis;
             if !a.iter().all(|v| v.is_finite()) {
@@ -484,8 +487,7 @@ impl QueryRequest {
             stable_only: self.flags & FLAG_STABLE_ONLY != 0,
             notify_reply: self.flags & FLAG_NOTIFY_REPLY != 0,
             min_epsilon: self.min_epsilon,
-            object_translation: self.object_translation,
-            object_rotation,
+            object_pose,
             approach,
         })
     }
