@@ -705,17 +705,22 @@ pub(crate) mod tests {
         idx.select(q).unwrap().iter().map(|e| e.source).collect()
     }
 
-    #[test]
-    fn order_is_stable_first_then_epsilon_then_dissimilarity() {
-        let idx = GraspIndex::build(input(vec![
+    /// Five grasps of (mug, sah) for the order and filter tests: two unstable (ε 0 and < 0),
+    /// two stable "wide" ones tied on ε, one stable "narrow" one with the largest ε.
+    fn five_grasps() -> GraspIndex {
+        GraspIndex::build(input(vec![
             grasp("wide", 0.0, 0.1, 0.0),
             grasp("wide", 0.2, 0.5, 0.0),
             grasp("wide", 0.2, 0.3, 0.0),
             grasp("narrow", 0.5, 0.9, 0.0),
             grasp("wide", -0.1, 0.0, 0.0),
         ]))
-        .unwrap();
-        assert_eq!(ids(&idx, &Query::new("mug")), vec![3, 2, 1, 0, 4]);
+        .unwrap()
+    }
+
+    #[test]
+    fn order_is_stable_first_then_epsilon_then_dissimilarity() {
+        assert_eq!(ids(&five_grasps(), &Query::new("mug")), vec![3, 2, 1, 0, 4]);
     }
 
     /// What broke: a grasp with ε = 1.3e-4 was reported stable (the rule was ε > 0), though
@@ -740,20 +745,17 @@ pub(crate) mod tests {
 
     #[test]
     fn filters_stable_epsilon_preshape() {
-        let idx = GraspIndex::build(input(vec![
-            grasp("wide", 0.0, 0.1, 0.0),
-            grasp("wide", 0.2, 0.5, 0.0),
-            grasp("narrow", 0.5, 0.9, 0.0),
-        ]))
-        .unwrap();
+        let idx = five_grasps();
         let mut q = Query::new("mug");
         q.stable_only = true;
-        assert_eq!(ids(&idx, &q), vec![2, 1]);
+        assert_eq!(ids(&idx, &q), vec![3, 2, 1]);
         q.min_epsilon = 0.3;
-        assert_eq!(ids(&idx, &q), vec![2]);
+        assert_eq!(ids(&idx, &q), vec![3]);
         q.min_epsilon = f64::NEG_INFINITY;
         q.preshape = Some("wide");
-        assert_eq!(ids(&idx, &q), vec![1]);
+        assert_eq!(ids(&idx, &q), vec![2, 1]);
+        q.stable_only = false;
+        assert_eq!(ids(&idx, &q), vec![2, 1, 0, 4]);
         q.preshape = Some("nope");
         assert_eq!(idx.select(&q).err(), Some(LookupError::UnknownPreshape));
         q.preshape = None;
