@@ -105,8 +105,23 @@ fn main() -> ExitCode {
         // The reader of stdout went away (`| head`): nothing more to say, and no one to say it to.
         Err(e) if out::is_broken_pipe(&e) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("graspdb: error: {e:#}");
+            eprintln!("graspdb: error: {}", error_text(&e));
             ExitCode::FAILURE
         }
     }
+}
+
+/// The error and its causes joined by ": ", leaving out a cause that the text before it already
+/// quotes: many library errors print their `#[source]` in their own message ("FILE: cannot
+/// read: No such file or directory"), and `{e:#}` would print it twice.
+fn error_text(e: &anyhow::Error) -> String {
+    let mut text = e.to_string();
+    for cause in e.chain().skip(1) {
+        let cause = cause.to_string();
+        if !text.contains(&cause) {
+            text.push_str(": ");
+            text.push_str(&cause);
+        }
+    }
+    text
 }

@@ -192,6 +192,31 @@ fn query_text_table_shows_the_rotation() {
     }
 }
 
+/// Regression: a missing mesh was refused as "F: cannot read: No such file or directory (os
+/// error 2): No such file or directory (os error 2)", because `main` printed the error chain
+/// after a message that already quotes its source.
+#[test]
+fn missing_mesh_error_said_the_io_error_twice() {
+    let dir = tempfile::tempdir().unwrap();
+    let missing = dir.path().join("missing.obj");
+    let o = graspdb()
+        .args([
+            "inspect",
+            "--mesh",
+            missing.to_str().unwrap(),
+            "--vertex",
+            "0",
+        ])
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    let e = stderr(&o);
+    assert!(e.contains("missing.obj: cannot read"), "{e}");
+    // What the OS says of the missing file, once.
+    let os_text = std::fs::read(&missing).unwrap_err().to_string();
+    assert_eq!(e.matches(&os_text).count(), 1, "{e}");
+}
+
 /// Runs the command with a stdout whose reading end is already closed: every write fails
 /// with EPIPE.
 fn run_with_closed_stdout(args: &[&str], cwd: &Path) -> Output {
