@@ -59,7 +59,16 @@ EVENT_MAX_PORTS = 68
 Name = ctypes.c_char * NAME_LEN
 
 
-class QueryRequest(ctypes.Structure):
+class _WireStruct(ctypes.Structure):
+    """A wire struct: its iceoryx2 type name (``type_name()``, which the iceoryx2 bindings read
+    to match the Rust ``#[type_name]``) is ``graspdb::`` and the class name."""
+
+    @classmethod
+    def type_name(cls):
+        return "graspdb::" + cls.__name__
+
+
+class QueryRequest(_WireStruct):
     """``graspdb::QueryRequest``: 264 bytes, alignment 8."""
 
     _fields_ = [
@@ -78,12 +87,8 @@ class QueryRequest(ctypes.Structure):
         ("kind", ctypes.c_uint32),
     ]
 
-    @staticmethod
-    def type_name():
-        return "graspdb::QueryRequest"
 
-
-class ReplyGrasp(ctypes.Structure):
+class ReplyGrasp(_WireStruct):
     """``graspdb::ReplyGrasp``: 232 bytes, alignment 8."""
 
     _fields_ = [
@@ -101,12 +106,8 @@ class ReplyGrasp(ctypes.Structure):
         ("approach", ctypes.c_float * 3),
     ]
 
-    @staticmethod
-    def type_name():
-        return "graspdb::ReplyGrasp"
 
-
-class HandJoint(ctypes.Structure):
+class HandJoint(_WireStruct):
     """``graspdb::HandJoint``: 88 bytes, alignment 4."""
 
     _fields_ = [
@@ -120,7 +121,7 @@ class HandJoint(ctypes.Structure):
     ]
 
 
-class HandDescription(ctypes.Structure):
+class HandDescription(_WireStruct):
     """``graspdb::HandDescription``: 5328 bytes, alignment 4."""
 
     _fields_ = [
@@ -145,7 +146,7 @@ class ReplyBody(ctypes.Union):
     ]
 
 
-class QueryReply(ctypes.Structure):
+class QueryReply(_WireStruct):
     """``graspdb::QueryReply``: 7488 bytes, alignment 8."""
 
     _fields_ = [
@@ -162,10 +163,6 @@ class QueryReply(ctypes.Structure):
         ("store_id", ctypes.c_uint8 * 16),
         ("body", ReplyBody),
     ]
-
-    @staticmethod
-    def type_name():
-        return "graspdb::QueryReply"
 
 
 def encode_name(name, field):
