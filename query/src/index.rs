@@ -609,76 +609,27 @@ impl GraspIndex {
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
-    use graspdb_schema::hand::{ContactZone, Joint, Link, Preshape};
-    use graspdb_schema::Pose;
     use proptest::prelude::*;
-    use std::collections::BTreeMap;
 
-    /// A two-link hand: `palm` (root) and `finger`, joined by `j0` about z. The contact zone is
-    /// on the finger with palmar direction +x of the finger frame, so with j0 = q the palmar
-    /// direction in the root frame is (cos q, sin q, 0).
+    /// The test records' two-link hand (`palm` and `finger`, joined by `j0`) named `name`,
+    /// with preshapes "wide" and "narrow", turned so that `j0` is about z and the contact zone's
+    /// palmar direction is +x of the finger frame: with j0 = q the palmar direction in the root
+    /// frame is (cos q, sin q, 0).
     pub(crate) fn test_hand(name: &str) -> HandModel {
-        HandModel {
-            name: name.into(),
-            description: String::new(),
-            root: "palm".into(),
-            links: vec![
-                Link {
-                    name: "palm".into(),
-                    bodies: vec![],
-                },
-                Link {
-                    name: "finger".into(),
-                    bodies: vec![],
-                },
-            ],
-            joints: vec![Joint {
-                name: "j0".into(),
-                kind: graspdb_schema::JointType::Revolute,
-                parent: "palm".into(),
-                child: "finger".into(),
-                origin: Pose {
-                    translation: [0.0, 0.0, 0.05],
-                    rotation: [0.0, 0.0, 0.0, 1.0],
-                },
-                axis: [0.0, 0.0, 1.0],
-                limits: [-3.2, 3.2],
-                mimic: None,
-            }],
-            fingers: vec![],
-            preshapes: vec![
-                Preshape {
-                    name: "wide".into(),
-                    description: String::new(),
-                    joints: BTreeMap::new(),
-                },
-                Preshape {
-                    name: "narrow".into(),
-                    description: String::new(),
-                    joints: BTreeMap::new(),
-                },
-            ],
-            contact_zone: ContactZone {
-                link: "finger".into(),
-                point: [0.0; 3],
-                palmar: [1.0, 0.0, 0.0],
-            },
-            self_collision: Default::default(),
-        }
+        let mut hand = graspdb_test_records::duo_hand(&["wide", "narrow"]);
+        hand.name = name.into();
+        hand.joints[0].axis = [0.0, 0.0, 1.0];
+        hand.contact_zone.palmar = [1.0, 0.0, 0.0];
+        hand
     }
 
+    /// A grasp of `preshape` with quality (ε, Ds) = (`eps`, `ds`), stable by the one rule, and
+    /// `j0` = `q`.
     pub(crate) fn grasp(preshape: &str, eps: f64, ds: f64, q: f64) -> Grasp {
+        let stable = graspdb_schema::grasp::is_stable(eps);
         Grasp {
-            preshape: preshape.into(),
-            placement_rank: 0,
-            sample: 0,
-            pose: Pose::IDENTITY,
             joints: vec![q],
-            dissimilarity: ds,
-            epsilon: eps,
-            stable: graspdb_schema::grasp::is_stable(eps),
-            contacts: vec![],
-            bodies: vec![],
+            ..graspdb_test_records::grasp(preshape, stable, eps, ds)
         }
     }
 
