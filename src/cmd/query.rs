@@ -143,26 +143,9 @@ impl Args {
 }
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    let store = match lookup::open_store(&args.store.dir) {
-        Ok(s) => s,
-        Err(e) => {
-            eprintln!("graspdb query: {e}");
-            return Ok(ExitCode::FAILURE);
-        }
-    };
+    let store = lookup::open_store(&args.store.dir)?;
     let filter = args.filter()?;
-    let og = match lookup::object_grasps(&store, &args.object, args.hand.as_deref()) {
-        Ok(og) => og,
-        Err(
-            e @ (lookup::LookupFailure::UnknownObject { .. }
-            | lookup::LookupFailure::UnknownHand { .. }
-            | lookup::LookupFailure::NoHand),
-        ) => {
-            eprintln!("graspdb query: {e}");
-            return Ok(ExitCode::from(1));
-        }
-        Err(e) => return Err(e.into()),
-    };
+    let og = lookup::object_grasps(&store, &args.object, args.hand.as_deref())?;
     for d in &og.damaged_elsewhere {
         eprintln!(
             "graspdb query: warning: grasps of ({}, {}) are damaged and not served: {}",
@@ -176,10 +159,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 "--sort dissimilarity is not available through the service (it ranks by quality)"
             );
         }
-        match via_service(&args, &filter, &og)? {
-            Ok(rows) => rows,
-            Err(code) => return Ok(code),
-        }
+        via_service(&args, &filter, &og)?
     } else {
         let mut ranked = lookup::rank(&og, &filter)?;
         if args.sort == SortBy::Dissimilarity {
@@ -220,11 +200,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
 }
 
 /// Asks the service and joins its reply with the stored records (`graspdb_app::service`).
-fn via_service(
-    args: &Args,
-    filter: &Filter,
-    og: &ObjectGrasps,
-) -> anyhow::Result<Result<Vec<GraspJson>, ExitCode>> {
+fn via_service(args: &Args, filter: &Filter, og: &ObjectGrasps) -> anyhow::Result<Vec<GraspJson>> {
     let mut req = service::request(og, filter, args.k)?;
     let mut client = QueryClient::connect_with(
         &args.service,
@@ -241,16 +217,12 @@ fn via_service(
     req.request_id = args.repeat;
     let reply = client.query(&req).context("querying the service")?;
     let world = args.object_pose.as_ref().map(|_| &filter.object_pose);
-    match service::join_reply(og, &reply, world) {
-        Ok(rows) => Ok(Ok(rows)),
-        Err(e @ service::ServiceFailure::UnknownId { .. }) => Err(e.into()),
-        Err(e) => {
-            eprintln!(
-                "graspdb query: {e} (service {}, store {})",
-                args.service,
-                args.store.dir.display()
-            );
-            Ok(Err(ExitCode::from(1)))
-        }
-    }
+    service::join_reply(og, &reply, world).map_err(|e| match e {
+        service::ServiceFailure::UnknownId { .. } => e.into(),
+        _ => anyhow::anyhow!(
+            "{e} (service {}, store {})",
+            args.service,
+            args.store.dir.display()
+        ),
+    })
 }
