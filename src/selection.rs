@@ -1,7 +1,7 @@
 //! The selection flags that `export` and `render` share, and their translation into
 //! [`graspdb_app::show::ShowRequest`] (the selection itself lives in `graspdb_app::show`).
 
-use graspdb_app::show::{ShowRequest, Source};
+use graspdb_app::show::{Pick, ShowRequest, Source};
 use std::path::PathBuf;
 
 /// What to show: an object from a store (with its grasps, or its placements when it has no
@@ -73,8 +73,10 @@ impl Selection {
             source,
             hand: self.hand.clone(),
             preshape: self.preshape.clone(),
-            rank: self.rank,
-            top: self.top,
+            pick: match (self.rank, self.top) {
+                (_, Some(n)) => Pick::Best(n),
+                (r, None) => Pick::Rank(r.unwrap_or(0)),
+            },
             placements: self.placements,
             samples: self.samples,
             mesh_only: self.mesh_only,

@@ -37,17 +37,41 @@ pub struct ShowRequest {
     /// any hand spec ([`input::load_hand`]; default the SAH).
     pub hand: Option<String>,
     pub preshape: Option<String>,
-    /// Show the grasp of this rank (0 = best).
-    pub rank: Option<usize>,
-    /// Show the N best (`-k N` / `--top N`). With a mesh and no preshape, every preshape of
-    /// the hand is planned.
-    pub top: Option<usize>,
+    /// Which of them, in rank order.
+    pub pick: Pick,
     /// The matching placements instead of the final grasps.
     pub placements: bool,
     /// With a mesh: object samples (default the pipeline's m).
     pub samples: Option<u32>,
     /// With a mesh: the mesh alone.
     pub mesh_only: bool,
+}
+
+/// Which grasps (or placements) of the rank order to show: `--rank R` or `-k N`, never both.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Pick {
+    /// The one of this rank (0 = best).
+    Rank(usize),
+    /// The N best (`-k N` / `--top N`). With a mesh and no preshape, every preshape of the
+    /// hand is planned.
+    Best(usize),
+}
+
+impl Default for Pick {
+    /// The best one.
+    fn default() -> Pick {
+        Pick::Rank(0)
+    }
+}
+
+impl Pick {
+    /// The first rank shown and how many.
+    fn range(self) -> (usize, usize) {
+        match self {
+            Pick::Rank(r) => (r, 1),
+            Pick::Best(n) => (0, n.max(1)),
+        }
+    }
 }
 
 /// Why a selection failed; refusals list the valid names.
@@ -197,16 +221,8 @@ pub fn select(req: &ShowRequest) -> Result<Selected, ShowFailure> {
         Source::Store { dir, object } => select_from_store(req, dir, object)?,
         Source::Mesh { path, load } => select_from_mesh(req, path, load)?,
     };
-    selected.ranked = req.top.is_some();
+    selected.ranked = matches!(req.pick, Pick::Best(_));
     Ok(selected)
-}
-
-fn wanted(req: &ShowRequest) -> (usize, usize) {
-    match (req.rank, req.top) {
-        (_, Some(n)) => (0, n.max(1)),
-        (Some(r), None) => (r, 1),
-        (None, None) => (0, 1),
-    }
 }
 
 /// The preshape a mesh is planned with when neither a preshape nor `--top` is given.
@@ -241,10 +257,10 @@ fn select_from_mesh(
     let (name, mesh) = (object.name, object.prepared.mesh);
     let (model, origin) = (hand.model, hand.origin);
     let mut notes = Vec::new();
-    let preshapes: Vec<String> = match (&req.preshape, req.top) {
+    let preshapes: Vec<String> = match (&req.preshape, req.pick) {
         (Some(p), _) => vec![p.clone()],
-        (None, Some(_)) => model.preshapes.iter().map(|p| p.name.clone()).collect(),
-        (None, None) => {
+        (None, Pick::Best(_)) => model.preshapes.iter().map(|p| p.name.clone()).collect(),
+        (None, Pick::Rank(_)) => {
             if model.preshapes.iter().any(|q| q.name == DEFAULT_PRESHAPE) {
                 vec![DEFAULT_PRESHAPE.to_string()]
             } else {
@@ -315,7 +331,7 @@ fn select_from_mesh(
             grasps.extend(plan.grasps);
         }
     }
-    let (first, count) = wanted(req);
+    let (first, count) = req.pick.range();
     let shown = if !req.placements && !grasps.is_empty() {
         lookup::rank_grasps(&mut grasps);
         let stable = grasps.iter().filter(|g| g.is_stable()).count();
@@ -479,7 +495,7 @@ fn select_from_store(req: &ShowRequest, dir: &Path, object: &str) -> Result<Sele
             ..Filter::default()
         },
     )?;
-    let (first, count) = wanted(req);
+    let (first, count) = req.pick.range();
     let shown = if !req.placements && !ranked.is_empty() {
         shown_grasps(
             hand,
