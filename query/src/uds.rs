@@ -30,7 +30,8 @@ pub const MAX_FRAME: usize = 64 * 1024;
 
 /// A reply on the socket: the header of the [`QueryReply`] and the grasps it carries (a reply
 /// grasp as the shared memory holds it, serialised as `ReplyGrasp`'s serde form). A
-/// describe-hand request is answered with its status only: the baseline is for grasp queries.
+/// describe-hand request gets the header alone (no hand description): the baseline is for
+/// grasp queries.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct UdsReply {
     pub request_id: u64,
