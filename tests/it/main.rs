@@ -3,6 +3,7 @@
 
 mod common;
 
+mod bad_input_messages;
 mod build_bad_inputs;
 mod build_budgets;
 mod build_cli;

@@ -57,6 +57,33 @@ pub enum ImportError {
     Fit { link: String, source: FitError },
     #[error("the imported hand is not valid: {0}")]
     Hand(#[from] HandModelError),
+    /// No link has collision geometry (URDF `<collision>`, MJCF geoms with contacts on).
+    #[error(
+        "none of the {links} links has collision geometry (URDF <collision>, or an MJCF geom whose contype/conaffinity are not both 0): the hand would have no bodies"
+    )]
+    NoGeometry { links: usize },
+    /// An error found after reading (fitting, validation) that does not itself name the
+    /// description file; [`import_urdf`] and [`import_mjcf`] add it.
+    #[error("{file}: {inner}")]
+    InFile {
+        file: String,
+        inner: Box<ImportError>,
+    },
+}
+
+impl ImportError {
+    /// `self`, naming `path` when it names no file of its own.
+    fn in_file(self, path: &Path) -> ImportError {
+        match self {
+            ImportError::Fit { .. } | ImportError::Hand(_) | ImportError::NoGeometry { .. } => {
+                ImportError::InFile {
+                    file: path.display().to_string(),
+                    inner: Box::new(self),
+                }
+            }
+            other => other,
+        }
+    }
 }
 
 /// Settings of an import.
@@ -160,7 +187,7 @@ pub fn import_urdf(
     opts: &ImportOptions,
 ) -> Result<ImportedHand, ImportError> {
     let desc = urdf::read_urdf(path, &opts.packages)?;
-    import_description(desc, overlay, opts)
+    import_description(desc, overlay, opts).map_err(|e| e.in_file(path))
 }
 
 /// Reads an MJCF file and imports it (see the module doc).
@@ -170,7 +197,7 @@ pub fn import_mjcf(
     opts: &ImportOptions,
 ) -> Result<ImportedHand, ImportError> {
     let desc = mjcf::read_mjcf(path)?;
-    import_description(desc, overlay, opts)
+    import_description(desc, overlay, opts).map_err(|e| e.in_file(path))
 }
 
 /// A short name for store keys and the command line: lower case, `[a-z0-9_]`.
@@ -209,10 +236,11 @@ pub fn import_description(
     for c in &ov.couplings {
         let Some(j) = desc.joints.iter_mut().find(|j| j.name == c.joint) else {
             return Err(ImportError::Overlay {
-                file: "overlay".into(),
+                file: ov.origin.clone(),
                 message: format!(
-                    "couplings: joint \"{}\" is not a joint of the hand",
-                    c.joint
+                    "couplings: joint \"{}\" is not a joint of the hand (joints: {})",
+                    c.joint,
+                    names(desc.joints.iter().map(|j| j.name.as_str()))
                 ),
             });
         };
@@ -251,6 +279,13 @@ pub fn import_description(
             })
         })
         .collect();
+    if unique.is_empty() {
+        // A hand of no bodies has no surface: every later step (hand mesh, matching) would
+        // fail far from the cause, so the import refuses it here.
+        return Err(ImportError::NoGeometry {
+            links: desc.links.len(),
+        });
+    }
     let fitted: Vec<Result<_, FitError>> =
         unique.par_iter().map(|g| fit_link(g, &fit_opts)).collect();
     let mut links = Vec::with_capacity(desc.links.len());
@@ -298,8 +333,11 @@ pub fn import_description(
     let palm = ov.palm.clone().unwrap_or_else(|| desc.root.clone());
     if !desc.links.iter().any(|l| l.name == palm) {
         return Err(ImportError::Overlay {
-            file: "overlay".into(),
-            message: format!("palm \"{palm}\" is not a link of the hand"),
+            file: ov.origin.clone(),
+            message: format!(
+                "palm \"{palm}\" is not a link of the hand (links: {})",
+                names(desc.links.iter().map(|l| l.name.as_str()))
+            ),
         });
     }
     let fingers = if ov.fingers.is_empty() {
@@ -352,6 +390,11 @@ pub fn import_description(
     let mut model = model;
     model.normalise();
     Ok(ImportedHand { model, fits, notes })
+}
+
+/// `names` as a comma-separated list, for errors that refuse a name.
+fn names<'a>(names: impl Iterator<Item = &'a str>) -> String {
+    names.collect::<Vec<_>>().join(", ")
 }
 
 /// A mimic whose leader is itself coupled follows the leader's leader instead (composition of

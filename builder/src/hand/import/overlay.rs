@@ -52,6 +52,10 @@ pub struct Overlay {
     /// imported hand would fail its self-collision check (issue 14).
     pub self_collision: Option<SelfCollision>,
     pub fit: Option<FitOverlay>,
+    /// The file the overlay came from, for errors about what it names (set by
+    /// [`Overlay::from_toml_str`]; not a key of the file).
+    #[serde(skip)]
+    pub origin: String,
 }
 
 /// `joint = multiplier · leader + offset`: the [`Mimic`] the importer gives the follower
@@ -123,10 +127,13 @@ pub struct FitOverlay {
 impl Overlay {
     /// Parses overlay TOML; `origin` names the file in errors.
     pub fn from_toml_str(text: &str, origin: &str) -> Result<Overlay, super::ImportError> {
-        toml::from_str(text).map_err(|e| super::ImportError::Overlay {
-            file: origin.to_string(),
-            message: e.to_string(),
-        })
+        let mut overlay: Overlay =
+            toml::from_str(text).map_err(|e| super::ImportError::Overlay {
+                file: origin.to_string(),
+                message: e.to_string(),
+            })?;
+        overlay.origin = origin.to_string();
+        Ok(overlay)
     }
 }
 

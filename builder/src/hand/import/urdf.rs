@@ -41,8 +41,19 @@ pub fn parse_urdf(
     let dir = path.parent().unwrap_or(Path::new("."));
 
     let mut links = Vec::new();
+    let mut notes = Vec::new();
     for link in robot.children().filter(|n| n.has_tag_name("link")) {
         let lname = attr(&cx, link, "name")?.to_string();
+        // Only <collision> is fitted: <visual> meshes are often detailed or decorative. A link
+        // that has only <visual> gets no bodies, which the user must hear about (before, it
+        // went silently, and a description without any <collision> made a hand of nothing).
+        let has = |tag: &str| link.children().any(|n| n.has_tag_name(tag));
+        if has("visual") && !has("collision") {
+            notes.push(format!(
+                "link \"{lname}\" (line {}) has <visual> but no <collision> geometry: it gets no bodies",
+                line(&doc, link)
+            ));
+        }
         let mut parts = Vec::new();
         for col in link.children().filter(|n| n.has_tag_name("collision")) {
             let pose = origin(&cx, child(col, "origin"))?;
@@ -201,7 +212,7 @@ pub fn parse_urdf(
         root,
         links,
         joints: ordered,
-        notes: Vec::new(),
+        notes,
     })
 }
 

@@ -1,0 +1,131 @@
+//! What a user sees when the input is bad, found by running the CLI on bad inputs: each test is
+//! a message that was wrong (said something false, named nothing, said a thing twice) or a bad
+//! input that went through without a word, and asserts the message that replaced it and that
+//! nothing was written.
+
+use crate::common::cli::{run, stderr, stdout};
+use std::path::Path;
+
+/// A URDF of a box palm and a two-link finger, each link's shape inside `<TAG>` (`collision`
+/// or `visual`) as `tags` gives them, link by link.
+fn urdf(tags: [&str; 3]) -> String {
+    let shapes = [
+        r#"<box size="0.08 0.02 0.08"/>"#,
+        r#"<cylinder radius="0.01" length="0.05"/>"#,
+        r#"<sphere radius="0.01"/>"#,
+    ];
+    let mut s = String::from("<robot name=\"t\">\n");
+    for ((name, shape), tag) in ["base", "f1", "f2"].iter().zip(shapes).zip(tags) {
+        s.push_str(&format!(
+            "  <link name=\"{name}\"><{tag}><geometry>{shape}</geometry></{tag}></link>\n"
+        ));
+    }
+    s.push_str(
+        r#"  <joint name="j1" type="revolute"><parent link="base"/><child link="f1"/><origin xyz="0 0 0.05"/><axis xyz="1 0 0"/><limit lower="0" upper="1.5"/></joint>
+  <joint name="j2" type="revolute"><parent link="f1"/><child link="f2"/><origin xyz="0 0 0.05"/><axis xyz="1 0 0"/><limit lower="0" upper="1.5"/></joint>
+</robot>
+"#,
+    );
+    s
+}
+
+fn hand_import(dir: &Path, urdf_text: &str, overlay: Option<&str>) -> (std::process::Output, bool) {
+    let u = dir.join("t.urdf");
+    std::fs::write(&u, urdf_text).unwrap();
+    let out = dir.join("t.toml");
+    let mut args = vec![
+        "hand-import".to_string(),
+        "--urdf".into(),
+        u.display().to_string(),
+        "--out".into(),
+        out.display().to_string(),
+    ];
+    if let Some(text) = overlay {
+        let o = dir.join("t.overlay.toml");
+        std::fs::write(&o, text).unwrap();
+        args.extend(["--overlay".into(), o.display().to_string()]);
+    }
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    (run(&args), out.exists())
+}
+
+/// A URDF whose links have only `<visual>` geometry used to import "successfully" into a hand
+/// of no bodies at all, without a word (only `<collision>` is fitted).
+#[test]
+fn hand_import_of_a_urdf_without_collision_geometry_is_refused_naming_the_file() {
+    let t = tempfile::tempdir().unwrap();
+    let (o, written) = hand_import(t.path(), &urdf(["visual"; 3]), None);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(!written, "no hand file is written");
+    assert!(
+        err.contains("t.urdf: none of the 3 links has collision geometry"),
+        "{err}"
+    );
+    assert!(!err.contains("panicked"), "{err}");
+}
+
+/// A link with `<visual>` but no `<collision>` gets no bodies: the import says so.
+#[test]
+fn hand_import_notes_each_link_that_has_only_visual_geometry() {
+    let t = tempfile::tempdir().unwrap();
+    let (o, written) = hand_import(t.path(), &urdf(["collision", "visual", "collision"]), None);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(written);
+    let out = stdout(&o);
+    assert!(
+        out.contains("note: link \"f1\" (line 3) has <visual> but no <collision> geometry: it gets no bodies"),
+        "{out}"
+    );
+    assert!(
+        !out.contains("link \"f2\" (line"),
+        "f2 has collision geometry: {out}"
+    );
+}
+
+/// Overlay errors about names used to read "overlay overlay: palm ..." (the file's name was
+/// the literal "overlay") and did not list the names the hand has.
+#[test]
+fn hand_import_overlay_errors_name_the_overlay_file_and_the_valid_names() {
+    let t = tempfile::tempdir().unwrap();
+    let good = urdf(["collision"; 3]);
+    let (o, written) = hand_import(t.path(), &good, Some("palm = \"nope\"\n"));
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(!written);
+    assert!(!err.contains("overlay overlay"), "{err}");
+    assert!(
+        err.contains(
+            "t.overlay.toml: palm \"nope\" is not a link of the hand (links: base, f1, f2)"
+        ),
+        "{err}"
+    );
+    let (o, _) = hand_import(
+        t.path(),
+        &good,
+        Some("[[couplings]]\njoint = \"jx\"\nleader = \"j1\"\n"),
+    );
+    let err = stderr(&o);
+    assert!(
+        err.contains(
+            "t.overlay.toml: couplings: joint \"jx\" is not a joint of the hand (joints: j1, j2)"
+        ),
+        "{err}"
+    );
+}
+
+/// A fitting error (a zero radius) named the link but not the description it is in.
+#[test]
+fn hand_import_fit_errors_name_the_description_file() {
+    let t = tempfile::tempdir().unwrap();
+    let text = urdf(["collision"; 3]).replace(r#"radius="0.01" length"#, r#"radius="0" length"#);
+    let (o, written) = hand_import(t.path(), &text, None);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(!written);
+    assert!(
+        err.contains("t.urdf: link \"f1\": collision part 0: radius 0"),
+        "{err}"
+    );
+}
+
