@@ -6,6 +6,15 @@
 use crate::common::cli::{run, stderr, stdout};
 use std::path::Path;
 
+/// Stderr of `graspdb ARGS`, after asserting that it exited with `code` and did not panic.
+fn refused(args: &[&str], code: i32) -> String {
+    let o = run(args);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(code), "{args:?}: {err}");
+    assert!(!err.contains("panicked"), "{args:?}: {err}");
+    err
+}
+
 /// A URDF of a box palm and a two-link finger, each link's shape inside `<TAG>` (`collision`
 /// or `visual`) as `tags` gives them, link by link.
 fn urdf(tags: [&str; 3]) -> String {
@@ -127,5 +136,24 @@ fn hand_import_fit_errors_name_the_description_file() {
         err.contains("t.urdf: link \"f1\": collision part 0: radius 0"),
         "{err}"
     );
+}
+
+/// An OBJ file of vertices and no face was reported as "no vertices and no faces" (tobj drops
+/// vertices that no face uses before the clean-up sees them).
+#[test]
+fn obj_with_vertices_but_no_faces_is_not_called_vertexless() {
+    let t = tempfile::tempdir().unwrap();
+    let vertices = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
+    // A two-corner face is no face either.
+    for (name, text) in [
+        ("v.obj", vertices.to_string()),
+        ("seg.obj", format!("{vertices}f 1 2\n")),
+    ] {
+        let mesh = t.path().join(name).display().to_string();
+        std::fs::write(&mesh, text).unwrap();
+        let err = refused(&["inspect", "--mesh", &mesh, "--vertex", "0"], 1);
+        let want = format!("{name}: empty mesh: no faces (the file has 3 vertices");
+        assert!(err.contains(&want) && !err.contains("no vertices"), "{err}");
+    }
 }
 

@@ -55,6 +55,22 @@ pub(super) fn parse(bytes: &[u8], src: Source) -> Result<RawMesh, MeshError> {
             raw.triangles.push(out);
         }
     }
+    if raw.triangles.is_empty() {
+        // tobj makes no model of vertices that no face uses, so the clean-up would see no
+        // vertices either and say "no vertices and no faces" of a file that has vertices.
+        let vertices = bytes
+            .split(|&b| b == b'\n')
+            .filter(|l| {
+                l.trim_ascii_start().starts_with(b"v ") || l.trim_ascii_start().starts_with(b"v\t")
+            })
+            .count();
+        if vertices > 0 {
+            return Err(MeshError::Empty {
+                file: src.file.to_string(),
+                reason: format!("no faces (the file has {vertices} vertices, but no face with 3 or more of them)"),
+            });
+        }
+    }
     if models.len() > 1 {
         raw.warnings.push(format!(
             "{} OBJ objects/groups merged into one mesh",
