@@ -22,7 +22,9 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         print_json(&r)?;
     } else {
         match (r.current, &r.current_problem) {
-            (_, Some(p)) => outln!("CURRENT: {p}")?,
+            // Every problem names CURRENT itself ("CURRENT is missing", "bad store pointer
+            // DIR/CURRENT: ..."); a "CURRENT: " label in front said it twice.
+            (_, Some(p)) => outln!("{p}")?,
             (Some(c), None) => outln!("CURRENT: generation {c}")?,
             (None, None) => {}
         }

@@ -4,6 +4,7 @@
 //! nothing was written.
 
 use crate::common::cli::{run, stderr, stdout};
+use crate::common::realbuild::built_demo_store;
 use std::path::Path;
 
 /// Stderr of `graspdb ARGS`, after asserting that it exited with `code` and did not panic.
@@ -155,5 +156,23 @@ fn obj_with_vertices_but_no_faces_is_not_called_vertexless() {
         let want = format!("{name}: empty mesh: no faces (the file has 3 vertices");
         assert!(err.contains(&want) && !err.contains("no vertices"), "{err}");
     }
+}
+
+/// `verify` printed "CURRENT: CURRENT is missing": the problem names CURRENT itself.
+#[test]
+fn verify_says_current_is_missing_once() {
+    let t = tempfile::tempdir().unwrap();
+    let (_, store) = built_demo_store(t.path());
+    std::fs::remove_file(store.join("CURRENT")).unwrap();
+    let o = run(&["verify", "--store", store.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    let out = stdout(&o);
+    assert_eq!(out.lines().next(), Some("CURRENT is missing"), "{out}");
+    assert!(!out.contains("CURRENT: CURRENT"), "{out}");
+    std::fs::write(store.join("CURRENT"), "garbage\n").unwrap();
+    let out = stdout(&run(&["verify", "--store", store.to_str().unwrap()]));
+    let first = out.lines().next().unwrap_or_default();
+    assert!(first.starts_with("bad store pointer "), "{out}");
+    assert!(first.contains("/CURRENT: "), "{out}");
 }
 
