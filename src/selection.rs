@@ -35,7 +35,13 @@ pub struct Selection {
     #[arg(long, conflicts_with = "top")]
     pub rank: Option<usize>,
     /// Show the N best grasps (render: a grid of N tiles).
-    #[arg(short = 'k', long = "top", value_name = "N")]
+    // At least 1: `-k 0` used to show one grasp anyway.
+    #[arg(
+        short = 'k',
+        long = "top",
+        value_name = "N",
+        value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..)
+    )]
     pub top: Option<usize>,
     /// Show the matching placements, by Ds ascending, instead of the final grasps: the hand in
     /// its preshape at the matched pose, no final configuration, no contacts, no ε (the paper's

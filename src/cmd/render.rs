@@ -25,7 +25,8 @@ pub struct Args {
     #[arg(long)]
     pub orthographic: bool,
     /// Supersampling factor per axis for anti-aliasing (1 = off).
-    #[arg(long, default_value_t = 2)]
+    // At least 1: 0 was taken as 1 without a word.
+    #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u32).range(1..))]
     pub supersample: u32,
     /// Output PNG file.
     #[arg(long)]

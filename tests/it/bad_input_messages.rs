@@ -176,3 +176,27 @@ fn verify_says_current_is_missing_once() {
     assert!(first.contains("/CURRENT: "), "{out}");
 }
 
+/// `render -k 0` and `export -k 0` showed one grasp; `render --supersample 0` rendered as 1.
+/// Both are refused now, before anything is read or written.
+#[test]
+fn render_and_export_refuse_zero_top_and_zero_supersampling() {
+    let t = tempfile::tempdir().unwrap();
+    let store = t.path().join("no-store").display().to_string();
+    for (cmd, file, flag) in [
+        ("render", "r.png", "-k"),
+        ("export", "e.glb", "-k"),
+        ("render", "r.png", "--supersample"),
+    ] {
+        let out = t.path().join(file);
+        let o = out.display().to_string();
+        let err = refused(
+            &[
+                cmd, "--store", &store, "--object", "x", "--out", &o, flag, "0",
+            ],
+            2,
+        );
+        assert!(err.contains("invalid value '0'"), "{err}");
+        assert!(!out.exists(), "{cmd} {flag} 0 wrote {o}");
+    }
+}
+
