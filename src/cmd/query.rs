@@ -100,6 +100,11 @@ pub struct Args {
 
 impl Args {
     fn filter(&self) -> anyhow::Result<Filter> {
+        // Every comparison with NaN is false, so `--min-epsilon nan` filtered nothing while
+        // looking like a filter.
+        if self.min_epsilon.is_some_and(f64::is_nan) {
+            bail!("--min-epsilon: not a number (NaN)");
+        }
         let object_pose = match &self.object_pose {
             None => Isometry3::identity(),
             Some(p) => {
@@ -143,8 +148,9 @@ impl Args {
 }
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    let store = lookup::open_store(&args.store.dir)?;
+    // Flags are checked before the store is opened: a bad flag is the user's first problem.
     let filter = args.filter()?;
+    let store = lookup::open_store(&args.store.dir)?;
     let og = lookup::object_grasps(&store, &args.object, args.hand.as_deref())?;
     for d in &og.damaged_elsewhere {
         eprintln!(

@@ -200,3 +200,22 @@ fn render_and_export_refuse_zero_top_and_zero_supersampling() {
     }
 }
 
+/// `query --min-epsilon nan` filtered nothing and said nothing (every comparison with NaN is
+/// false). It is refused, before the store is opened.
+#[test]
+fn query_refuses_a_nan_min_epsilon() {
+    let err = refused(
+        &[
+            "query",
+            "--store",
+            "no-store",
+            "--object",
+            "x",
+            "--min-epsilon",
+            "nan",
+        ],
+        1,
+    );
+    assert!(err.contains("--min-epsilon: not a number (NaN)"), "{err}");
+}
+
