@@ -18,9 +18,10 @@ use std::process::ExitCode;
 
 #[derive(clap::Args)]
 pub struct Args {
-    /// JSON array of contacts `[{"point": [x,y,z], "normal": [x,y,z]}, ...]`; the normal is the
-    /// object's outward normal (the contact force pushes inward). At most 64 contacts.
-    #[arg(long)]
+    /// A JSON file holding an array of contacts `[{"point": [x,y,z], "normal": [x,y,z]}, ...]`;
+    /// the normal is the object's outward normal (the contact force pushes inward). At most 64
+    /// contacts.
+    #[arg(long, value_name = "FILE")]
     contacts: PathBuf,
     /// Coulomb friction coefficient μ.
     #[arg(long, default_value_t = 0.5)]
@@ -80,8 +81,26 @@ struct QualityOut {
 }
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    let text = std::fs::read_to_string(&args.contacts)
-        .with_context(|| format!("cannot read {}", args.contacts.display()))?;
+    let text = match std::fs::read_to_string(&args.contacts) {
+        Ok(t) => t,
+        // The help used to say "JSON array of contacts", and users passed the array itself.
+        Err(e)
+            if args
+                .contacts
+                .to_string_lossy()
+                .trim_start()
+                .starts_with('[') =>
+        {
+            bail!(
+                "--contacts takes a file, not the JSON itself: write the array to a file and \
+                 pass its path (cannot read {:?}: {e})",
+                args.contacts.display().to_string()
+            )
+        }
+        Err(e) => {
+            return Err(e).with_context(|| format!("cannot read {}", args.contacts.display()))
+        }
+    };
     let parsed: Vec<ContactIn> = serde_json::from_str(&text).with_context(|| {
         format!(
             "{}: expected a JSON array of {{\"point\": [x,y,z], \"normal\": [x,y,z]}}",

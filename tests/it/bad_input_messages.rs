@@ -219,3 +219,25 @@ fn query_refuses_a_nan_min_epsilon() {
     assert!(err.contains("--min-epsilon: not a number (NaN)"), "{err}");
 }
 
+/// `quality --help` said "--contacts: JSON array of contacts", so users passed the array and
+/// got "cannot read [...]: No such file or directory". The help says FILE now, and so does
+/// the error when the argument looks like the JSON itself.
+#[test]
+fn quality_contacts_given_inline_says_it_takes_a_file() {
+    let err = refused(
+        &[
+            "quality",
+            "--contacts",
+            r#"[{"point":[0,0,0],"normal":[0,0,1]}]"#,
+        ],
+        1,
+    );
+    assert!(
+        err.contains("--contacts takes a file, not the JSON"),
+        "{err}"
+    );
+    let help = stdout(&run(&["quality", "--help"]));
+    assert!(help.contains("--contacts <FILE>"), "{help}");
+    assert!(help.contains("A JSON file"), "{help}");
+}
+
