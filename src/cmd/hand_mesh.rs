@@ -36,7 +36,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     graspdb_app::input::check_preshape(&model, &args.preshape)?;
     let kin = HandKinematics::new(&model)?;
     let joints = kin.preshape(&args.preshape)?;
-    let hm = hand_mesh(&kin, &joints, args.grid_spacing)?;
+    // The mesh's errors (grid too large, no surface) do not know which hand they are about.
+    let hm = hand_mesh(&kin, &joints, args.grid_spacing)
+        .with_context(|| format!("--hand {}, preshape {}", args.hand, args.preshape))?;
     write_ply(&hm, &args.out, args.ascii)
         .with_context(|| format!("writing {}", args.out.display()))?;
     let closed = is_closed(&hm.mesh);

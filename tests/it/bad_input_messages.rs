@@ -241,3 +241,38 @@ fn quality_contacts_given_inline_says_it_takes_a_file() {
     assert!(help.contains("A JSON file"), "{help}");
 }
 
+/// A hand whose bodies span kilometres made `hand-mesh` say "grid of 18446744073709551615
+/// points" (a saturated count) without naming the hand.
+#[test]
+fn hand_mesh_of_a_huge_hand_names_the_hand_and_its_extent() {
+    let t = tempfile::tempdir().unwrap();
+    let sah = std::fs::read_to_string(crate::common::realbuild::repo_file("data/hands/sah.toml"))
+        .unwrap();
+    let first = sah.find("semi_axes = [").expect("sah.toml has semi-axes");
+    let end = first + sah[first..].find(']').unwrap() + 1;
+    let huge = format!(
+        "{}semi_axes = [1000000.0, 0.01, 0.01]{}",
+        &sah[..first],
+        &sah[end..]
+    );
+    let hand = t.path().join("huge.toml");
+    std::fs::write(&hand, huge).unwrap();
+    let out = t.path().join("h.ply");
+    let (h, o) = (hand.display().to_string(), out.display().to_string());
+    let args = [
+        "hand-mesh",
+        "--hand",
+        &h,
+        "--preshape",
+        "paper_closed",
+        "--out",
+        &o,
+    ];
+    let err = refused(&args, 1);
+    assert!(!err.contains("18446744073709551615"), "{err}");
+    // The palm's box is rotated, so its extent along an axis is a little under 2e6 m.
+    let want = "huge.toml, preshape paper_closed: the hand's bodies span 1.99";
+    assert!(err.contains(want), "{err}");
+    assert!(err.contains("e6 m along one axis"), "{err}");
+    assert!(!out.exists());
+}

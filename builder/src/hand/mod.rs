@@ -55,6 +55,15 @@ pub enum HandError {
         spacing: f64,
         limit: usize,
     },
+    /// The bodies span so far along one axis that the grid's size cannot even be counted.
+    #[error(
+        "the hand's bodies span {extent:.3e} m along one axis: a grid at spacing {spacing} m would exceed the limit of {limit} points (semi-axes are in metres)"
+    )]
+    HandTooLarge {
+        extent: f64,
+        spacing: f64,
+        limit: usize,
+    },
     /// The hand has no bodies, or the zero level set is empty.
     #[error(
         "the hand has no surface at spacing {spacing} m (no bodies, or bodies below one grid cell)"

@@ -142,8 +142,10 @@ fn layout_of(boxes: &[(Point3<f64>, Point3<f64>)], spacing: f64) -> Result<GridL
     for (d, dim) in dims.iter_mut().enumerate() {
         let cells = ((hi[d] - lo[d] + 2.0 * margin) / spacing).ceil();
         if !(cells.is_finite() && cells < 1e7) {
-            return Err(HandError::GridTooLarge {
-                points: usize::MAX,
+            // Not GridTooLarge: its point count would be a saturated usize::MAX, printed as if
+            // it had been counted.
+            return Err(HandError::HandTooLarge {
+                extent: hi[d] - lo[d],
                 spacing,
                 limit: MAX_GRID_POINTS,
             });
