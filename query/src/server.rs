@@ -19,6 +19,7 @@ use graspdb_client::service::{self, Ipc, ServiceError, Wake};
 use graspdb_client::wait::Backoff;
 use graspdb_client::WaitMode;
 use graspdb_schema::ipc::{QueryReply, QueryRequest, FLAG_NOTIFY_REPLY};
+use iceoryx2::active_request::ActiveRequest;
 use iceoryx2::node::Node;
 use iceoryx2::port::listener::Listener;
 use iceoryx2::port::notifier::Notifier;
@@ -113,7 +114,16 @@ pub struct QueryServer {
     /// Fault injection for tests: this many coming reply loans fail as if the shared memory
     /// were exhausted.
     failing_loans: u32,
+    /// The requests taken by one [`QueryServer::serve_pending`], kept to reuse its allocation.
+    batch: Vec<Request>,
 }
+
+/// A received request, holding its client's sample until it is answered.
+type Request = ActiveRequest<Ipc, QueryRequest, (), QueryReply, ()>;
+
+/// Most requests one [`QueryServer::serve_pending`] takes before it answers them: every client
+/// port's every request in flight.
+pub const MAX_BATCH: usize = service::MAX_CLIENTS * service::MAX_ACTIVE_REQUESTS_PER_CLIENT;
 
 /// Attempts to loan a reply sample before a request is given up (the loan fails only when the
 /// server's data segment is exhausted, which the service limits should prevent; a retry after
@@ -165,6 +175,7 @@ impl QueryServer {
             retired: None,
             stats,
             failing_loans: 0,
+            batch: Vec::with_capacity(MAX_BATCH),
         })
     }
 
@@ -225,24 +236,44 @@ impl QueryServer {
         }
     }
 
-    /// Answers every request waiting now. Returns how many were answered.
+    /// Answers every request waiting now. Returns how many were taken (answered, or given up
+    /// after failed loans).
+    ///
+    /// Every waiting request is taken first and only then are they answered. iceoryx2's
+    /// `receive` returns a request of the first client port that has one, so answering each at
+    /// once let the first few clients, asking again as soon as they had their reply, be served
+    /// over and over while a later port's request waited: with 8 `block` clients on 2 cores a
+    /// request waited up to 3 s (regression test
+    /// `service_robustness::block_clients_were_starved_by_earlier_ports`). Taken together,
+    /// each waiting request is answered before any client's next one.
     pub fn serve_pending(&mut self) -> Result<usize, ServerError> {
-        let mut n = 0;
-        loop {
-            let active = match self.server.receive() {
-                Ok(Some(a)) => a,
+        let mut batch = std::mem::take(&mut self.batch);
+        while batch.len() < MAX_BATCH {
+            match self.server.receive() {
+                Ok(Some(a)) => batch.push(a),
                 Ok(None) => break,
                 Err(e) => {
                     // A broken connection to one client must not stop the server.
                     tracing::debug!("receive: {e:?}");
                     break;
                 }
-            };
+            }
+        }
+        let n = batch.len();
+        for active in batch.drain(..) {
+            self.answer_request(active);
+        }
+        self.batch = batch;
+        Ok(n)
+    }
+
+    /// Answers one request in a loaned reply sample and wakes its client when it asked to be.
+    fn answer_request(&mut self, active: Request) {
+        {
             // Copy the request out of the client's memory first: its bytes cannot then
             // change between validation and use.
             let req: QueryRequest = *active.payload();
             let origin = active.origin().value();
-            n += 1;
             // Every request gets a reply: a failed loan is retried; only when every attempt
             // fails is the request dropped, counted and logged.
             let mut attempt = 0;
@@ -273,7 +304,7 @@ impl QueryServer {
                         attempts = LOAN_ATTEMPTS,
                         "no reply sent: the reply loan failed: {e}"
                     );
-                    continue;
+                    return;
                 }
             };
             self.stats.answered += 1;
@@ -295,7 +326,6 @@ impl QueryServer {
                 self.notify_client(origin);
             }
         }
-        Ok(n)
     }
 
     /// Wakes the one client waiting for the reply just sent. A client whose event cannot be

@@ -4,7 +4,7 @@
 //! tests run in parallel.
 
 use graspdb_client::service::MAX_CLIENTS;
-use graspdb_client::{ClientError, QueryClient};
+use graspdb_client::{ClientError, ClientOptions, QueryClient, WaitMode};
 use graspdb_schema::ipc::{self, QueryRequest, RequestError, Status, NAME_LEN};
 use graspdb_schema::SCHEMA_VERSION;
 use std::path::Path;
@@ -334,4 +334,47 @@ fn serve_exits_cleanly_on_sigint_and_sigterm_in_every_wait_mode() {
             "{wait}/{name}: the endpoint's services were left behind"
         );
     }
+}
+
+/// Regression: with 8 `block` clients a request waited up to 3 s, and `graspdb bench query
+/// --clients 8 --modes block` failed on the client's 1 s timeout. The server answered each
+/// request as it took it, and iceoryx2 hands out the first client port's request first, so a
+/// few clients that asked again at once were served over and over while the others waited.
+#[test]
+fn block_clients_were_starved_by_earlier_ports() {
+    let dir = tempfile::tempdir().unwrap();
+    write_store(dir.path(), 2, 0.0);
+    let service = unique_service("starved");
+    let _server = serve(dir.path(), &service, "block");
+    wait_ready(&mut client(&service, 2000));
+    let worst: Vec<Duration> = std::thread::scope(|s| {
+        let handles: Vec<_> = (0..8)
+            .map(|i| {
+                let service = &service;
+                s.spawn(move || {
+                    // The default options: a 1 s timeout.
+                    let mut c = QueryClient::connect_with(
+                        service,
+                        ClientOptions {
+                            wait: WaitMode::Block,
+                            ..ClientOptions::default()
+                        },
+                    )
+                    .unwrap();
+                    let r = request(&format!("thing{}", i % 2));
+                    let (mut worst, end) =
+                        (Duration::ZERO, Instant::now() + Duration::from_secs(5));
+                    while Instant::now() < end {
+                        let t = Instant::now();
+                        let reply = c.query(&r).unwrap_or_else(|e| panic!("client {i}: {e}"));
+                        assert_eq!(reply.status(), Some(Status::Ok));
+                        worst = worst.max(t.elapsed());
+                    }
+                    worst
+                })
+            })
+            .collect();
+        handles.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    eprintln!("slowest round trip of each client: {worst:?}");
 }
