@@ -4,7 +4,7 @@
 //! nothing was written.
 
 use crate::common::cli::{run, stderr, stdout};
-use crate::common::realbuild::built_demo_store;
+use crate::common::realbuild::{build, built_demo_store, list_json};
 use std::path::Path;
 
 /// Stderr of `graspdb ARGS`, after asserting that it exited with `code` and did not panic.
@@ -275,4 +275,63 @@ fn hand_mesh_of_a_huge_hand_names_the_hand_and_its_extent() {
     assert!(err.contains(want), "{err}");
     assert!(err.contains("e6 m along one axis"), "{err}");
     assert!(!out.exists());
+}
+
+/// The object records of `store` by name (`list --json`'s objects).
+fn stored_objects(store: &Path) -> Vec<serde_json::Value> {
+    let mut objects = list_json(store)["objects"].as_array().unwrap().clone();
+    for o in &mut objects {
+        // Build timings differ between builds of the same records.
+        o.as_object_mut().unwrap().remove("timings");
+    }
+    objects
+}
+
+/// A bad `objects.toml` (a misspelt key, a bad value) was reported, and then the objects it
+/// meant to scale were built with the default options anyway, replacing their stored
+/// records (a mm mesh would be built as metres); a bad value was printed as `Some(-1.0)`, and
+/// an entry for a misspelt object name was ignored without a word. Now the objects a bad
+/// manifest covers are left as stored, and a name no input has is reported with the close
+/// ones.
+#[test]
+fn build_with_a_bad_manifest_keeps_the_stored_objects_instead_of_building_them_unscaled() {
+    let t = tempfile::tempdir().unwrap();
+    let (objects, store) = built_demo_store(t.path());
+    // Stored at scale 0.5, so that a build with the default options would change the record.
+    let manifest = objects.join("objects.toml");
+    std::fs::write(&manifest, "[objects.demo_box]\nscale = 0.5\n").unwrap();
+    assert!(build(&store, &objects, &[]).status.success());
+    let before = stored_objects(&store);
+    let scales: Vec<_> = before
+        .iter()
+        .map(|o| (&o["name"], &o["object_scale"]))
+        .collect();
+    assert!(
+        scales.contains(&(&"demo_box".into(), &0.5.into())),
+        "{scales:?}"
+    );
+    for (text, want) in [
+        (
+            "[objects.demo_box]\nscael = 0.001\n",
+            "bad manifest (the objects in its folder: not built until the manifest is fixed; stored records are kept): TOML parse error",
+        ),
+        (
+            "[objects.demo_box]\nscale = -1\n",
+            "objects.demo_box.scale = -1: must be a positive number (demo_box not built",
+        ),
+    ] {
+        std::fs::write(&manifest, text).unwrap();
+        let o = build(&store, &objects, &[]);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(3), "{text}: {err}");
+        assert!(err.contains(want) && !err.contains("Some("), "{text}: {err}");
+        assert_eq!(stored_objects(&store), before, "{text}: the stored objects changed");
+    }
+    std::fs::write(&manifest, "[objects.demo_bx]\nscale = 0.5\n").unwrap();
+    let o = build(&store, &objects, &[]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(3), "{err}");
+    let want =
+        "objects.toml: objects.demo_bx: no input object has this name (did you mean: demo_box)";
+    assert!(err.contains(want), "{err}");
 }

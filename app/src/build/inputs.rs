@@ -12,6 +12,11 @@
 //! longest_side = 0.25    # scale to this longest side (m)
 //! friction = 0.8         # Coulomb μ for this object's grasps
 //! ```
+//!
+//! A bad manifest is a failed input, and the objects it covers (the entry's object for a bad
+//! value; every object of its folder, or of the build when given to `--objects`, when it does
+//! not parse) are not built: built with the default options they would be wrong, so they stay
+//! as stored. An entry whose name is no input's is reported with the close names.
 
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -45,7 +50,37 @@ pub struct Inputs {
     pub options: BTreeMap<String, ObjectOptions>,
     /// Paths that could not be read, and bad manifests: `(path, reason)`.
     pub errors: Vec<(PathBuf, String)>,
+    /// What bad manifests cover: objects the build must leave as they are stored rather than
+    /// build with default options the manifest meant to change (a mm mesh built as metres).
+    held: Vec<Held>,
+    /// The manifest each entry of `options` came from.
+    sources: BTreeMap<String, PathBuf>,
 }
+
+/// Objects a bad manifest covers.
+#[derive(Debug)]
+enum Held {
+    /// The object of a manifest entry with a bad value.
+    Object(String),
+    /// Every object below the folder of an unreadable `objects.toml`.
+    Under(PathBuf),
+    /// Every object: an unreadable manifest given to `--objects` applies to all of them.
+    All,
+}
+
+impl Inputs {
+    /// Whether `file` (object `name`) is covered by a bad manifest, so must not be built.
+    pub fn held(&self, file: &Path, name: &str) -> bool {
+        self.held.iter().any(|h| match h {
+            Held::Object(n) => n == name,
+            Held::Under(dir) => file.starts_with(dir),
+            Held::All => true,
+        })
+    }
+}
+
+/// Said of the objects a bad manifest covers: they are left as stored.
+const HELD: &str = "not built until the manifest is fixed; stored records are kept";
 
 fn is_mesh(path: &Path) -> bool {
     path.extension()
@@ -69,14 +104,15 @@ fn walk(dir: &Path, out: &mut Inputs) {
         if p.is_dir() {
             walk(&p, out);
         } else if p.file_name().is_some_and(|n| n == "objects.toml") {
-            read_manifest(&p, out);
+            read_manifest(&p, out, Held::Under(dir.to_path_buf()));
         } else if is_mesh(&p) {
             out.files.push(p);
         }
     }
 }
 
-fn read_manifest(path: &Path, out: &mut Inputs) {
+/// Reads the manifest at `path`; `covers` is what it applies to if it cannot be read.
+fn read_manifest(path: &Path, out: &mut Inputs, covers: Held) {
     let parsed = std::fs::read_to_string(path)
         .map_err(|e| e.to_string())
         .and_then(|t| toml::from_str::<Manifest>(&t).map_err(|e| e.to_string()));
@@ -87,24 +123,39 @@ fn read_manifest(path: &Path, out: &mut Inputs) {
                     .into_iter()
                     .chain([("friction", o.friction)])
                     .find(|(_, v)| v.is_some_and(|v| !(v.is_finite() && v > 0.0)));
-                if let Some((field, v)) = bad {
+                if let Some((field, Some(v))) = bad {
                     out.errors.push((
                         path.to_path_buf(),
-                        format!("objects.{name}.{field} = {v:?}: must be a positive number"),
+                        format!(
+                            "objects.{name}.{field} = {v}: must be a positive number ({name} {HELD})"
+                        ),
                     ));
+                    out.held.push(Held::Object(name));
                 } else if o.scale.is_some() && o.longest_side.is_some() {
                     out.errors.push((
                         path.to_path_buf(),
-                        format!("objects.{name}: give `scale` or `longest_side`, not both"),
+                        format!(
+                            "objects.{name}: give `scale` or `longest_side`, not both ({name} {HELD})"
+                        ),
                     ));
+                    out.held.push(Held::Object(name));
                 } else {
+                    out.sources.insert(name.clone(), path.to_path_buf());
                     out.options.insert(name, o);
                 }
             }
         }
-        Err(e) => out
-            .errors
-            .push((path.to_path_buf(), format!("bad manifest: {e}"))),
+        Err(e) => {
+            let what = match &covers {
+                Held::All => "every object",
+                _ => "the objects in its folder",
+            };
+            out.errors.push((
+                path.to_path_buf(),
+                format!("bad manifest ({what}: {HELD}): {}", e.trim_end()),
+            ));
+            out.held.push(covers);
+        }
     }
 }
 
@@ -118,7 +169,7 @@ pub fn collect(paths: &[PathBuf]) -> Inputs {
             .extension()
             .is_some_and(|e| e.eq_ignore_ascii_case("toml"))
         {
-            read_manifest(p, &mut out);
+            read_manifest(p, &mut out, Held::All);
         } else if p.exists() {
             out.files.push(p.clone());
         } else {
@@ -128,5 +179,27 @@ pub fn collect(paths: &[PathBuf]) -> Inputs {
     }
     out.files.sort();
     out.files.dedup();
+    // A manifest entry for no input is most likely a misspelt name, whose object is then built
+    // without the options meant for it.
+    let names: Vec<String> = out.files.iter().map(|f| object_name(f)).collect();
+    let unknown: Vec<String> = out
+        .options
+        .keys()
+        .filter(|k| !names.contains(k))
+        .cloned()
+        .collect();
+    for name in unknown {
+        out.options.remove(&name);
+        let hint = if names.is_empty() {
+            "there are no mesh inputs".to_string()
+        } else {
+            crate::lookup::close_names(&name, &names)
+        };
+        let source = out.sources.remove(&name).unwrap_or_default();
+        out.errors.push((
+            source,
+            format!("objects.{name}: no input object has this name ({hint})"),
+        ));
+    }
     out
 }

@@ -694,6 +694,11 @@ pub fn run_build_reporting(
             });
             continue;
         }
+        if found.held(file, &name) {
+            // Its bad manifest is in `failed` already; built with the defaults it would be
+            // wrong (a mm mesh as metres), so it stays as stored.
+            continue;
+        }
         if let Some(first) = seen.insert(name.clone(), file.clone()) {
             failed.push(FailedInput {
                 file: file.display().to_string(),
