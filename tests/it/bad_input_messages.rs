@@ -335,3 +335,34 @@ fn build_with_a_bad_manifest_keeps_the_stored_objects_instead_of_building_them_u
         "objects.toml: objects.demo_bx: no input object has this name (did you mean: demo_box)";
     assert!(err.contains(want), "{err}");
 }
+
+/// A truncated binary PLY and a manifest with a misspelt key made multi-line failure reasons
+/// (ply-rs's tab-indented cause chain, TOML's quoted source), breaking `build`'s one line per
+/// failed input. Each is one line now, still naming the file and what is wrong.
+#[test]
+fn build_failure_reasons_are_one_line() {
+    let t = tempfile::tempdir().unwrap();
+    let objects = t.path().join("objects");
+    std::fs::create_dir_all(&objects).unwrap();
+    let mut ply = b"ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n".to_vec();
+    ply.extend((0..9).flat_map(|i| (i as f32).to_le_bytes()));
+    ply.extend([3, 0, 0, 0, 0]);
+    std::fs::write(objects.join("cut.ply"), ply).unwrap();
+    // In a folder of its own, so that it holds back nothing that is built here.
+    let sub = objects.join("sub");
+    std::fs::create_dir_all(&sub).unwrap();
+    std::fs::write(sub.join("objects.toml"), "[objects.cut]\nscael = 1\n").unwrap();
+    let o = build(&t.path().join("store"), &objects, &[]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(3), "{err}");
+    let failed: Vec<&str> = err
+        .lines()
+        .filter(|l| !l.starts_with("graspdb build: "))
+        .collect();
+    assert_eq!(failed.len(), 2, "one line per failed input: {err}");
+    let want = "objects.toml: bad manifest (the objects in its folder: not built until the manifest is fixed; stored records are kept): TOML parse error at line 2, column 1: unknown field `scael`";
+    assert!(failed.iter().any(|l| l.contains(want)), "{err}");
+    let want = "cut.ply: truncated PLY file: face data: ";
+    assert!(failed.iter().any(|l| l.contains(want)), "{err}");
+    assert!(!err.contains('\t'), "{err}");
+}

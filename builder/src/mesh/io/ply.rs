@@ -129,7 +129,7 @@ pub(super) fn parse(
     let mut reader = Reader::new(Cursor::new(bytes));
     let header: Header = Parser::<Skip>::new()
         .read_header(&mut reader)
-        .map_err(|e| src.malformed(format!("header: {e}")))?;
+        .map_err(|e| src.malformed(format!("header: {}", one_line(&e))))?;
 
     // Bound every claimed count by the bytes after the header.
     let left = (bytes.len() as u64).saturating_sub(reader.get_ref().position());
@@ -190,7 +190,7 @@ pub(super) fn parse(
     }
 
     let payload_err = |what: &str, e: ply_rs_bw::parser::ParseError| {
-        src.of_reader(e.kind(), format!("{what}: {e}"))
+        src.of_reader(e.kind(), format!("{what}: {}", one_line(&e)))
     };
 
     let mut raw = RawMesh::default();
@@ -233,4 +233,16 @@ pub(super) fn parse(
     }
     super::warn_short_faces(&mut raw, short_faces);
     Ok(raw)
+}
+
+/// `e` on one line: ply-rs puts its chain of causes on tab-indented lines of their own
+/// ("...\n\tError: Couldn't find a list element at index 1.\n\tError: failed to fill whole
+/// buffer"), which broke the one-line-per-failure output of `build` and `list`.
+fn one_line(e: &dyn std::fmt::Display) -> String {
+    e.to_string()
+        .lines()
+        .map(|l| l.trim().trim_start_matches("Error: "))
+        .filter(|l| !l.is_empty())
+        .collect::<Vec<_>>()
+        .join("; ")
 }
