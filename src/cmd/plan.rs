@@ -92,6 +92,9 @@ impl Args {
             self.cone_edges
         );
         anyhow::ensure!(self.samples >= 1, "--samples 0: must be ≥ 1");
+        // With none, plan said "matching produced no placement to finish" of placements it
+        // had been told not to finish.
+        anyhow::ensure!(self.candidates >= 1, "--candidates 0: must be ≥ 1");
         anyhow::ensure!(
             self.contacts_per_link >= 1,
             "--contacts-per-link 0: must be ≥ 1"

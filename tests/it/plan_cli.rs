@@ -182,6 +182,8 @@ fn plan_rejects_unusable_stage_parameters() {
         ("--contact-distance", "0"),
         ("--mu", "-1"),
         ("--cone-edges", "2"),
+        // Regression: 0 was taken, and the plan said matching produced no placement.
+        ("--candidates", "0"),
     ] {
         let out = graspdb()
             .args(["plan", "--preshape", "paper_closed", "--mesh", "x.off"])
