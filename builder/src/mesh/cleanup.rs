@@ -60,6 +60,11 @@ pub const WELD_TOLERANCE: f64 = 1e-9;
 /// angle is below ~1e-12 rad: collinear corners.
 const COLLINEAR: f64 = 1e-12;
 
+/// Largest coordinate magnitude accepted. Areas multiply two coordinates and volumes three,
+/// so beyond about 1e100 they overflow to infinity, and a mesh of 1e300 coordinates was
+/// refused as "all faces are degenerate". No unit a mesh file is written in comes near it.
+pub const MAX_COORDINATE: f64 = 1e100;
+
 /// Cleans `raw` (see the module docs); `origin` names the input in errors and warnings.
 pub fn clean(raw: RawMesh, origin: &str) -> Result<LoadedMesh, MeshError> {
     clean_with_tolerance(raw, origin, WELD_TOLERANCE)
@@ -104,6 +109,19 @@ pub fn clean_with_tolerance(
             x: p.x,
             y: p.y,
             z: p.z,
+        });
+    }
+    if let Some((v, magnitude)) = positions
+        .iter()
+        .map(|p| p.coords.amax())
+        .enumerate()
+        .find(|&(_, m)| m > MAX_COORDINATE)
+    {
+        return Err(MeshError::HugeCoordinate {
+            file: file(),
+            vertex: v,
+            magnitude,
+            limit: MAX_COORDINATE,
         });
     }
     let nv = positions.len();

@@ -121,6 +121,16 @@ pub enum MeshError {
         y: f64,
         z: f64,
     },
+    /// A vertex coordinate so large that areas and volumes of the mesh overflow `f64`.
+    #[error(
+        "{file}: vertex {vertex} has a coordinate of magnitude {magnitude:e}, beyond the {limit:e} that areas and volumes can be computed with (is the file corrupt, or in some unit far from m/mm?)"
+    )]
+    HugeCoordinate {
+        file: String,
+        vertex: usize,
+        magnitude: f64,
+        limit: f64,
+    },
     /// A face refers to a vertex that does not exist.
     #[error("{file}: vertex index out of range: {detail}")]
     IndexOutOfRange { file: String, detail: String },

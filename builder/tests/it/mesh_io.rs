@@ -276,6 +276,33 @@ fn degenerate_duplicate_and_unreferenced_are_dropped() {
     assert!(m.report.warnings.iter().any(|w| w.contains("duplicate")));
 }
 
+/// A cube of 1e300-metre coordinates was refused as "all 12 faces are degenerate": its areas
+/// overflow to infinity. It is refused for what it is, naming the vertex; a cube of 1e90 (areas
+/// 1e180, volume 1e270, all finite) still loads.
+#[test]
+fn huge_coordinates_are_refused_as_huge_not_as_degenerate() {
+    let mut raw = cube_raw(cube_tris());
+    for p in &mut raw.positions {
+        p.coords *= 1e300;
+    }
+    let err = clean(raw, "huge.off").unwrap_err();
+    assert!(
+        matches!(err, MeshError::HugeCoordinate { vertex: 1, .. }),
+        "{err:?}"
+    );
+    let text = err.to_string();
+    assert!(
+        text.starts_with("huge.off: vertex 1 has a coordinate of magnitude 1e300"),
+        "{text}"
+    );
+    let mut raw = cube_raw(cube_tris());
+    for p in &mut raw.positions {
+        p.coords *= 1e90;
+    }
+    let m = clean(raw, "big.off").unwrap();
+    assert!(m.report.closed && m.report.dropped_degenerate == 0);
+}
+
 #[test]
 fn open_split_and_non_manifold_meshes_are_reported() {
     // A unit square: 4 boundary edges, open.
