@@ -366,3 +366,50 @@ fn build_failure_reasons_are_one_line() {
     assert!(failed.iter().any(|l| l.contains(want)), "{err}");
     assert!(!err.contains('\t'), "{err}");
 }
+
+/// A mesh file a description names but that cannot be read was reported as "missing.stl:
+/// cannot read: ..." alone: which description, which line, was left to guess.
+#[test]
+fn hand_import_of_a_missing_mesh_names_the_description_line() {
+    let t = tempfile::tempdir().unwrap();
+    let text = urdf(["collision"; 3]).replace(
+        r#"<sphere radius="0.01"/>"#,
+        r#"<mesh filename="missing.stl"/>"#,
+    );
+    let (o, written) = hand_import(t.path(), &text, None);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(!written);
+    assert!(err.contains("t.urdf:4: <mesh>: "), "{err}");
+    assert!(err.contains("missing.stl: cannot read"), "{err}");
+}
+
+/// MJCF: the `<include>` refusal stopped mid-sentence ("pass the file it includes into"), and
+/// a plane or hfield geom was dropped without a word.
+#[test]
+fn hand_import_mjcf_include_refusal_is_a_whole_sentence_and_ground_geoms_are_noted() {
+    let t = tempfile::tempdir().unwrap();
+    let body = r#"<worldbody><body name="palm"><geom type="box" size="0.04 0.01 0.04"/><geom type="plane" size="1 1 1"/>
+      <body name="f1" pos="0 0 0.05"><joint name="j1" type="hinge" axis="1 0 0" range="0 80"/><geom type="capsule" size="0.01 0.02"/></body>
+    </body></worldbody>"#;
+    let (m, out) = (t.path().join("m.xml"), t.path().join("m.toml"));
+    let (m_s, out_s) = (m.display().to_string(), out.display().to_string());
+    let args = ["hand-import", "--mjcf", &m_s, "--out", &out_s];
+    std::fs::write(
+        &m,
+        format!("<mujoco model=\"m\"><include file=\"parts.xml\"/>{body}</mujoco>"),
+    )
+    .unwrap();
+    let err = refused(&args, 1);
+    let want = "m.xml:1: <include>: <include file=\"parts.xml\"> is not supported: paste that file's content here in its place";
+    assert!(err.contains(want), "{err}");
+    assert!(!out.exists());
+    std::fs::write(&m, format!("<mujoco model=\"m\">\n{body}</mujoco>")).unwrap();
+    let o = run(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = stdout(&o);
+    assert!(
+        text.contains("note: plane geom (line 2) not fitted: it is a ground shape"),
+        "{text}"
+    );
+}

@@ -68,9 +68,13 @@ pub fn parse_mjcf(text: &str, path: &Path) -> Result<RobotDescription, ImportErr
         return Err(cx.invalid(root, "the root element is not <mujoco>"));
     }
     if let Some(n) = root.children().find(|n| n.has_tag_name("include")) {
+        // The sentence used to stop at "pass the file it includes into".
         return Err(cx.invalid(
             n,
-            "<include> is not supported: pass the file it includes into",
+            &format!(
+                "<include file=\"{}\"> is not supported: paste that file's content here in its place",
+                n.attribute("file").unwrap_or_default()
+            ),
         ));
     }
     let dir = path.parent().unwrap_or(Path::new(".")).to_path_buf();
@@ -380,8 +384,14 @@ impl<'a, 'input> Reader<'a, 'input> {
             if off("contype") && off("conaffinity") {
                 continue;
             }
-            if let Some(p) = self.geom_part(g, &a)? {
-                parts.push(p);
+            match self.geom_part(g, &a)? {
+                Some(p) => parts.push(p),
+                // Dropped without a word before.
+                None => self.notes.push(format!(
+                    "{} geom (line {}) not fitted: it is a ground shape, not a hand part",
+                    a.get("type").map_or("sphere", String::as_str),
+                    line(self.doc, g)
+                )),
             }
         }
         self.links.push(RobotLink {
@@ -596,7 +606,8 @@ impl<'a, 'input> Reader<'a, 'input> {
                 let Some((file, scale)) = self.meshes.get(m) else {
                     return Err(self.cx.invalid(g, &format!("mesh \"{m}\" is not an asset")));
                 };
-                load_mesh_part(file, *scale)?
+                // The mesh file's own error names only it: say which geom wanted it.
+                load_mesh_part(file, *scale).map_err(|e| self.cx.invalid(g, &e.to_string()))?
             }
             "plane" | "hfield" => return Ok(None),
             other => {

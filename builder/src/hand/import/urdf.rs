@@ -88,7 +88,8 @@ pub fn parse_urdf(
                         Some(_) => attr_vec::<3>(&cx, shape, "scale")?,
                         None => [1.0; 3],
                     };
-                    load_mesh_part(&file, scale)?
+                    // The mesh file's own error names only it: say which link wanted it.
+                    load_mesh_part(&file, scale).map_err(|e| cx.invalid(shape, &e.to_string()))?
                 }
                 other => {
                     return Err(cx.invalid(shape, &format!("unknown geometry <{other}>")));
