@@ -413,3 +413,26 @@ fn hand_import_mjcf_include_refusal_is_a_whole_sentence_and_ground_geoms_are_not
         "{text}"
     );
 }
+
+/// `build --hand BAD.toml` said the file twice: "--hand BAD.toml: BAD.toml: links[1] ...".
+#[test]
+fn build_with_an_invalid_hand_file_names_it_once() {
+    let t = tempfile::tempdir().unwrap();
+    let sah = std::fs::read_to_string(crate::common::realbuild::repo_file("data/hands/sah.toml"))
+        .unwrap();
+    let hand = t.path().join("bad.toml");
+    std::fs::write(
+        &hand,
+        sah.replacen("semi_axes = [0.0599,", "semi_axes = [0.0,", 1),
+    )
+    .unwrap();
+    let (objects, _) = crate::common::realbuild::demo_objects_in(t.path());
+    let (h, o, s) = (
+        hand.display().to_string(),
+        objects.display().to_string(),
+        t.path().join("store").display().to_string(),
+    );
+    let err = refused(&["build", "--store", &s, "--objects", &o, "--hand", &h], 1);
+    assert_eq!(err.matches("bad.toml").count(), 1, "{err}");
+    assert!(err.contains("every semi-axis must be > 0"), "{err}");
+}

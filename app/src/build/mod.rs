@@ -117,6 +117,10 @@ pub enum BuildError {
     /// A hand that was read but cannot be used: `hand` is the spec or the hand's name.
     #[error("--hand {hand}: {reason}")]
     Hand { hand: String, reason: String },
+    /// A hand file that does not parse or validate: the reason names the file itself (a
+    /// `--hand FILE: ` in front said the file twice).
+    #[error("{0}")]
+    HandFile(String),
     #[error("no hand given and none stored")]
     NoHand,
     #[error("preshape {preshape:?} is in none of the hands (they have: {known})")]
@@ -471,10 +475,6 @@ fn load_hands(
         .map(|m| m.hands.iter().map(|(h, _)| h.as_str()).collect())
         .unwrap_or_default();
     for spec in &opts.hands {
-        let hand_err = |reason: String| BuildError::Hand {
-            hand: spec.clone(),
-            reason,
-        };
         if !Path::new(spec).is_file() && stored.contains(&spec.as_str()) {
             if let Some(m) = writer.hand(spec)? {
                 models.push(m);
@@ -484,7 +484,7 @@ fn load_hands(
         let (origin, text) = input::hand_text(spec, &stored)?;
         let model = stages
             .load_hand(Path::new(&origin), &text)
-            .map_err(hand_err)?;
+            .map_err(BuildError::HandFile)?;
         models.push(model);
     }
     if models.is_empty() {
@@ -500,10 +500,7 @@ fn load_hands(
         if let Some((origin, text)) = &opts.default_hand {
             let model = stages
                 .load_hand(Path::new(origin), text)
-                .map_err(|reason| BuildError::Hand {
-                    hand: origin.clone(),
-                    reason,
-                })?;
+                .map_err(BuildError::HandFile)?;
             models.push(model);
         }
     }

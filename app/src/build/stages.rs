@@ -48,7 +48,7 @@ pub struct PlanUnit<'a> {
 
 /// The per-object and per-hand computations the driver schedules.
 pub trait Stages: Sync {
-    /// Reads and validates a hand file.
+    /// Reads and validates a hand file; an error names `path` (it is printed as it is).
     fn load_hand(&self, path: &Path, text: &str) -> Result<HandModel, String>;
 
     /// Checks, before anything is computed or committed, that the hand can be meshed in
