@@ -353,6 +353,25 @@ pub fn hand_text(spec: &str, also_known: &[&str]) -> Result<(String, String), In
             })
     };
     let path = Path::new(spec);
+    // A robot description is not a hand file; parsed as TOML it gave "key with no value,
+    // expected `=`" at the first `<`.
+    let description = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .filter(|e| ["urdf", "xml", "mjcf"].contains(&e.to_ascii_lowercase().as_str()));
+    if let (Some(ext), true) = (description, path.is_file()) {
+        let flag = if ext.eq_ignore_ascii_case("urdf") {
+            "urdf"
+        } else {
+            "mjcf"
+        };
+        return Err(InputError::HandFile {
+            file: path.display().to_string(),
+            reason: format!(
+                "a robot description, not a hand file (TOML): make one with `graspdb hand-import --{flag} {spec} --out HAND.toml`"
+            ),
+        });
+    }
     if path.is_file() {
         return read(path);
     }

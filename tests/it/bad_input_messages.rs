@@ -436,3 +436,21 @@ fn build_with_an_invalid_hand_file_names_it_once() {
     assert_eq!(err.matches("bad.toml").count(), 1, "{err}");
     assert!(err.contains("every semi-axis must be > 0"), "{err}");
 }
+
+/// `--hand robot.urdf` parsed the URDF as TOML ("key with no value, expected `=`"); it says
+/// what the file is and how to make a hand file of it.
+#[test]
+fn hand_given_a_robot_description_says_to_import_it() {
+    let t = tempfile::tempdir().unwrap();
+    let u = t.path().join("robot.urdf");
+    std::fs::write(&u, urdf(["collision"; 3])).unwrap();
+    let (u, out) = (u.display().to_string(), t.path().join("h.ply"));
+    let o = out.display().to_string();
+    let err = refused(
+        &["hand-mesh", "--hand", &u, "--preshape", "open", "--out", &o],
+        1,
+    );
+    let want = format!("a robot description, not a hand file (TOML): make one with `graspdb hand-import --urdf {u} --out HAND.toml`");
+    assert!(err.contains(&want), "{err}");
+    assert!(!out.exists());
+}
