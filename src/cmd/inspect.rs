@@ -52,7 +52,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let topo = MeshTopology::new(&mesh);
     let mut fm = FastMarching::new(mesh.vertex_count());
     let patch = describe_patch(&mesh, &topo, &mut fm, args.vertex, &params, false)
-        .with_context(|| format!("{}: vertex {}", args.input.mesh.display(), args.vertex))?;
+        // The patch errors name the vertex themselves ("vertex 9 is out of range ..."); a
+        // "vertex 9: " in front said it twice.
+        .with_context(|| args.input.mesh.display().to_string())?;
 
     if let Some(path) = &args.distances {
         // The patch's own run left the field of this vertex at this radius in `fm`.

@@ -192,6 +192,8 @@ fn inspect_rejects_a_vertex_out_of_range_naming_the_file() {
     assert!(err.contains("sphere.off"), "{err}");
     assert!(err.contains("10242"), "{err}");
     assert!(err.contains("out of range"), "{err}");
+    // Regression: "vertex 10242: vertex 10242 is out of range".
+    assert_eq!(err.matches("vertex 10242").count(), 1, "said once: {err}");
     assert!(!err.contains("panicked"), "{err}");
 }
 
