@@ -364,6 +364,20 @@ fn build_failure_reasons_are_one_line() {
     assert!(failed.iter().any(|l| l.contains(want)), "{err}");
     let want = "cut.ply: truncated PLY file: face data: ";
     assert!(failed.iter().any(|l| l.contains(want)), "{err}");
+    // An ascii line ply-rs quotes is quoted whole, without the newline it ended in.
+    let bad = objects.join("bad.ply");
+    let header = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n";
+    std::fs::write(
+        &bad,
+        format!("{header}0 0 0\n1 0 0\n0 1 0\n3 0 1 2 extra\n"),
+    )
+    .unwrap();
+    let err = refused(
+        &["inspect", "--mesh", bad.to_str().unwrap(), "--vertex", "0"],
+        1,
+    );
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.contains("'3 0 1 2 extra'"), "{err}");
     assert!(!err.contains('\t'), "{err}");
 }
 

@@ -239,7 +239,10 @@ pub(super) fn parse(
 /// ("...\n\tError: Couldn't find a list element at index 1.\n\tError: failed to fill whole
 /// buffer"), which broke the one-line-per-failure output of `build` and `list`.
 fn one_line(e: &dyn std::fmt::Display) -> String {
+    // A quoted input line keeps its newline before the closing quote: drop it first, so that
+    // the quote does not end up behind the "; ".
     e.to_string()
+        .replace("\n'", "'")
         .lines()
         .map(|l| l.trim().trim_start_matches("Error: "))
         .filter(|l| !l.is_empty())
