@@ -42,3 +42,28 @@ pub fn is_broken_pipe(e: &anyhow::Error) -> bool {
             .is_some_and(|e| e.kind() == io::ErrorKind::BrokenPipe)
     })
 }
+
+/// Writes the file at `path` through `write`, into a sibling `.NAME.partial` first and renamed
+/// over `path` only when all of it was written: a command that fails (or is killed) half way
+/// leaves no half-written output under the name the user gave, nor a stale one replaced.
+pub fn write_file(
+    path: &std::path::Path,
+    write: impl FnOnce(&mut io::BufWriter<std::fs::File>) -> io::Result<()>,
+) -> io::Result<()> {
+    let name = path.file_name().ok_or_else(|| {
+        io::Error::new(io::ErrorKind::InvalidInput, "the output path names no file")
+    })?;
+    let partial = path.with_file_name(format!(".{}.partial", name.to_string_lossy()));
+    let result = std::fs::File::create(&partial).and_then(|f| {
+        let mut w = io::BufWriter::new(f);
+        write(&mut w)?;
+        w.into_inner().map_err(|e| e.into_error())?.sync_all()
+    });
+    match result.and_then(|()| std::fs::rename(&partial, path)) {
+        Ok(()) => Ok(()),
+        Err(e) => {
+            let _ = std::fs::remove_file(&partial);
+            Err(e)
+        }
+    }
+}

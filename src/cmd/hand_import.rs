@@ -5,6 +5,7 @@
 use crate::out::outln;
 use anyhow::Context;
 use graspdb_builder::hand::import::{self, ImportOptions, Overlay, PackageDirs};
+use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -61,7 +62,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         |n| n.to_string_lossy().into_owned(),
     );
     let text = hand.to_toml(&name)?;
-    std::fs::write(&args.out, text).with_context(|| format!("writing {}", args.out.display()))?;
+    crate::out::write_file(&args.out, |w| w.write_all(text.as_bytes()))
+        .with_context(|| format!("writing {}", args.out.display()))?;
     if args.json {
         let j = serde_json::json!({
             "hand": hand.model.name,

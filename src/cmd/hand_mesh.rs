@@ -86,8 +86,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
 /// PLY with `x y z nx ny nz` (float) per vertex and `vertex_indices` (uchar count, int) per
 /// face.
 fn write_ply(hm: &HandMesh, path: &std::path::Path, ascii: bool) -> std::io::Result<()> {
+    crate::out::write_file(path, |w| write_ply_to(hm, w, ascii))
+}
+
+fn write_ply_to(hm: &HandMesh, w: &mut impl Write, ascii: bool) -> std::io::Result<()> {
     let m = &hm.mesh;
-    let mut w = std::io::BufWriter::new(std::fs::File::create(path)?);
     let format = if ascii {
         "ascii"
     } else {
@@ -123,5 +126,5 @@ fn write_ply(hm: &HandMesh, path: &std::path::Path, ascii: bool) -> std::io::Res
             }
         }
     }
-    w.flush()
+    Ok(())
 }
