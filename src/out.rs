@@ -43,7 +43,7 @@ pub fn is_broken_pipe(e: &anyhow::Error) -> bool {
     })
 }
 
-/// Writes the file at `path` through `write`, into a sibling `.NAME.partial` first and renamed
+/// Writes the file at `path` through `write` (an `--out` or `--distances` file), into a sibling `.NAME.partial` first and renamed
 /// over `path` only when all of it was written: a command that fails (or is killed) half way
 /// leaves no half-written output under the name the user gave, nor a stale one replaced.
 pub fn write_file(

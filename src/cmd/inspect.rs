@@ -2,8 +2,7 @@
 //! optionally the whole truncated geodesic distance field.
 
 use crate::out::outln;
-use std::fs::File;
-use std::io::{BufWriter, Write};
+use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -59,19 +58,18 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     if let Some(path) = &args.distances {
         // The patch's own run left the field of this vertex at this radius in `fm`.
         let field = fm.field();
-        let file =
-            File::create(path).with_context(|| format!("cannot create {}", path.display()))?;
-        let mut out = BufWriter::new(file);
-        for (v, p) in mesh.positions.iter().enumerate() {
-            let d = field.distance(v as u32);
-            if d.is_finite() {
-                writeln!(out, "{} {} {} {}", p.x, p.y, p.z, d)?;
-            } else {
-                writeln!(out, "{} {} {} inf", p.x, p.y, p.z)?;
+        crate::out::write_file(path, |out| {
+            for (v, p) in mesh.positions.iter().enumerate() {
+                let d = field.distance(v as u32);
+                if d.is_finite() {
+                    writeln!(out, "{} {} {} {}", p.x, p.y, p.z, d)?;
+                } else {
+                    writeln!(out, "{} {} {} inf", p.x, p.y, p.z)?;
+                }
             }
-        }
-        out.flush()
-            .with_context(|| format!("cannot write {}", path.display()))?;
+            Ok(())
+        })
+        .with_context(|| format!("cannot write {}", path.display()))?;
     }
 
     let d = &patch.descriptor;

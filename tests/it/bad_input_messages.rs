@@ -469,25 +469,34 @@ fn hand_given_a_robot_description_says_to_import_it() {
     assert!(!out.exists());
 }
 
-/// `hand-mesh --out F` wrote F in place, so a run that failed or was killed half way left a
-/// half-written F (or a good earlier F cut short). It writes a sibling and renames it.
+/// `hand-mesh --out F` and `inspect --distances F` wrote F in place, so a run that failed or
+/// was killed half way left a half-written F (or a good earlier F cut short). They write a
+/// sibling and rename it.
 #[test]
-fn hand_mesh_killed_while_writing_leaves_the_earlier_out_file_whole() {
+fn killed_while_writing_leaves_the_earlier_out_file_whole() {
     let t = tempfile::tempdir().unwrap();
-    let out = t.path().join("h.ply");
-    std::fs::write(&out, "an earlier output\n").unwrap();
     let bin = env!("CARGO_BIN_EXE_graspdb");
-    let o = out.display().to_string();
-    // A file-size limit far below the mesh's size: the write fails (SIGXFSZ) half way.
-    let script =
-        format!("ulimit -f 16; exec {bin} hand-mesh --hand sah --preshape paper_closed --out {o}");
-    let status = std::process::Command::new("sh")
-        .args(["-c", &script])
-        .status()
-        .unwrap();
-    assert!(!status.success());
-    assert_eq!(
-        std::fs::read_to_string(&out).unwrap(),
-        "an earlier output\n"
-    );
+    let mesh = crate::common::realbuild::repo_file("data/objects/demo_box.obj");
+    for (file, args) in [
+        (
+            "h.ply",
+            "hand-mesh --hand sah --preshape paper_closed --out",
+        ),
+        (
+            "d.txt",
+            &*format!("inspect --mesh {} --vertex 0 --distances", mesh.display()),
+        ),
+    ] {
+        let out = t.path().join(file);
+        std::fs::write(&out, "an earlier output\n").unwrap();
+        // A file-size limit far below the output's size: the write fails (SIGXFSZ) half way.
+        let script = format!("ulimit -f 16; exec {bin} {args} {}", out.display());
+        let status = std::process::Command::new("sh")
+            .args(["-c", &script])
+            .status()
+            .unwrap();
+        assert!(!status.success(), "{args}");
+        let text = std::fs::read_to_string(&out).unwrap();
+        assert_eq!(text, "an earlier output\n", "{args}");
+    }
 }
