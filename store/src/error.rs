@@ -8,6 +8,9 @@ pub enum StoreError {
     /// The store directory does not exist.
     #[error("no grasp store at {path}: the directory does not exist (run `graspdb build --store {path}` first)")]
     NotFound { path: PathBuf },
+    /// The store path is a file (or anything else that is not a directory).
+    #[error("{path} is not a directory, and a grasp store is one")]
+    NotADirectory { path: PathBuf },
     /// The directory exists but no generation was ever completed in it.
     #[error("{path} holds no complete store generation (no CURRENT pointer): no build has finished there")]
     NoGeneration { path: PathBuf },

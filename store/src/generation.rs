@@ -60,9 +60,10 @@ impl Pointer {
 }
 
 /// Reads `CURRENT`. `Ok(None)` when the directory exists but has no pointer;
-/// [`StoreError::NotFound`] when the directory does not exist; [`StoreError::BadPointer`] when
-/// the pointer does not parse.
+/// [`StoreError::NotFound`] when the directory does not exist, [`StoreError::NotADirectory`]
+/// when the path is something else; [`StoreError::BadPointer`] when the pointer does not parse.
 pub fn read_pointer(dir: &Path) -> Result<Option<Pointer>, StoreError> {
+    store_dir(dir)?;
     if !dir.is_dir() {
         return Err(StoreError::NotFound {
             path: dir.to_path_buf(),
@@ -294,4 +295,15 @@ mod tests {
         assert!(parse_pointer("gen").is_err());
         assert!(parse_pointer("").is_err());
     }
+}
+
+/// [`StoreError::NotADirectory`] when `dir` exists and is not a directory (a missing one is for
+/// the caller to create or refuse).
+pub fn store_dir(dir: &Path) -> Result<(), StoreError> {
+    if dir.exists() && !dir.is_dir() {
+        return Err(StoreError::NotADirectory {
+            path: dir.to_path_buf(),
+        });
+    }
+    Ok(())
 }

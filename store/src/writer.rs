@@ -69,6 +69,7 @@ impl StoreWriter {
     }
 
     fn begin_with(dir: &Path, seed: bool) -> Result<StoreWriter, StoreError> {
+        generation::store_dir(dir)?;
         std::fs::create_dir_all(dir).map_err(|e| StoreError::io(dir, e))?;
         let lock = WriterLock::acquire(dir)?;
         if generation::has_old_layout(dir) && generation::list_generations(dir)?.is_empty() {

@@ -66,6 +66,24 @@ fn writer_reads_its_own_records_and_seeds_from_previous() {
     );
 }
 
+/// Regression: a store path that is a file was refused as "the directory does not exist" by
+/// readers and as "File exists (os error 17)" by the writer.
+#[test]
+fn a_file_given_as_the_store_was_called_missing() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("store.txt");
+    std::fs::write(&file, "not a store").unwrap();
+    for e in [
+        Store::open(&file).unwrap_err(),
+        graspdb_store::StoreWriter::begin(&file).err().unwrap(),
+        graspdb_store::verify::verify_store(&file).unwrap_err(),
+    ] {
+        assert!(matches!(e, StoreError::NotADirectory { .. }), "{e}");
+        assert!(e.to_string().contains("is not a directory"), "{e}");
+    }
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), "not a store");
+}
+
 #[test]
 fn missing_store_and_empty_dir_are_clear_errors() {
     let dir = tempfile::tempdir().unwrap();
