@@ -59,6 +59,17 @@ impl Pointer {
     }
 }
 
+/// [`StoreError::NotADirectory`] when `dir` exists and is not a directory (a missing one is for
+/// the caller to create or refuse).
+pub fn store_dir(dir: &Path) -> Result<(), StoreError> {
+    if dir.exists() && !dir.is_dir() {
+        return Err(StoreError::NotADirectory {
+            path: dir.to_path_buf(),
+        });
+    }
+    Ok(())
+}
+
 /// Reads `CURRENT`. `Ok(None)` when the directory exists but has no pointer;
 /// [`StoreError::NotFound`] when the directory does not exist, [`StoreError::NotADirectory`]
 /// when the path is something else; [`StoreError::BadPointer`] when the pointer does not parse.
@@ -295,15 +306,4 @@ mod tests {
         assert!(parse_pointer("gen").is_err());
         assert!(parse_pointer("").is_err());
     }
-}
-
-/// [`StoreError::NotADirectory`] when `dir` exists and is not a directory (a missing one is for
-/// the caller to create or refuse).
-pub fn store_dir(dir: &Path) -> Result<(), StoreError> {
-    if dir.exists() && !dir.is_dir() {
-        return Err(StoreError::NotADirectory {
-            path: dir.to_path_buf(),
-        });
-    }
-    Ok(())
 }
