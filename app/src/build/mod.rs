@@ -539,8 +539,32 @@ pub fn run_build(opts: &BuildOptions, stages: &dyn Stages) -> Result<BuildSummar
     run_build_reporting(opts, stages, &NoProgress)
 }
 
-/// [`run_build`], reporting each finished object and checkpoint to `progress`.
+/// [`run_build`], reporting each finished object and checkpoint to `progress`. A build that
+/// created its store directory and fails on its hands (before anything is published) removes
+/// the directory again, so a mistyped `--hand` leaves no empty store behind.
 pub fn run_build_reporting(
+    opts: &BuildOptions,
+    stages: &dyn Stages,
+    progress: &dyn Progress,
+) -> Result<BuildSummary, BuildError> {
+    let existed = opts.store.exists();
+    let r = build_reporting(opts, stages, progress);
+    let before_anything = matches!(
+        r,
+        Err(BuildError::Input(_)
+            | BuildError::Hand { .. }
+            | BuildError::NoHand
+            | BuildError::UnknownPreshape { .. })
+    );
+    if before_anything && !existed {
+        if let Err(e) = std::fs::remove_dir_all(&opts.store) {
+            tracing::warn!("could not remove {}: {e}", opts.store.display());
+        }
+    }
+    r
+}
+
+fn build_reporting(
     opts: &BuildOptions,
     stages: &dyn Stages,
     progress: &dyn Progress,

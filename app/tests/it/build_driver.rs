@@ -235,3 +235,25 @@ fn unknown_hand_was_named_twice_in_the_error() {
     );
     assert!(!f.store.join("CURRENT").exists(), "nothing published");
 }
+
+/// Regression: a build that failed on its hand left the store directory it had created
+/// behind (a lock file and an empty work database), so a mistyped `--hand` made a "store".
+#[test]
+fn failed_hand_left_an_empty_store_directory_behind() {
+    let f = BuildFixture::new(1);
+    let mut o = f.options();
+    o.hands = vec!["no_such_hand".into()];
+    run_build(&o, &CountingStages::default()).unwrap_err();
+    assert!(
+        !f.store.exists(),
+        "the store directory was created and left"
+    );
+    // A store that existed before is left as it was.
+    f.build(&CountingStages::default());
+    let before = Store::open_all(&f.store).unwrap().content().unwrap();
+    run_build(&o, &CountingStages::default()).unwrap_err();
+    assert_eq!(
+        Store::open_all(&f.store).unwrap().content().unwrap(),
+        before
+    );
+}
