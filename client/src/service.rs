@@ -95,10 +95,20 @@ fn service_name(name: &str) -> Result<ServiceName, ServiceError> {
 /// ([`Cleaner`]), after [`sweep_abandoned_segments`] has removed such debris.
 /// The two flags are node-local: peers with iceoryx2's defaults (the Python client) interoperate.
 pub fn config() -> Config {
+    quiet_iceoryx_log();
     let mut c = Config::global_config().clone();
     c.global.node.cleanup_dead_nodes_on_creation = false;
     c.global.node.cleanup_dead_nodes_on_destruction = false;
     c
+}
+
+/// iceoryx2 warns on stderr, once per process, when no config file exists (the usual case:
+/// its defaults are what graspdb wants); keep its log to errors unless IOX2_LOG_LEVEL says
+/// otherwise. Called before anything reads iceoryx2's global config, or the warning is
+/// already out: `graspdb query --via-service` printed it on every use.
+fn quiet_iceoryx_log() {
+    static LOG: std::sync::Once = std::sync::Once::new();
+    LOG.call_once(|| set_log_level_from_env_or(LogLevel::Error));
 }
 
 /// A node for one process or thread, with [`config`]. Signal handling is left to the caller
@@ -113,10 +123,7 @@ pub fn node() -> Result<Node<Ipc>, ServiceError> {
 /// ([`sweep_abandoned_segments`], waiting at most [`ABANDONED_AFTER`] for young ones), so that
 /// opening the endpoint's services cannot hang on them.
 pub fn node_with(config: &Config) -> Result<Node<Ipc>, ServiceError> {
-    // iceoryx2 logs a warning on every node when no config file exists; keep its log to errors
-    // unless IOX2_LOG_LEVEL says otherwise.
-    static LOG: std::sync::Once = std::sync::Once::new();
-    LOG.call_once(|| set_log_level_from_env_or(LogLevel::Error));
+    quiet_iceoryx_log();
     let mut config = config.clone();
     config.global.node.cleanup_dead_nodes_on_creation = false;
     config.global.node.cleanup_dead_nodes_on_destruction = false;

@@ -289,6 +289,17 @@ fn via_service_json_equals_the_direct_json_with_contacts_and_bodies() {
         assert_eq!(g["bodies"].as_array().unwrap().len(), 2);
     }
     json_close::assert_close(&direct, &via, "$");
+    // Regression: every `--via-service` printed iceoryx2's "No config file was loaded" warning
+    // on stderr (the log level was set only after the config had been read).
+    let out = Command::new(BIN)
+        .args(["query", "--store"])
+        .arg(dir.path())
+        .args(["--object", "cube", "--via-service", "--service", &service])
+        .env_remove("IOX2_LOG_LEVEL")
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success() && err.trim().is_empty(), "{err}");
 }
 
 /// Copies a store directory (its files only: `CURRENT` and the generation files), so that the
