@@ -2,8 +2,9 @@
 //! a binary glTF or a coloured PLY scene (the selection: `graspdb_app::show`).
 
 use crate::selection::Selection;
-use anyhow::bail;
+use anyhow::{bail, Context};
 use graspdb_builder::scene::{glb, ply};
+use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -31,10 +32,12 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     }
     let selected = args.selection.select()?;
     let scene = selected.combined_scene();
-    match ext.as_str() {
-        "glb" => glb::write_glb(&scene, &args.out)?,
-        _ => ply::write_ply(&scene, &args.out)?,
-    }
+    let bytes = match ext.as_str() {
+        "glb" => glb::glb_bytes(&scene)?,
+        _ => ply::ply_bytes(&scene)?,
+    };
+    crate::out::write_file(&args.out, |w| w.write_all(&bytes))
+        .with_context(|| format!("could not write {}", args.out.display()))?;
     let (v, t) = scene.counts();
     eprintln!(
         "wrote {}: {} parts ({} {} shown{}), {v} vertices, {t} triangles",

@@ -8,6 +8,7 @@ use graspdb_builder::scene::font::{draw_text, text_height};
 use graspdb_builder::scene::grid::{render_grid, GridOptions, Tile};
 use graspdb_builder::scene::raster::{render, Camera, RenderOptions, View};
 use graspdb_builder::scene::SceneError;
+use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -118,7 +119,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         }
         image
     };
-    image.write_png(&args.out)?;
+    let png = image.encode_png()?;
+    crate::out::write_file(&args.out, |w| w.write_all(&png))
+        .with_context(|| format!("could not write {}", args.out.display()))?;
     eprintln!(
         "wrote {} ({}x{}): {}{}",
         args.out.display(),

@@ -469,15 +469,20 @@ fn hand_given_a_robot_description_says_to_import_it() {
     assert!(!out.exists());
 }
 
-/// `hand-mesh --out F` and `inspect --distances F` wrote F in place, so a run that failed or
-/// was killed half way left a half-written F (or a good earlier F cut short). They write a
-/// sibling and rename it.
+/// `hand-mesh --out F`, `inspect --distances F`, `export --out F` and `render --out F` wrote F
+/// in place, so a run that failed or was killed half way left a half-written F (or a good
+/// earlier F cut short). They write a sibling and rename it.
 #[test]
 fn killed_while_writing_leaves_the_earlier_out_file_whole() {
     let t = tempfile::tempdir().unwrap();
     let bin = env!("CARGO_BIN_EXE_graspdb");
     let mesh = crate::common::realbuild::repo_file("data/objects/demo_box.obj");
+    let mug = crate::common::realbuild::repo_file("data/objects/demo_mug.ply");
+    let mug_only = format!("--mesh {} --mesh-only --out", mug.display());
     for (file, args) in [
+        ("m.glb", &*format!("export {mug_only}")),
+        ("m.ply", &*format!("export {mug_only}")),
+        ("m.png", &*format!("render {mug_only}")),
         (
             "h.ply",
             "hand-mesh --hand sah --preshape paper_closed --out",
