@@ -269,62 +269,60 @@ impl QueryServer {
 
     /// Answers one request in a loaned reply sample and wakes its client when it asked to be.
     fn answer_request(&mut self, active: Request) {
-        {
-            // Copy the request out of the client's memory first: its bytes cannot then
-            // change between validation and use.
-            let req: QueryRequest = *active.payload();
-            let origin = active.origin().value();
-            // Every request gets a reply: a failed loan is retried; only when every attempt
-            // fails is the request dropped, counted and logged.
-            let mut attempt = 0;
-            let loaned = loop {
-                attempt += 1;
-                let r = if self.failing_loans > 0 {
-                    self.failing_loans -= 1;
-                    Err("injected loan failure".to_string())
-                } else {
-                    active.loan_uninit().map_err(|e| format!("{e:?}"))
-                };
-                match r {
-                    Ok(r) => break Ok(r),
-                    Err(e) if attempt >= LOAN_ATTEMPTS => break Err(e),
-                    Err(_) => {
-                        self.stats.loan_retries += 1;
-                        std::thread::yield_now();
-                    }
+        // Copy the request out of the client's memory first: its bytes cannot then
+        // change between validation and use.
+        let req: QueryRequest = *active.payload();
+        let origin = active.origin().value();
+        // Every request gets a reply: a failed loan is retried; only when every attempt
+        // fails is the request dropped, counted and logged.
+        let mut attempt = 0;
+        let loaned = loop {
+            attempt += 1;
+            let r = if self.failing_loans > 0 {
+                self.failing_loans -= 1;
+                Err("injected loan failure".to_string())
+            } else {
+                active.loan_uninit().map_err(|e| format!("{e:?}"))
+            };
+            match r {
+                Ok(r) => break Ok(r),
+                Err(e) if attempt >= LOAN_ATTEMPTS => break Err(e),
+                Err(_) => {
+                    self.stats.loan_retries += 1;
+                    std::thread::yield_now();
                 }
-            };
-            let mut resp = match loaned {
-                Ok(r) => r,
-                Err(e) => {
-                    self.stats.loan_failures += 1;
-                    tracing::warn!(
-                        request_id = req.request_id,
-                        client = format!("{origin:032x}"),
-                        attempts = LOAN_ATTEMPTS,
-                        "no reply sent: the reply loan failed: {e}"
-                    );
-                    return;
-                }
-            };
-            self.stats.answered += 1;
-            let slot = resp.payload_mut();
-            // SAFETY: QueryReply is plain old data (integers, floats and arrays of them), so the
-            // all-zero bit pattern is a valid value; after write_bytes the slot is initialised.
-            let reply = unsafe {
-                slot.as_mut_ptr().write_bytes(0, 1);
-                slot.assume_init_mut()
-            };
-            answer(self.index.as_deref(), &req, reply);
-            // SAFETY: fully initialised just above.
-            let resp = unsafe { resp.assume_init() };
-            if let Err(e) = resp.send() {
-                tracing::debug!("send reply: {e:?}");
-                self.stats.send_failures += 1;
             }
-            if req.flags & FLAG_NOTIFY_REPLY != 0 {
-                self.notify_client(origin);
+        };
+        let mut resp = match loaned {
+            Ok(r) => r,
+            Err(e) => {
+                self.stats.loan_failures += 1;
+                tracing::warn!(
+                    request_id = req.request_id,
+                    client = format!("{origin:032x}"),
+                    attempts = LOAN_ATTEMPTS,
+                    "no reply sent: the reply loan failed: {e}"
+                );
+                return;
             }
+        };
+        self.stats.answered += 1;
+        let slot = resp.payload_mut();
+        // SAFETY: QueryReply is plain old data (integers, floats and arrays of them), so the
+        // all-zero bit pattern is a valid value; after write_bytes the slot is initialised.
+        let reply = unsafe {
+            slot.as_mut_ptr().write_bytes(0, 1);
+            slot.assume_init_mut()
+        };
+        answer(self.index.as_deref(), &req, reply);
+        // SAFETY: fully initialised just above.
+        let resp = unsafe { resp.assume_init() };
+        if let Err(e) = resp.send() {
+            tracing::debug!("send reply: {e:?}");
+            self.stats.send_failures += 1;
+        }
+        if req.flags & FLAG_NOTIFY_REPLY != 0 {
+            self.notify_client(origin);
         }
     }
 
