@@ -43,7 +43,7 @@ use graspdb_schema::{
     StoredMesh, SCHEMA_VERSION,
 };
 use graspdb_store::hash::{hash_value, Fnv64};
-use graspdb_store::{StoreError, StoreWriter};
+use graspdb_store::{generation, StoreError, StoreWriter};
 use nalgebra::Point3;
 use progress::{NoProgress, Progress};
 use rayon::prelude::*;
@@ -540,8 +540,8 @@ pub fn run_build(opts: &BuildOptions, stages: &dyn Stages) -> Result<BuildSummar
 }
 
 /// [`run_build`], reporting each finished object and checkpoint to `progress`. A build that
-/// created its store directory and fails on its hands (before anything is published) removes
-/// the directory again, so a mistyped `--hand` leaves no empty store behind.
+/// created its store directory and fails before it published anything (no generation file, no
+/// `CURRENT`) removes the directory again, so a mistyped `--hand` leaves no empty store behind.
 pub fn run_build_reporting(
     opts: &BuildOptions,
     stages: &dyn Stages,
@@ -549,14 +549,13 @@ pub fn run_build_reporting(
 ) -> Result<BuildSummary, BuildError> {
     let existed = opts.store.exists();
     let r = build_reporting(opts, stages, progress);
-    let before_anything = matches!(
-        r,
-        Err(BuildError::Input(_)
-            | BuildError::Hand { .. }
-            | BuildError::NoHand
-            | BuildError::UnknownPreshape { .. })
-    );
-    if before_anything && !existed {
+    // Whatever the error: only what published nothing is removed (unreadable counts as
+    // published).
+    let published = || {
+        opts.store.join(generation::CURRENT).exists()
+            || generation::list_generations(&opts.store).map_or(true, |g| !g.is_empty())
+    };
+    if r.is_err() && !existed && opts.store.is_dir() && !published() {
         if let Err(e) = std::fs::remove_dir_all(&opts.store) {
             tracing::warn!("could not remove {}: {e}", opts.store.display());
         }

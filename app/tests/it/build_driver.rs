@@ -241,13 +241,15 @@ fn unknown_hand_was_named_twice_in_the_error() {
 #[test]
 fn failed_hand_left_an_empty_store_directory_behind() {
     let f = BuildFixture::new(1);
+    let bad_file = f.dir.path().join("bad.toml");
+    std::fs::write(&bad_file, "not a hand").unwrap();
     let mut o = f.options();
-    o.hands = vec!["no_such_hand".into()];
-    run_build(&o, &CountingStages::default()).unwrap_err();
-    assert!(
-        !f.store.exists(),
-        "the store directory was created and left"
-    );
+    // A spec that names nothing, and a hand file that does not parse.
+    for spec in [bad_file.display().to_string(), "no_such_hand".to_string()] {
+        o.hands = vec![spec.clone()];
+        run_build(&o, &CountingStages::default()).unwrap_err();
+        assert!(!f.store.exists(), "{spec}: the store directory was left");
+    }
     // A store that existed before is left as it was.
     f.build(&CountingStages::default());
     let before = Store::open_all(&f.store).unwrap().content().unwrap();
