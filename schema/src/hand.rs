@@ -198,7 +198,9 @@ pub struct ContactZone {
 /// A hand file that cannot be used. Every variant names the field at fault.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum HandModelError {
-    #[error("hand file is not valid TOML for a hand model: {0}")]
+    /// "ORIGIN: TOML parse error at line L, column C: MESSAGE", on one line
+    /// ([`crate::toml_error::one_line`]); unknown keys and wrong types are reported so too.
+    #[error("{0}")]
     Parse(String),
     #[error("{field}: {reason}")]
     Invalid { field: String, reason: String },
@@ -277,8 +279,12 @@ impl HandModel {
                 "empty hand file (nothing but blanks and comments)",
             ));
         }
-        let mut model: HandModel =
-            toml::from_str(text).map_err(|e| HandModelError::Parse(format!("{origin}: {e}")))?;
+        let mut model: HandModel = toml::from_str(text).map_err(|e| {
+            HandModelError::Parse(format!(
+                "{origin}: {}",
+                crate::toml_error::one_line(text, &e)
+            ))
+        })?;
         model.validate().map_err(|e| match e {
             HandModelError::Invalid { field, reason } => HandModelError::Invalid {
                 field: format!("{origin}: {field}"),

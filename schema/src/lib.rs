@@ -13,6 +13,7 @@ pub mod params;
 pub mod pose;
 pub mod store_records;
 pub mod timings;
+pub mod toml_error;
 
 pub use descriptor::PatchDescriptor;
 pub use grasp::{BodyPose, Contact, Grasp, HandPlacement};

@@ -505,3 +505,78 @@ fn killed_while_writing_leaves_the_earlier_out_file_whole() {
         assert_eq!(text, "an earlier output\n", "{args}");
     }
 }
+
+/// A hand file with a TOML syntax error or an unknown key was reported with the `toml` crate's
+/// quoted snippet, over five lines (and the file's name in the middle of the first). Every
+/// command that takes `--hand` says it on one line that names the file, line and column.
+#[test]
+fn hand_file_toml_errors_are_one_line_naming_file_line_and_column() {
+    let t = tempfile::tempdir().unwrap();
+    let sah = std::fs::read_to_string(crate::common::realbuild::repo_file("data/hands/sah.toml"))
+        .unwrap();
+    let root = "root = \"palm\"\n";
+    let line = sah[..sah.find(root).unwrap()].lines().count() + 1;
+    let cases = [
+        (
+            "syntax.toml",
+            sah.replacen(root, "root = palm\n", 1),
+            format!("syntax.toml: TOML parse error at line {line}, column 8: "),
+        ),
+        (
+            "unknown.toml",
+            sah.replacen(root, &format!("{root}colour = \"red\"\n"), 1),
+            format!(
+                "unknown.toml: TOML parse error at line {}, column 1: unknown field `colour`",
+                line + 1
+            ),
+        ),
+    ];
+    let mesh = crate::common::realbuild::repo_file("data/objects/demo_box.obj");
+    let (mesh, store) = (
+        mesh.display().to_string(),
+        t.path().join("store").display().to_string(),
+    );
+    let out = t.path().join("h.ply").display().to_string();
+    for (name, text, want) in cases {
+        let hand = t.path().join(name);
+        std::fs::write(&hand, text).unwrap();
+        let h = hand.display().to_string();
+        let p = "paper_closed";
+        for args in [
+            vec!["build", "--store", &store, "--objects", &mesh, "--hand", &h],
+            vec!["plan", "--mesh", &mesh, "--hand", &h, "--preshape", p],
+            vec!["match", "--mesh", &mesh, "--hand", &h, "--preshape", p],
+            vec!["hand-mesh", "--hand", &h, "--preshape", p, "--out", &out],
+        ] {
+            let err = refused(&args, 1);
+            assert_eq!(err.lines().count(), 1, "{args:?}: {err}");
+            assert!(err.contains(&want), "{args:?}: {err}");
+            assert_eq!(err.matches(name).count(), 1, "{args:?}: {err}");
+        }
+    }
+}
+
+/// A hand-import overlay with a TOML syntax error or an unknown key: the same one line, naming
+/// the overlay, line and column, and no hand file written.
+#[test]
+fn hand_import_overlay_toml_errors_are_one_line_naming_file_line_and_column() {
+    let t = tempfile::tempdir().unwrap();
+    let good = urdf(["collision"; 3]);
+    for (overlay, want) in [
+        (
+            "palm = \"base\"\nfingers = [\n",
+            "t.overlay.toml: TOML parse error at line 2, column 12: unclosed array",
+        ),
+        (
+            "palm = \"base\"\n  colour = 1\n",
+            "t.overlay.toml: TOML parse error at line 2, column 3: unknown field `colour`",
+        ),
+    ] {
+        let (o, written) = hand_import(t.path(), &good, Some(overlay));
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(1), "{err}");
+        assert!(!written, "{err}");
+        assert_eq!(err.lines().count(), 1, "{err}");
+        assert!(err.contains(want), "{err}");
+    }
+}

@@ -115,7 +115,9 @@ fn walk(dir: &Path, out: &mut Inputs) {
 fn read_manifest(path: &Path, out: &mut Inputs, covers: Held) {
     let parsed = std::fs::read_to_string(path)
         .map_err(|e| e.to_string())
-        .and_then(|t| toml::from_str::<Manifest>(&t).map_err(|e| toml_one_line(&t, &e)));
+        .and_then(|t| {
+            toml::from_str::<Manifest>(&t).map_err(|e| graspdb_schema::toml_error::one_line(&t, &e))
+        });
     match parsed {
         Ok(m) => {
             for (name, o) in m.objects {
@@ -156,22 +158,6 @@ fn read_manifest(path: &Path, out: &mut Inputs, covers: Held) {
             ));
             out.held.push(covers);
         }
-    }
-}
-
-/// A TOML error on one line ("line L, column C: MESSAGE"): its display quotes the source
-/// over several lines, which broke the one-line-per-failure output of `build` and `list`.
-fn toml_one_line(text: &str, e: &toml::de::Error) -> String {
-    let message = e.message().trim_end();
-    match e.span() {
-        Some(span) => {
-            // `get`: a span off a char boundary must not panic; it then counts the whole text.
-            let before = text.get(..span.start).unwrap_or(text);
-            let line = before.matches('\n').count() + 1;
-            let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
-            format!("TOML parse error at line {line}, column {column}: {message}")
-        }
-        None => format!("TOML parse error: {message}"),
     }
 }
 

@@ -244,17 +244,6 @@ struct Ctx<'a> {
     max_input_bytes: u64,
 }
 
-/// A multi-line message (a parser's, with its context lines) folded into one line, so that
-/// each `failed:` record is one line.
-fn one_line(reason: &str) -> String {
-    let parts: Vec<&str> = reason
-        .lines()
-        .map(str::trim)
-        .filter(|l| !l.is_empty())
-        .collect();
-    parts.join("; ")
-}
-
 /// `reason` without a leading `FILE: ` (the loader's messages start with the file), because a
 /// failure record names its file beside its reason: `failed: FILE: REASON`, not the file twice.
 fn without_file(reason: &str, file: &str) -> String {
@@ -275,7 +264,7 @@ fn build_object(
     let fail = |reason: String| {
         let file = file.display().to_string();
         Ok(ObjectOutcome::Failed(FailedInput {
-            reason: without_file(&one_line(&reason), &file),
+            reason: without_file(&reason, &file),
             file,
         }))
     };

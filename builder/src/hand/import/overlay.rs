@@ -130,7 +130,7 @@ impl Overlay {
         let mut overlay: Overlay =
             toml::from_str(text).map_err(|e| super::ImportError::Overlay {
                 file: origin.to_string(),
-                message: e.to_string(),
+                message: graspdb_schema::toml_error::one_line(text, &e),
             })?;
         overlay.origin = origin.to_string();
         Ok(overlay)
