@@ -41,8 +41,10 @@ pub enum StoreError {
     #[error("no space left on the device holding {path}: this build published nothing and readers still see the previous generation; free some space and build again")]
     NoSpace { path: PathBuf },
     /// A record failed its checksum or does not decode: it is reported, never served.
-    #[error("corrupt record in tree `{tree}` at key {key}: {reason}")]
+    /// `path` is the file holding it (a generation file, or the work database of a build).
+    #[error("corrupt record in tree `{tree}` at key {key} of {path}: {reason}")]
     Corrupt {
+        path: PathBuf,
         tree: String,
         key: String,
         reason: String,

@@ -39,6 +39,15 @@ pub struct DamagedGraspSet {
     pub reason: String,
 }
 
+/// A hand record that failed to decode (see [`Store::hands_checked`]). The name is `None`
+/// only when the key itself does not decode.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct DamagedHand {
+    pub name: Option<String>,
+    /// The decoding error, naming the tree, the key and the generation's path.
+    pub reason: String,
+}
+
 /// A read-only, in-memory view of one published generation.
 #[derive(Debug, Clone)]
 pub struct Store {
@@ -291,7 +300,8 @@ impl Store {
         }
     }
 
-    /// Every hand, by name.
+    /// Every hand, by name; the first damaged hand record is an error (readers that should
+    /// serve the other hands use [`Store::hands_checked`]).
     pub fn hands(&self) -> Result<Vec<HandModel>, StoreError> {
         self.decode_all(trees::HANDS)
     }
@@ -333,31 +343,63 @@ impl Store {
 
     /// Every grasp set that decodes, and every one that does not, apart: a damaged record
     /// (checksum mismatch, bad framing) costs only its own (object, hand, preshape), so a
-    /// server can keep serving the rest and refuse exactly the damaged pair. The names of a
-    /// damaged record come from its key, which is stored outside the damaged bytes.
+    /// server can keep serving the rest and refuse exactly the damaged pair.
     pub fn grasp_sets_checked(&self) -> (Vec<GraspSet>, Vec<DamagedGraspSet>) {
+        let (good, bad) = self.decode_checked(trees::GRASPS);
+        let damaged = bad
+            .into_iter()
+            .map(|(names, reason)| {
+                let mut names = names.into_iter();
+                DamagedGraspSet {
+                    object: names.next(),
+                    hand: names.next(),
+                    preshape: names.next(),
+                    reason,
+                }
+            })
+            .collect();
+        (good, damaged)
+    }
+
+    /// Every hand that decodes, and every one that does not, apart (as
+    /// [`Store::grasp_sets_checked`]): a damaged hand record costs only that hand, so readers
+    /// can serve the other hands and refuse this one by name.
+    pub fn hands_checked(&self) -> (Vec<HandModel>, Vec<DamagedHand>) {
+        let (good, bad) = self.decode_checked(trees::HANDS);
+        let damaged = bad
+            .into_iter()
+            .map(|(names, reason)| DamagedHand {
+                name: names.into_iter().next(),
+                reason,
+            })
+            .collect();
+        (good, damaged)
+    }
+
+    /// Every record of `tree` that decodes, and for every one that does not, the string parts
+    /// of its key and the error. The names come from the key, which the file's index holds
+    /// apart from the record's bytes, so a damaged record can still be named.
+    fn decode_checked<T: DeserializeOwned>(
+        &self,
+        tree: &'static str,
+    ) -> (Vec<T>, Vec<(Vec<String>, String)>) {
         let (mut good, mut damaged) = (Vec::new(), Vec::new());
-        for (k, v) in self.file.records(trees::GRASPS) {
-            match record::decode::<GraspSet>(trees::GRASPS, k, v, &self.file.path) {
-                Ok(set) => good.push(set),
+        for (k, v) in self.file.records(tree) {
+            match record::decode::<T>(tree, k, v, &self.file.path) {
+                Ok(t) => good.push(t),
                 Err(error) => {
-                    let names: Vec<String> = match keys::decode(k) {
-                        Ok(parts) => parts
-                            .into_iter()
-                            .filter_map(|p| match p {
-                                keys::OwnedKeyPart::Str(s) => Some(s),
-                                keys::OwnedKeyPart::U32(_) => None,
-                            })
-                            .collect(),
-                        Err(_) => Vec::new(),
-                    };
-                    let mut names = names.into_iter();
-                    damaged.push(DamagedGraspSet {
-                        object: names.next(),
-                        hand: names.next(),
-                        preshape: names.next(),
-                        reason: error.to_string(),
-                    });
+                    let names = keys::decode(k)
+                        .map(|parts| {
+                            parts
+                                .into_iter()
+                                .filter_map(|p| match p {
+                                    keys::OwnedKeyPart::Str(s) => Some(s),
+                                    keys::OwnedKeyPart::U32(_) => None,
+                                })
+                                .collect()
+                        })
+                        .unwrap_or_default();
+                    damaged.push((names, error.to_string()));
                 }
             }
         }
@@ -398,6 +440,7 @@ impl Store {
         let key = build_key(trees::KEY_METADATA);
         self.decode_one(trees::BUILD, &key)?
             .ok_or_else(|| StoreError::Corrupt {
+                path: self.file.path.clone(),
                 tree: trees::BUILD.to_string(),
                 key: keys::display(&key),
                 reason: "build metadata record is missing".to_string(),
@@ -409,6 +452,7 @@ impl Store {
     pub fn verify(&self) -> Result<usize, StoreError> {
         if let Some(d) = self.file.damaged.first() {
             return Err(StoreError::Corrupt {
+                path: self.file.path.clone(),
                 tree: d.tree.clone(),
                 key: d.key.clone(),
                 reason: d.reason.clone(),

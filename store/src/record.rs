@@ -61,8 +61,14 @@ pub(crate) fn frame(tree: &str, key: &[u8], version: u32, payload: &[u8]) -> Vec
     out
 }
 
-fn corrupt(tree: &str, key: &[u8], reason: impl Into<String>) -> StoreError {
+fn corrupt(
+    tree: &str,
+    key: &[u8],
+    path: &std::path::Path,
+    reason: impl Into<String>,
+) -> StoreError {
     StoreError::Corrupt {
+        path: path.to_path_buf(),
         tree: tree.to_string(),
         key: keys::display(key),
         reason: reason.into(),
@@ -83,17 +89,18 @@ pub fn verify<'a>(
         return Err(corrupt(
             tree,
             key,
+            path,
             format!("record is {} bytes, shorter than its header", bytes.len()),
         ));
     }
     let (head, payload) = bytes.split_at(HEADER);
     if &head[0..4] != MAGIC {
-        return Err(corrupt(tree, key, "bad record magic"));
+        return Err(corrupt(tree, key, path, "bad record magic"));
     }
     let version = u32::from_le_bytes([head[4], head[5], head[6], head[7]]);
     let stored = u32::from_le_bytes([head[8], head[9], head[10], head[11]]);
     if checksum(tree, key, version, payload) != stored {
-        return Err(corrupt(tree, key, "checksum mismatch"));
+        return Err(corrupt(tree, key, path, "checksum mismatch"));
     }
     if version != SCHEMA_VERSION {
         return Err(StoreError::SchemaVersion {
@@ -114,11 +121,12 @@ pub fn decode<T: DeserializeOwned>(
 ) -> Result<T, StoreError> {
     let payload = verify(tree, key, bytes, path)?;
     let (value, used) = bincode::serde::decode_from_slice(payload, config())
-        .map_err(|e| corrupt(tree, key, format!("payload does not decode: {e}")))?;
+        .map_err(|e| corrupt(tree, key, path, format!("payload does not decode: {e}")))?;
     if used != payload.len() {
         return Err(corrupt(
             tree,
             key,
+            path,
             format!("{} trailing bytes after the payload", payload.len() - used),
         ));
     }

@@ -174,6 +174,7 @@ impl StoreWriter {
 
     fn tree(&self, name: &'static str) -> Result<&sled::Tree, StoreError> {
         self.trees.get(name).ok_or_else(|| StoreError::Corrupt {
+            path: self.path.clone(),
             tree: name.to_string(),
             key: String::new(),
             reason: "tree not opened".to_string(),

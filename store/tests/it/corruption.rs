@@ -24,6 +24,36 @@ fn flipped_grasp_byte_is_reported_with_tree_and_key() {
     assert!(matches!(s.verify(), Err(StoreError::Corrupt { .. })));
 }
 
+/// Regression: one damaged hand record made `Store::hands` (and so `list`, `query` and the
+/// service's index load) fail for every hand, with an error that named no file.
+#[test]
+fn damaged_hand_record_costs_only_that_hand_and_names_the_generation_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let w = StoreWriter::begin(dir.path()).unwrap();
+    for name in ["duo", "sah"] {
+        w.put_hand(&hand(name)).unwrap();
+    }
+    let g = w.commit(&metadata()).unwrap();
+    flip(dir.path(), g, "hands", &keys::name("duo"), 20);
+
+    let s = Store::open(dir.path()).unwrap();
+    let (good, bad) = s.hands_checked();
+    assert_eq!(good, vec![hand("sah")]);
+    assert_eq!(bad.len(), 1, "{bad:?}");
+    assert_eq!(bad[0].name.as_deref(), Some("duo"));
+    let file = graspdb_store::gen_file::file_path(dir.path(), g);
+    let file = file.display().to_string();
+    for reason in [bad[0].reason.clone(), s.hands().unwrap_err().to_string()] {
+        assert!(reason.contains("`hands`"), "{reason}");
+        assert!(reason.contains("\"duo\""), "{reason}");
+        assert!(reason.contains(&file), "{reason}");
+        assert!(reason.contains("checksum mismatch"), "{reason}");
+    }
+    let e = s.hand("duo").unwrap_err().to_string();
+    assert!(e.contains(&file), "{e}");
+    assert_eq!(s.hand("sah").unwrap(), Some(hand("sah")));
+}
+
 #[test]
 fn damaged_header_and_moved_record_are_detected() {
     let dir = tempfile::tempdir().unwrap();
