@@ -41,6 +41,15 @@ pub enum LookupFailure {
         hand: String,
         reason: String,
     },
+    #[error(
+        "hand {hand:?} in {store} is damaged and not served: {reason}; `graspdb verify --store \
+         {store}` shows the damage, a `graspdb build` with that hand rebuilds it"
+    )]
+    DamagedHand {
+        hand: String,
+        store: String,
+        reason: String,
+    },
     #[error("indexing the grasps of {object:?}: {reason}")]
     Index { object: String, reason: String },
 }
@@ -119,30 +128,91 @@ fn edit_distance(a: &str, b: &str) -> usize {
     row[b.len()]
 }
 
-/// The stored hands, sorted by name (the index's order: the first is the default hand).
-pub fn hands(store: &Store) -> Result<Vec<HandModel>, LookupFailure> {
-    let mut hands = store.hands()?;
-    hands.sort_by(|a, b| a.name.cmp(&b.name));
-    Ok(hands)
+/// The stored hands: those that decode, sorted by name (the index's order), and the damaged
+/// ones (refused by name, see [`stored_hand`]).
+#[derive(Debug, Clone)]
+pub struct StoredHands {
+    pub intact: Vec<HandModel>,
+    /// (name, the store's error naming the tree, key and generation file), sorted by name.
+    pub damaged: Vec<(String, String)>,
+    store: String,
+}
+
+impl StoredHands {
+    /// The refusal of a damaged hand `name`, if it is one.
+    fn damaged(&self, name: &str) -> Option<LookupFailure> {
+        self.damaged
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(n, reason)| LookupFailure::DamagedHand {
+                hand: n.clone(),
+                store: self.store.clone(),
+                reason: reason.clone(),
+            })
+    }
+}
+
+/// The stored hands; a damaged hand record costs only that hand.
+pub fn hands(store: &Store) -> StoredHands {
+    let (mut intact, bad) = store.hands_checked();
+    intact.sort_by(|a, b| a.name.cmp(&b.name));
+    let mut damaged: Vec<(String, String)> = bad
+        .into_iter()
+        .map(|d| {
+            (
+                d.name.unwrap_or_else(|| "<unreadable key>".into()),
+                d.reason,
+            )
+        })
+        .collect();
+    damaged.sort();
+    StoredHands {
+        intact,
+        damaged,
+        store: store.dir().display().to_string(),
+    }
 }
 
 /// The stored hand a `--hand` spec names: a stored hand's name, or a hand file (or built-in
-/// hand) whose model has a stored hand's name. The error lists the stored hands.
-pub fn stored_hand<'h>(hands: &'h [HandModel], spec: &str) -> Result<&'h HandModel, LookupFailure> {
-    if let Some(h) = hands.iter().find(|h| h.name == spec) {
-        return Ok(h);
+/// hand) whose model has a stored hand's name. The error lists the stored hands; a damaged
+/// hand is refused by name.
+pub fn stored_hand<'h>(hands: &'h StoredHands, spec: &str) -> Result<&'h HandModel, LookupFailure> {
+    let by_name = |name: &str| -> Option<Result<&'h HandModel, LookupFailure>> {
+        if let Some(h) = hands.intact.iter().find(|h| h.name == name) {
+            return Some(Ok(h));
+        }
+        hands.damaged(name).map(Err)
+    };
+    if let Some(r) = by_name(spec) {
+        return r;
     }
     let by_model = input::load_hand(spec)
         .ok()
-        .and_then(|l| hands.iter().find(|h| h.name == l.model.name));
-    by_model.ok_or_else(|| LookupFailure::UnknownHand {
-        spec: spec.to_string(),
-        known: hands
-            .iter()
-            .map(|h| h.name.as_str())
-            .collect::<Vec<_>>()
-            .join(", "),
+        .and_then(|l| by_name(&l.model.name));
+    by_model.unwrap_or_else(|| {
+        Err(LookupFailure::UnknownHand {
+            spec: spec.to_string(),
+            known: hands
+                .intact
+                .iter()
+                .map(|h| h.name.as_str())
+                .collect::<Vec<_>>()
+                .join(", "),
+        })
     })
+}
+
+/// The default hand: the first stored hand by name. When that one is damaged it is refused,
+/// not replaced by the next: grasps of another hand than the usual one would look valid.
+pub fn default_hand(hands: &StoredHands) -> Result<&HandModel, LookupFailure> {
+    let first_damaged = hands.damaged.first().map(|(n, _)| n);
+    match hands.intact.first() {
+        Some(h) if first_damaged.is_none_or(|d| h.name < *d) => Ok(h),
+        _ => match first_damaged {
+            Some(d) => Err(hands.damaged(d).unwrap_or(LookupFailure::NoHand)),
+            None => Err(LookupFailure::NoHand),
+        },
+    }
 }
 
 /// Everything stored about one object for one hand.
@@ -171,10 +241,10 @@ pub fn object_grasps(
     hand: Option<&str>,
 ) -> Result<ObjectGrasps, LookupFailure> {
     let object = object(store, object_name)?;
-    let hands = hands(store)?;
+    let hands = hands(store);
     let hand = match hand {
         Some(spec) => stored_hand(&hands, spec)?,
-        None => hands.first().ok_or(LookupFailure::NoHand)?,
+        None => default_hand(&hands)?,
     }
     .clone();
     let sets = match store.grasp_sets(object_name, &hand.name) {
@@ -195,7 +265,13 @@ pub fn object_grasps(
                 .map(move |r| format!("{}: {r}", s.preshape))
         })
         .collect();
-    let damaged_elsewhere = damaged_elsewhere(store, object_name, &hand.name);
+    let mut damaged_elsewhere = damaged_elsewhere(store, object_name, &hand.name);
+    // A damaged hand costs this object's grasps for that hand too.
+    damaged_elsewhere.extend(hands.damaged.into_iter().map(|(h, reason)| DamagedPair {
+        object: object_name.to_string(),
+        hand: h,
+        reason,
+    }));
     Ok(ObjectGrasps {
         generation: store.generation(),
         store_id: store.store_id(),
@@ -288,6 +364,7 @@ pub fn rank(og: &ObjectGrasps, filter: &Filter) -> Result<Vec<Ranked>, LookupFai
             }]
         },
         damaged: Vec::new(),
+        damaged_hands: Vec::new(),
     };
     let index = GraspIndex::build(input).map_err(|e| LookupFailure::Index {
         object: name.clone(),

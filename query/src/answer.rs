@@ -37,6 +37,10 @@ pub fn answer(index: Option<&GraspIndex>, req: &QueryRequest, out: &mut QueryRep
         ValidKind::Grasps(v) => answer_grasps(index, &v, out),
         ValidKind::DescribeHand { hand } => {
             out.kind = RequestKind::DescribeHand as u32;
+            if index.hand_is_damaged(hand) {
+                out.status = Status::Damaged as u32;
+                return;
+            }
             match index.hand(hand) {
                 Some(h) => {
                     out.status = Status::Ok as u32;

@@ -652,6 +652,7 @@ pub fn synthetic_input(objects: usize, grasps_per_set: usize, seed: u64) -> Inde
         objects: objs,
         sets,
         damaged: vec![],
+        damaged_hands: vec![],
     }
 }
 

@@ -48,6 +48,17 @@ pub struct IndexInput {
     /// (object, hand) pairs whose stored grasps failed to decode: they are refused by
     /// [`GraspIndex::select`] with [`LookupError::Damaged`], never served in part.
     pub damaged: Vec<DamagedPair>,
+    /// Hands whose stored model failed to decode: every query naming one (or defaulting to
+    /// one) is refused with [`LookupError::Damaged`], and their grasps are not indexed.
+    pub damaged_hands: Vec<DamagedHand>,
+}
+
+/// A hand whose stored model is damaged, and why (the store's error, naming the tree, the key
+/// and the generation file).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct DamagedHand {
+    pub name: String,
+    pub reason: String,
 }
 
 /// An (object, hand) pair with a damaged grasp record, and why (the store's error, naming the
@@ -90,7 +101,7 @@ pub enum LookupError {
     UnknownHand,
     #[error("unknown preshape for this hand")]
     UnknownPreshape,
-    #[error("the stored grasps of this object and hand are damaged (checksum); rebuild the store")]
+    #[error("the stored grasps of this object and hand, or the hand's model, are damaged (checksum); rebuild the store")]
     Damaged,
 }
 
@@ -146,6 +157,8 @@ pub struct GraspIndex {
     joints: Vec<f64>,
     /// Sorted by (object, hand).
     damaged: Vec<DamagedPair>,
+    /// Sorted by name.
+    damaged_hands: Vec<DamagedHand>,
 }
 
 /// A query, in the index's own terms (f64, nalgebra).
@@ -346,8 +359,10 @@ impl GraspIndex {
             mut objects,
             sets,
             mut damaged,
+            mut damaged_hands,
         } = input;
         damaged.sort_by(|a, b| (&a.object, &a.hand).cmp(&(&b.object, &b.hand)));
+        damaged_hands.sort_by(|a, b| a.name.cmp(&b.name));
         // A pair with one damaged preshape record is dropped whole: a partial ranking would
         // look complete to the robot, and `source` positions would shift.
         let is_damaged = |object: &str, hand: &str| {
@@ -358,6 +373,7 @@ impl GraspIndex {
         let sets: Vec<GraspSet> = sets
             .into_iter()
             .filter(|s| !is_damaged(&s.object, &s.hand))
+            .filter(|s| !damaged_hands.iter().any(|h| h.name == s.hand))
             .collect();
         hands.sort_by(|a, b| a.name.cmp(&b.name));
         objects.sort_by(|a, b| a.name.cmp(&b.name));
@@ -488,12 +504,37 @@ impl GraspIndex {
             entries,
             joints,
             damaged,
+            damaged_hands,
         })
     }
 
     /// The (object, hand) pairs refused because their stored grasps are damaged.
     pub fn damaged(&self) -> &[DamagedPair] {
         &self.damaged
+    }
+
+    /// The hands refused because their stored model is damaged, by name.
+    pub fn damaged_hands(&self) -> &[DamagedHand] {
+        &self.damaged_hands
+    }
+
+    /// Whether the hand `name` names (`None` = the default hand, the first by name over every
+    /// stored hand) is one whose model is damaged. A default-hand query is refused rather than
+    /// given the next hand: grasps of another hand than the usual one would look valid.
+    pub fn hand_is_damaged(&self, name: Option<&str>) -> bool {
+        let Some(first_damaged) = self.damaged_hands.first() else {
+            return false;
+        };
+        match name {
+            Some(n) => self
+                .damaged_hands
+                .binary_search_by(|h| h.name.as_str().cmp(n))
+                .is_ok(),
+            None => self
+                .hands
+                .first()
+                .is_none_or(|h| first_damaged.name < h.name),
+        }
     }
 
     /// Store generation this index was built from.
@@ -553,6 +594,9 @@ impl GraspIndex {
             .ok()
             .and_then(|i| self.objects.get(i))
             .ok_or(LookupError::UnknownObject)?;
+        if self.hand_is_damaged(q.hand) {
+            return Err(LookupError::Damaged);
+        }
         let hi = match q.hand {
             Some(name) => self
                 .hands
@@ -648,6 +692,7 @@ pub(crate) mod tests {
                 grasps,
             }],
             damaged: vec![],
+            damaged_hands: vec![],
         }
     }
 
@@ -833,5 +878,42 @@ pub(crate) mod tests {
             Some(LookupError::Damaged)
         );
         assert_eq!(idx.select(&Query::new("mug")).unwrap().iter().count(), 1);
+    }
+
+    /// Regression: a damaged hand record used to fail the whole load; now its grasps are left
+    /// out and every query naming it, or defaulting to it, is refused as damaged.
+    #[test]
+    fn a_damaged_hand_is_refused_by_name_and_as_default_and_other_hands_are_served() {
+        let mut inp = input(vec![grasp("wide", 0.2, 0.5, 0.0)]);
+        // "duo" sorts before "sah": it would be the default hand.
+        let duo = GraspSet {
+            hand: "duo".into(),
+            ..inp.sets[0].clone()
+        };
+        inp.sets.push(duo);
+        inp.damaged_hands.push(DamagedHand {
+            name: "duo".into(),
+            reason: "corrupt record in tree `hands` at key (\"duo\"): checksum mismatch".into(),
+        });
+        let idx = GraspIndex::build(inp).unwrap();
+        assert_eq!(idx.len(), 1, "the damaged hand's grasps are not indexed");
+        assert_eq!(idx.damaged_hands().len(), 1);
+        let by_name = Query {
+            hand: Some("duo"),
+            ..Query::new("mug")
+        };
+        assert_eq!(idx.select(&by_name).err(), Some(LookupError::Damaged));
+        assert_eq!(
+            idx.select(&Query::new("mug")).err(),
+            Some(LookupError::Damaged),
+            "the default hand is the damaged one: refused, not replaced by the next hand"
+        );
+        let sah = Query {
+            hand: Some("sah"),
+            ..Query::new("mug")
+        };
+        assert_eq!(idx.select(&sah).unwrap().iter().count(), 1);
+        assert!(idx.hand_is_damaged(None));
+        assert!(!idx.hand_is_damaged(Some("sah")));
     }
 }

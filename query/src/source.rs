@@ -131,11 +131,22 @@ impl StoreSource {
 /// Reads an opened store into an index input: every hand, every object, and the grasps of each
 /// (object, hand) over all preshapes. A grasp record that fails its checksum does not fail the
 /// load: its (object, hand) pair goes into `damaged` (logged as a warning), so the index refuses
-/// exactly that pair and serves the rest until the next build repairs it.
+/// exactly that pair and serves the rest until the next build repairs it. A damaged hand
+/// record likewise goes into `damaged_hands`: that hand is refused, the others are served.
 pub fn input_from_store(
     store: &graspdb_store::Store,
 ) -> Result<IndexInput, graspdb_store::StoreError> {
-    let hands = store.hands()?;
+    let (hands, bad_hands) = store.hands_checked();
+    let damaged_hands = bad_hands
+        .into_iter()
+        .map(|d| crate::index::DamagedHand {
+            name: d.name.unwrap_or_else(|| UNREADABLE_KEY.into()),
+            reason: d.reason,
+        })
+        .collect::<Vec<_>>();
+    for d in &damaged_hands {
+        tracing::warn!("not serving a damaged hand record: {}", d.reason);
+    }
     let objects = store
         .objects()?
         .into_iter()
@@ -157,8 +168,8 @@ pub fn input_from_store(
         .map(|d| {
             tracing::warn!("not serving a damaged grasp record: {}", d.reason);
             crate::index::DamagedPair {
-                object: d.object.unwrap_or_else(|| "<unreadable key>".into()),
-                hand: d.hand.unwrap_or_else(|| "<unreadable key>".into()),
+                object: d.object.unwrap_or_else(|| UNREADABLE_KEY.into()),
+                hand: d.hand.unwrap_or_else(|| UNREADABLE_KEY.into()),
                 reason: d.reason,
             }
         })
@@ -177,8 +188,12 @@ pub fn input_from_store(
             })
             .collect(),
         damaged,
+        damaged_hands,
     })
 }
+
+/// The name given to a damaged record whose key does not decode either.
+const UNREADABLE_KEY: &str = "<unreadable key>";
 
 impl IndexSource for StoreSource {
     fn current_generation(&self) -> Result<Option<u64>, SourceError> {
@@ -199,5 +214,58 @@ impl IndexSource for StoreSource {
         let store =
             graspdb_store::Store::open(&self.dir).map_err(|e| SourceError(e.to_string()))?;
         input_from_store(&store).map_err(|e| SourceError(e.to_string()))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::index::tests::{grasp, test_hand};
+    use crate::index::{GraspIndex, LookupError, Query};
+    use graspdb_schema::StoredMesh;
+
+    /// Regression: one damaged hand record used to fail the service's whole index load, so no
+    /// hand of the store was served.
+    #[test]
+    fn a_damaged_hand_record_does_not_fail_the_index_load() {
+        let dir = tempfile::tempdir().unwrap();
+        let w = graspdb_store::StoreWriter::begin(dir.path()).unwrap();
+        let mesh = StoredMesh {
+            positions: vec![],
+            triangles: vec![],
+            normals: vec![],
+        };
+        w.put_object(&graspdb_test_records::object_record("mug"), &mesh, &[])
+            .unwrap();
+        for h in ["duo", "sah"] {
+            w.put_hand(&test_hand(h)).unwrap();
+            let g = vec![grasp("wide", 0.2, 0.5, 0.0)];
+            w.put_results(&graspdb_test_records::grasp_set("mug", h, "wide", g), &[])
+                .unwrap();
+        }
+        let g = w.commit(&graspdb_test_records::metadata(&[])).unwrap();
+        let path = graspdb_store::gen_file::file_path(dir.path(), g);
+        let file = graspdb_store::gen_file::GenFile::read(&path).unwrap();
+        let span = file
+            .record_span("hands", &graspdb_store::keys::name("duo"))
+            .unwrap();
+        let mut bytes = std::fs::read(&path).unwrap();
+        bytes[span.start + span.len() / 2] ^= 0x04;
+        std::fs::write(&path, bytes).unwrap();
+
+        let store = graspdb_store::Store::open(dir.path()).unwrap();
+        let input = input_from_store(&store).unwrap();
+        assert_eq!(input.hands.len(), 1);
+        assert_eq!(input.damaged_hands.len(), 1);
+        assert_eq!(input.damaged_hands[0].name, "duo");
+        let reason = &input.damaged_hands[0].reason;
+        assert!(reason.contains(&path.display().to_string()), "{reason}");
+        let idx = GraspIndex::build(input).unwrap();
+        let on = |hand| Query {
+            hand: Some(hand),
+            ..Query::new("mug")
+        };
+        assert_eq!(idx.select(&on("sah")).unwrap().iter().count(), 1);
+        assert_eq!(idx.select(&on("duo")).err(), Some(LookupError::Damaged));
     }
 }

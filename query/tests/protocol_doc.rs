@@ -112,6 +112,7 @@ fn input() -> IndexInput {
         ],
         hands: vec![sah, barrett],
         damaged: vec![],
+        damaged_hands: vec![],
     }
 }
 

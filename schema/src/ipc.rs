@@ -128,8 +128,8 @@ pub enum Status {
     NotReady = 4,
     /// The preshape is not one of the hand's preshapes.
     UnknownPreshape = 5,
-    /// The stored grasps of that (object, hand) failed their checksum: refused, not served in
-    /// part, until a build repairs them.
+    /// The stored grasps of that (object, hand), or the stored model of that hand, failed their
+    /// checksum: refused, not served in part, until a build repairs them.
     Damaged = 6,
 }
 

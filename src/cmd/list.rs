@@ -2,6 +2,7 @@
 
 use crate::out::outln;
 use crate::store_args::StoreDir;
+use graspdb_app::lookup;
 use graspdb_store::Store;
 use serde_json::json;
 use std::process::ExitCode;
@@ -12,7 +13,8 @@ pub struct Args {
     store: StoreDir,
     /// Print JSON: {"generation","store_id","hands":[{"name","preshapes"}],"objects":[{"name",
     /// "object_scale","grasps","stable","timings"}],"failed":[{"file","reason"}],"parameters"},
-    /// plus
+    /// "damaged_hands":[{"name","reason"}] (hand records that fail their checksum: not listed
+    /// under "hands", their grasps not counted; the exit status is then 1), plus
     /// "build": the last build's {"wall_seconds","units_built","units_skipped","shard",
     /// "stages":[{"stage","seconds","items"}]} (stage seconds are thread time, summed over
     /// parallel work). An object's "timings" are the wall seconds of its last build per stage
@@ -25,7 +27,24 @@ pub struct Args {
 pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     let store = Store::open(&a.store.dir)?;
     let meta = store.metadata()?;
-    let hands = store.hands()?;
+    // A damaged hand record costs only that hand: the rest is listed, the damage named.
+    let lookup::StoredHands {
+        intact: hands,
+        damaged: damaged_hands,
+        ..
+    } = lookup::hands(&store);
+    let status = if damaged_hands.is_empty() {
+        ExitCode::SUCCESS
+    } else {
+        for (name, reason) in &damaged_hands {
+            eprintln!(
+                "graspdb list: hand {name:?} in {} is damaged and not listed: {reason}; `graspdb verify --store {}` shows the damage",
+                a.store.dir.display(),
+                a.store.dir.display()
+            );
+        }
+        ExitCode::FAILURE
+    };
     let mut objects = Vec::new();
     for o in store.objects()? {
         let (mut grasps, mut stable) = (0usize, 0usize);
@@ -55,6 +74,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
                 "stable": s,
                 "timings": t,
             })).collect::<Vec<_>>(),
+            "damaged_hands": damaged_hands.iter().map(|(name, reason)| json!({"name": name, "reason": reason})).collect::<Vec<_>>(),
             "failed": meta.failed.iter().map(|f| json!({"file": f.file, "reason": f.reason})).collect::<Vec<_>>(),
             "parameters": serde_json::to_value(&meta.parameters)?,
             "build": json!({
@@ -68,7 +88,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
             }),
         });
         outln!("{}", serde_json::to_string_pretty(&v)?)?;
-        return Ok(ExitCode::SUCCESS);
+        return Ok(status);
     }
     outln!(
         "store {} ({}) generation {} (schema {}, graspdb {})",
@@ -81,6 +101,9 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     for h in &hands {
         let ps: Vec<&str> = h.preshapes.iter().map(|p| p.name.as_str()).collect();
         outln!("hand {}: preshapes {}", h.name, ps.join(", "))?;
+    }
+    for (name, reason) in &damaged_hands {
+        outln!("damaged hand {name}: {reason}")?;
     }
     for (o, g, s, t) in &objects {
         outln!(
@@ -111,5 +134,5 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
             st.items
         )?;
     }
-    Ok(ExitCode::SUCCESS)
+    Ok(status)
 }

@@ -183,7 +183,7 @@ fn deleted_current_or_current_generation_falls_back_to_the_newest_intact() {
 }
 
 /// Every file under `dir`: bytes and modification time.
-fn file_states(dir: &Path) -> BTreeMap<PathBuf, (Vec<u8>, std::time::SystemTime)> {
+pub(crate) fn file_states(dir: &Path) -> BTreeMap<PathBuf, (Vec<u8>, std::time::SystemTime)> {
     let mut out = BTreeMap::new();
     let mut stack = vec![dir.to_path_buf()];
     while let Some(d) = stack.pop() {
