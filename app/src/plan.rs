@@ -140,12 +140,13 @@ pub fn match_placements(
         .map_err(|e| pipeline(e.to_string()))?;
     let mut descriptors = Vec::with_capacity(samples.len());
     let mut undescribed = 0;
-    for (vertex, d) in samples.iter().zip(described) {
+    for d in described {
         match d {
             Ok(d) => descriptors.push(d),
             Err(e) => {
                 undescribed += 1;
-                tracing::warn!("{}: vertex {vertex}: {e}", mesh.display());
+                // The error names the vertex itself ("... around vertex 8 ...").
+                tracing::warn!("{}: patch not described: {e}", mesh.display());
             }
         }
     }

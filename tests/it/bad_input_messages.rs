@@ -580,3 +580,67 @@ fn hand_import_overlay_toml_errors_are_one_line_naming_file_line_and_column() {
         assert!(err.contains(want), "{err}");
     }
 }
+
+/// `match` warned "FILE: vertex 8: no geodesic circle could be traced around vertex 8 (...)"
+/// for each sample it could not describe: the vertex twice. Here the samples on a 1 mm speck
+/// beside a box, which no 30 mm circle fits on.
+#[test]
+fn match_warning_about_an_undescribed_patch_names_the_vertex_once() {
+    let t = tempfile::tempdir().unwrap();
+    let mut obj = String::new();
+    for [x, y, z] in [0, 1]
+        .iter()
+        .flat_map(|&z| [[0, 0, z], [1, 0, z], [1, 1, z], [0, 1, z]])
+    {
+        obj.push_str(&format!(
+            "v {} {} {}\n",
+            0.2 * x as f64,
+            0.2 * y as f64,
+            0.2 * z as f64
+        ));
+    }
+    for [x, y, z] in [[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]] {
+        obj.push_str(&format!(
+            "v {} {} {}\n",
+            0.5 + 0.001 * x as f64,
+            0.5 + 0.001 * y as f64,
+            0.5 + 0.001 * z as f64
+        ));
+    }
+    // The box's six sides, then the speck's four, all outward.
+    obj.push_str(
+        "f 1 3 2\nf 1 4 3\nf 5 6 7\nf 5 7 8\nf 1 2 6\nf 1 6 5\nf 2 3 7\nf 2 7 6\n\
+         f 3 4 8\nf 3 8 7\nf 4 1 5\nf 4 5 8\nf 9 11 10\nf 9 10 12\nf 9 12 11\nf 10 11 12\n",
+    );
+    let mesh = t.path().join("speck.obj");
+    std::fs::write(&mesh, obj).unwrap();
+    let m = mesh.display().to_string();
+    let args = [
+        "match",
+        "--mesh",
+        &m,
+        "--hand",
+        "sah",
+        "--preshape",
+        "paper_closed",
+        "--samples",
+        "12",
+    ];
+    let o = run(&args);
+    let err = stderr(&o);
+    assert!(o.status.success(), "{err}");
+    let warnings: Vec<&str> = err.lines().filter(|l| l.contains("WARN")).collect();
+    assert_eq!(warnings.len(), 4, "one per speck vertex: {err}");
+    let mut vertices = Vec::new();
+    for w in warnings {
+        let want =
+            "speck.obj: patch not described: no geodesic circle could be traced around vertex ";
+        let at = w.find(want).unwrap_or_else(|| panic!("{w}")) + want.len();
+        let n: String = w[at..].chars().take_while(char::is_ascii_digit).collect();
+        assert_eq!(w.matches(&format!("vertex {n}")).count(), 1, "{w}");
+        vertices.push(n.parse::<u32>().unwrap());
+    }
+    vertices.sort();
+    assert_eq!(vertices, [8, 9, 10, 11], "{err}");
+    assert!(err.contains("(4 not describable)"), "{err}");
+}
