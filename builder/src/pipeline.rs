@@ -16,7 +16,7 @@ use crate::budget::{BudgetError, MemoryBudget, Site};
 use crate::collision::ObjectModel;
 use crate::hand::self_penetration::SELF_PENETRATION_LIMIT;
 use crate::stability::contacts::hand_contacts;
-use crate::stability::{grasp_quality_within, hull_bytes, FrictionModel};
+use crate::stability::{grasp_quality_within, hull_bytes, FrictionModel, QualityMetric};
 use graspdb_schema::grasp::{BodyPose, Contact, Grasp, HandPlacement};
 use graspdb_schema::params::BuildParameters;
 use graspdb_schema::{Pose, StageTimings};
@@ -142,6 +142,7 @@ pub fn final_configuration(
     let q = grasp_quality_within(
         &contact_pairs(&contacts),
         &friction_model(params, object),
+        QualityMetric::L1,
         budget,
     )
     .map_err(|e| Rejection::Quality(e.to_string()))?;

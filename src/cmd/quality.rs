@@ -10,7 +10,7 @@
 use crate::out::outln;
 use anyhow::{bail, Context};
 use graspdb_builder::budget::MemoryBudget;
-use graspdb_builder::stability::{grasp_quality_linf, grasp_quality_within, FrictionModel};
+use graspdb_builder::stability::{grasp_quality_within, FrictionModel, QualityMetric};
 use nalgebra::{Point3, Vector3};
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
@@ -54,7 +54,7 @@ pub const MAX_CONTACTS: usize = 64;
 /// Most friction-cone edges (the pipeline uses 8).
 pub const MAX_EDGES: u32 = 32;
 
-/// The ε variant.
+/// The ε variant (the flag's values; [`QualityMetric`] is what they select).
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum Metric {
     L1,
@@ -173,18 +173,16 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         centre,
     };
     let budget = MemoryBudget::default();
-    let q = match args.metric {
-        Metric::L1 => grasp_quality_within(&contacts, &model, &budget),
-        Metric::Linf => grasp_quality_linf(&contacts, &model, &budget),
-    }
-    .with_context(|| format!("{}", args.contacts.display()))?;
+    let metric = match args.metric {
+        Metric::L1 => QualityMetric::L1,
+        Metric::Linf => QualityMetric::Linf,
+    };
+    let q = grasp_quality_within(&contacts, &model, metric, &budget)
+        .with_context(|| format!("{}", args.contacts.display()))?;
     let out = QualityOut {
         epsilon: q.epsilon,
         stable: q.stable,
-        metric: match args.metric {
-            Metric::L1 => "l1",
-            Metric::Linf => "linf",
-        },
+        metric: metric.name(),
         contacts: contacts.len(),
         mu: args.mu,
         edges: args.edges,

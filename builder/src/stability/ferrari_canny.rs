@@ -400,41 +400,56 @@ pub fn epsilon_linf_within(
     epsilon_l1_within(&acc, budget)
 }
 
-/// ε∞ and the stability verdict of contacts `(point, outward normal)` under `model`, every
-/// hull within `budget`.
-pub fn grasp_quality_linf(
-    contacts: &[(Point3<f64>, Vector3<f64>)],
-    model: &FrictionModel,
-    budget: &MemoryBudget,
-) -> Result<GraspQuality, StabilityError> {
-    let wrenches = primitive_wrenches(contacts, model)?;
-    let per = if contacts.is_empty() {
-        1
-    } else {
-        wrenches.len() / contacts.len()
-    };
-    let sets: Vec<Vec<Wrench>> = wrenches.chunks(per.max(1)).map(<[_]>::to_vec).collect();
-    let epsilon = epsilon_linf_within(&sets, budget)?;
-    Ok(GraspQuality::from_epsilon(epsilon))
+/// Which Ferrari–Canny ε a [`grasp_quality_within`] computes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum QualityMetric {
+    /// ε₁ ([`epsilon_l1`]): hull of the union of the primitive wrenches, normal forces summing
+    /// to 1 (the paper's §V-B, and the pipeline's).
+    #[default]
+    L1,
+    /// ε∞ ([`epsilon_linf`]): hull of the Minkowski sum of the contacts' wrench sets, every
+    /// normal force at most 1; grows quickly with the number of contacts.
+    Linf,
 }
 
-/// ε and the stability verdict of contacts `(point, outward normal)` under `model`, within
-/// the default [`MemoryBudget`].
+impl QualityMetric {
+    /// The metric's name in the CLI and its JSON: `l1` or `linf`.
+    pub fn name(self) -> &'static str {
+        match self {
+            QualityMetric::L1 => "l1",
+            QualityMetric::Linf => "linf",
+        }
+    }
+}
+
+/// ε (L1) and the stability verdict of contacts `(point, outward normal)` under `model`,
+/// within the default [`MemoryBudget`].
 pub fn grasp_quality(
     contacts: &[(Point3<f64>, Vector3<f64>)],
     model: &FrictionModel,
 ) -> Result<GraspQuality, StabilityError> {
-    grasp_quality_within(contacts, model, &MemoryBudget::default())
+    grasp_quality_within(contacts, model, QualityMetric::L1, &MemoryBudget::default())
 }
 
-/// [`grasp_quality`] within `budget`.
+/// The `metric` ε and the stability verdict of contacts `(point, outward normal)` under
+/// `model`, every hull within `budget`.
 pub fn grasp_quality_within(
     contacts: &[(Point3<f64>, Vector3<f64>)],
     model: &FrictionModel,
+    metric: QualityMetric,
     budget: &MemoryBudget,
 ) -> Result<GraspQuality, StabilityError> {
     let wrenches = primitive_wrenches(contacts, model)?;
-    let epsilon = epsilon_l1_within(&wrenches, budget)?;
+    let epsilon = match metric {
+        QualityMetric::L1 => epsilon_l1_within(&wrenches, budget)?,
+        QualityMetric::Linf => {
+            // primitive_wrenches gives the same number of wrenches per contact, in contact
+            // order: the chunks are the contacts' wrench sets.
+            let per = (wrenches.len() / contacts.len().max(1)).max(1);
+            let sets: Vec<Vec<Wrench>> = wrenches.chunks(per).map(<[_]>::to_vec).collect();
+            epsilon_linf_within(&sets, budget)?
+        }
+    };
     Ok(GraspQuality::from_epsilon(epsilon))
 }
 
@@ -485,8 +500,8 @@ mod budget_tests {
         let c = random_contacts(16, 3);
         let tiny = MemoryBudget::from_mib(1);
         for e in [
-            grasp_quality_within(&c, &model(8), &tiny).unwrap_err(),
-            grasp_quality_linf(&c[..3], &model(8), &tiny).unwrap_err(),
+            grasp_quality_within(&c, &model(8), QualityMetric::L1, &tiny).unwrap_err(),
+            grasp_quality_within(&c[..3], &model(8), QualityMetric::Linf, &tiny).unwrap_err(),
         ] {
             let StabilityError::Budget(b) = &e else {
                 panic!("{e}")

@@ -9,8 +9,8 @@ pub mod stable;
 pub mod wrench;
 
 pub use ferrari_canny::{
-    epsilon_l1, epsilon_l1_full_hull, epsilon_linf, grasp_quality, grasp_quality_linf,
-    grasp_quality_within, hull_bytes, GraspQuality, LINF_MAX_POINTS,
+    epsilon_l1, epsilon_l1_full_hull, epsilon_linf, grasp_quality, grasp_quality_within,
+    hull_bytes, GraspQuality, QualityMetric, LINF_MAX_POINTS,
 };
 pub use stable::{is_stable, EPSILON_FLOOR};
 pub use wrench::{primitive_wrenches, FrictionModel, Wrench};

@@ -5,8 +5,8 @@
 
 use graspdb_builder::budget::MemoryBudget;
 use graspdb_builder::stability::{
-    epsilon_l1, epsilon_linf, grasp_quality, grasp_quality_linf, primitive_wrenches, FrictionModel,
-    Wrench,
+    epsilon_l1, epsilon_linf, grasp_quality, grasp_quality_within, primitive_wrenches,
+    FrictionModel, QualityMetric, Wrench,
 };
 use nalgebra::{Point3, Vector3};
 
@@ -80,10 +80,10 @@ fn linf_duplicated_contacts_double_epsilon_and_l1_does_not_change() {
     })
     .collect();
     let twice: Vec<_> = once.iter().chain(once.iter()).copied().collect();
-    let e1 = grasp_quality_linf(&once, &m, &MemoryBudget::default())
+    let e1 = grasp_quality_within(&once, &m, QualityMetric::Linf, &MemoryBudget::default())
         .unwrap()
         .epsilon;
-    let e2 = grasp_quality_linf(&twice, &m, &MemoryBudget::default())
+    let e2 = grasp_quality_within(&twice, &m, QualityMetric::Linf, &MemoryBudget::default())
         .unwrap()
         .epsilon;
     assert!(e1 > 0.0);
@@ -98,20 +98,25 @@ fn linf_duplicated_contacts_double_epsilon_and_l1_does_not_change() {
 fn linf_is_zero_without_force_closure() {
     let m = model(4);
     let pair = &poles()[..2];
-    let q = grasp_quality_linf(pair, &m, &MemoryBudget::default()).unwrap();
+    let q = grasp_quality_within(pair, &m, QualityMetric::Linf, &MemoryBudget::default()).unwrap();
     assert_eq!(q.epsilon, 0.0);
     assert!(!q.stable);
     assert_eq!(
-        grasp_quality_linf(&[], &m, &MemoryBudget::default())
+        grasp_quality_within(&[], &m, QualityMetric::Linf, &MemoryBudget::default())
             .unwrap()
             .epsilon,
         0.0
     );
     // One contact: every sum pushes inward along its normal, the origin is outside.
     assert_eq!(
-        grasp_quality_linf(&poles()[..1], &m, &MemoryBudget::default())
-            .unwrap()
-            .epsilon,
+        grasp_quality_within(
+            &poles()[..1],
+            &m,
+            QualityMetric::Linf,
+            &MemoryBudget::default()
+        )
+        .unwrap()
+        .epsilon,
         0.0
     );
 }
@@ -119,6 +124,12 @@ fn linf_is_zero_without_force_closure() {
 #[test]
 fn linf_refuses_a_minkowski_sum_beyond_the_cap() {
     // 32-edge cones: 32³ = 32 768 sums at the third step, above the cap.
-    let e = grasp_quality_linf(&poles(), &model(32), &MemoryBudget::default()).unwrap_err();
+    let e = grasp_quality_within(
+        &poles(),
+        &model(32),
+        QualityMetric::Linf,
+        &MemoryBudget::default(),
+    )
+    .unwrap_err();
     assert!(e.to_string().contains("Minkowski"), "{e}");
 }
