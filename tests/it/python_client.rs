@@ -4,6 +4,7 @@
 //! `graspdb query --json` for several filter combinations, object poses and approach cones
 //! included, with the same keys and values (f32 rounding aside) for every field it prints.
 //! Its ctypes mirrors must have the Rust layout, and its hand descriptions the store's hand.
+//! It must connect past the debris of a peer killed inside iceoryx2's service creation.
 //!
 //! Needs `python3` with `venv` (`scripts/setup.sh` installs it) and access to PyPI; without
 //! `python3` the test is skipped with a printed reason.
@@ -263,4 +264,47 @@ fn python_wire_mirrors_have_the_rust_layout() {
         reserved, joints, preshapes, links);
     let j = h.joints[0];
     check!(HandJoint, j; name, joint_type, lower, upper, mimic, mimic_multiplier, mimic_offset);
+}
+
+/// A peer SIGKILLed inside iceoryx2's service creation leaves an empty segment that a node
+/// with iceoryx2's default cleanup hangs on forever (the Python client made such a node):
+/// `clients/python/tests/half_created_service.py` makes that debris in a private namespace
+/// and reports; the client must connect within its bound and remove the debris.
+#[test]
+fn python_client_hung_on_a_killed_peers_half_created_service() {
+    if python3().is_none() {
+        eprintln!("skipped: no python3 (scripts/setup.sh installs it)");
+        return;
+    }
+    if !Path::new("/dev/shm").is_dir() {
+        eprintln!("skipped: no /dev/shm (POSIX shared memory is elsewhere on this system)");
+        return;
+    }
+    let tmp = tempfile::tempdir().unwrap();
+    let python = venv(&tmp.path().join("venv"));
+    let script =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("clients/python/tests/half_created_service.py");
+    let prefix = format!("iox2py{}_", std::process::id());
+    let r = json(
+        &Command::new(&python)
+            .arg(&script)
+            .arg(&prefix)
+            .output()
+            .unwrap(),
+    );
+    assert_eq!(r["creator"], "graspdb-ready", "{r}");
+    assert_eq!(r["dynamic_segments"], 1, "{r}");
+    if let Some(default) = r.get("default_node") {
+        // As root the debris is the real thing: a default node hangs on it.
+        assert_eq!(
+            default, "hung",
+            "a default node was made despite the debris: the reproduction no longer \
+             reproduces iceoryx2's unbounded wait (a newer iceoryx2?): {r}"
+        );
+    }
+    assert_eq!(r["client"], "graspdb-connected", "the client hung: {r}");
+    assert_eq!(
+        r["debris_left"], false,
+        "the empty segment was not removed: {r}"
+    );
 }

@@ -20,6 +20,8 @@ from .client import (
     StatusError,
     Timeout,
     TransportError,
+    node_config,
+    sweep_abandoned_segments,
 )
 from .wire import PROTOCOL_VERSION
 
@@ -36,4 +38,6 @@ __all__ = [
     "StatusError",
     "Timeout",
     "TransportError",
+    "node_config",
+    "sweep_abandoned_segments",
 ]

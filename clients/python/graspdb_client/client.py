@@ -4,6 +4,8 @@ docs/protocol.md: the same services, limits, type names and wake-up events as th
 
 import ctypes
 import math
+import os
+import stat
 import time
 from dataclasses import dataclass, field
 from typing import Dict, List, Optional, Sequence, Tuple
@@ -13,6 +15,62 @@ import iceoryx2 as iox2
 from . import wire
 
 DEFAULT_SERVICE = "graspdb/query"
+
+#: How long a shared-memory segment may stay empty before it counts as abandoned by a creator
+#: killed between ``shm_open`` and ``ftruncate`` (the Rust client's ``ABANDONED_AFTER``).
+ABANDONED_AFTER = 2.0
+
+
+def node_config(config=None):
+    """The iceoryx2 config of a graspdb client node: ``config`` (default iceoryx2's global one)
+    with the dead-node cleanup at node creation and destruction turned off, in place.
+
+    Why (docs/protocol.md, "Client nodes"): in iceoryx2 0.10 that cleanup opens the dynamic
+    segment of every service a dead node had joined, and opening one whose creator was killed
+    between ``shm_open`` and ``ftruncate`` retries without bound: a robot's connect would hang
+    on the debris of any killed peer. The server reclaims dead nodes instead."""
+    if config is None:
+        config = iox2.config.global_config()  # a copy: the global one is not changed
+    config.global_cfg.node.cleanup_dead_nodes_on_creation = False
+    config.global_cfg.node.cleanup_dead_nodes_on_destruction = False
+    return config
+
+
+def sweep_abandoned_segments(prefix: str, shm_dir: str = "/dev/shm") -> int:
+    """Removes the empty shared-memory segments of the iceoryx2 namespace ``prefix`` that are
+    older than ``ABANDONED_AFTER`` (what a creator killed inside segment creation leaves;
+    nothing can map an empty segment). Waits while younger empty ones exist, for at most
+    ``ABANDONED_AFTER`` and a little: a live creator sizes its segment within microseconds.
+    Returns how many it removed; does nothing where ``shm_dir`` does not exist."""
+    removed = 0
+    start = time.monotonic()
+    while True:
+        young = 0
+        try:
+            names = os.listdir(shm_dir)
+        except OSError:
+            return removed
+        for name in names:
+            if not name.startswith(prefix):
+                continue
+            path = os.path.join(shm_dir, name)
+            try:
+                st = os.lstat(path)  # the entry itself, never a link's target
+            except OSError:
+                continue
+            if not stat.S_ISREG(st.st_mode) or st.st_size != 0:
+                continue
+            if time.time() - st.st_mtime < ABANDONED_AFTER:
+                young += 1
+                continue
+            try:
+                os.remove(path)
+                removed += 1
+            except OSError:
+                pass
+        if young == 0 or time.monotonic() - start > ABANDONED_AFTER + 0.5:
+            return removed
+        time.sleep(0.02)
 
 
 class GraspdbError(Exception):
@@ -144,6 +202,10 @@ class Client:
     event; ``"hybrid"`` spins 20 µs, then blocks. In every mode the client notifies the server's
     ``wake-server`` event after sending, since it cannot know whether the server sleeps
     (``notify_server=False`` skips that, for a server known to spin).
+
+    ``config``: an iceoryx2 ``Config`` (a deployment's own, or a private namespace: another
+    ``global_cfg.prefix``); default iceoryx2's global one. Its dead-node cleanup flags are
+    turned off (``node_config``), and the client never cleans up dead nodes itself.
     """
 
     def __init__(
@@ -152,6 +214,7 @@ class Client:
         wait: str = "spin",
         timeout: float = 1.0,
         notify_server: bool = True,
+        config=None,
     ):
         if wait not in ("spin", "block", "hybrid"):
             raise ValueError(f"wait: `{wait}` is not spin, block or hybrid")
@@ -163,8 +226,12 @@ class Client:
         self._next_id = 1
         self._hands: Dict[str, HandDescription] = {}
         iox2.set_log_level_from_env_or(iox2.LogLevel.Error)
+        self._config = node_config(config)
+        self._prefix = self._config.global_cfg.prefix.to_string()
+        sweep_abandoned_segments(self._prefix)
         self._node = (
             iox2.NodeBuilder.new()
+            .config(self._config)
             .signal_handling_mode(iox2.SignalHandlingMode.Disabled)
             .create(iox2.ServiceType.Ipc)
         )
@@ -185,10 +252,10 @@ class Client:
 
     def _open(self):
         self._ports = None
-        try:
-            iox2.Node.try_cleanup_dead_nodes(iox2.ServiceType.Ipc, iox2.config.global_config())
-        except Exception:  # best effort, as in the Rust client
-            pass
+        # No dead-node cleanup here (it can wait without bound on a killed peer's debris; the
+        # server reclaims dead nodes). Debris on the way to the services is swept, within a
+        # bound.
+        sweep_abandoned_segments(self._prefix)
         try:
             svc = (
                 self._node.service_builder(iox2.ServiceName.new(self.service))
