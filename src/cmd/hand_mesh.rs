@@ -5,7 +5,7 @@ use crate::out::outln;
 use anyhow::Context;
 use graspdb_builder::hand::hand_mesh::is_closed;
 use graspdb_builder::hand::{hand_mesh, HandKinematics, HandMesh, DEFAULT_SPACING};
-use std::io::Write;
+use graspdb_builder::mesh::ply_write::{write_ply_with, PlyOptions};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -83,48 +83,17 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     })
 }
 
-/// PLY with `x y z nx ny nz` (float) per vertex and `vertex_indices` (uchar count, int) per
-/// face.
+/// PLY with `x y z nx ny nz` (float) per vertex, `vertex_indices` (uchar count, int) per
+/// face and the contact vertex in a `comment contact_vertex N` line (docs/design/hand.md),
+/// written through a sibling file and renamed.
 fn write_ply(hm: &HandMesh, path: &std::path::Path, ascii: bool) -> std::io::Result<()> {
-    crate::out::write_file(path, |w| write_ply_to(hm, w, ascii))
-}
-
-fn write_ply_to(hm: &HandMesh, w: &mut impl Write, ascii: bool) -> std::io::Result<()> {
-    let m = &hm.mesh;
-    let format = if ascii {
-        "ascii"
-    } else {
-        "binary_little_endian"
+    let opts = PlyOptions {
+        ascii,
+        comments: vec![
+            "graspdb hand mesh, hand root frame, metres".to_string(),
+            format!("contact_vertex {}", hm.contact_vertex),
+        ],
+        signed_indices: true,
     };
-    write!(
-        w,
-        "ply\nformat {format} 1.0\ncomment graspdb hand mesh, hand root frame, metres\n\
-         comment contact_vertex {}\nelement vertex {}\nproperty float x\nproperty float y\n\
-         property float z\nproperty float nx\nproperty float ny\nproperty float nz\n\
-         element face {}\nproperty list uchar int vertex_indices\nend_header\n",
-        hm.contact_vertex,
-        m.positions.len(),
-        m.triangles.len()
-    )?;
-    for (p, n) in m.positions.iter().zip(&m.normals) {
-        let v = [p.x, p.y, p.z, n.x, n.y, n.z].map(|c| c as f32);
-        if ascii {
-            writeln!(w, "{} {} {} {} {} {}", v[0], v[1], v[2], v[3], v[4], v[5])?;
-        } else {
-            for c in v {
-                w.write_all(&c.to_le_bytes())?;
-            }
-        }
-    }
-    for t in &m.triangles {
-        if ascii {
-            writeln!(w, "3 {} {} {}", t[0], t[1], t[2])?;
-        } else {
-            w.write_all(&[3u8])?;
-            for &i in t {
-                w.write_all(&(i as i32).to_le_bytes())?;
-            }
-        }
-    }
-    Ok(())
+    crate::out::write_file(path, |w| write_ply_with(&hm.mesh, &opts, w))
 }

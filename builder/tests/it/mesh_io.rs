@@ -8,8 +8,9 @@ use graspdb_builder::mesh::cleanup::clean;
 use graspdb_builder::mesh::io::{
     load_mesh, load_mesh_bytes, parse_raw, LoadedMesh, MeshError, MeshFormat, RawMesh,
 };
-use graspdb_builder::mesh::ply_write::{write_ply, write_ply_to};
+use graspdb_builder::mesh::ply_write::{write_ply, write_ply_to, write_ply_with, PlyOptions};
 use graspdb_builder::mesh::scale::{longest_side, scale_to_longest_side};
+use graspdb_builder::mesh::SurfaceMesh;
 use graspdb_fixtures::shared_data::shared_data_dir;
 use nalgebra::Point3;
 
@@ -394,6 +395,51 @@ fn ply_writer_round_trips() {
     let path = dir.path().join("Cube.PLY");
     write_ply(&m.mesh, &path).unwrap();
     assert_unit_cube("Cube.PLY", &load_mesh(&path).unwrap());
+}
+
+/// The one writer in both encodings with the header `graspdb hand-mesh` asks for (its
+/// comments, `int` indices): each reads back through the loader to the same mesh (positions
+/// to f32), and the header says what was asked; a line break in a comment cannot end it.
+#[test]
+fn ply_writer_round_trips_ascii_and_binary_with_comments_and_int_indices() {
+    let mut m = load_mesh_bytes(cube_off().as_bytes(), MeshFormat::Off, "cube.off")
+        .unwrap()
+        .mesh;
+    // 0.1 is not a float: the positions are written rounded to f32.
+    m.map_positions(|p| p * 0.1);
+    let f32s = |m: &SurfaceMesh| -> Vec<[f32; 3]> {
+        m.positions
+            .iter()
+            .map(|p| [p.x as f32, p.y as f32, p.z as f32])
+            .collect()
+    };
+    for ascii in [false, true] {
+        let opts = PlyOptions {
+            ascii,
+            comments: vec!["a hand\nmesh".into(), "contact_vertex 5".into()],
+            signed_indices: true,
+        };
+        let mut bytes = Vec::new();
+        write_ply_with(&m, &opts, &mut bytes).unwrap();
+        let header = std::str::from_utf8(&bytes[..header_len(&bytes)]).unwrap();
+        let format = if ascii {
+            "ascii"
+        } else {
+            "binary_little_endian"
+        };
+        let want = format!(
+            "ply\nformat {format} 1.0\ncomment a hand mesh\ncomment contact_vertex 5\nelement vertex 8\n"
+        );
+        assert!(header.starts_with(&want), "{header}");
+        assert!(
+            header
+                .ends_with("element face 12\nproperty list uchar int vertex_indices\nend_header\n"),
+            "{header}"
+        );
+        let back = load_mesh_bytes(&bytes, MeshFormat::Ply, "written.ply").unwrap();
+        assert_eq!(f32s(&back.mesh), f32s(&m), "{format}");
+        assert_eq!(back.mesh.triangles, m.triangles, "{format}");
+    }
 }
 
 fn header_len(b: &[u8]) -> usize {
