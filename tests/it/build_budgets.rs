@@ -182,7 +182,14 @@ fn unmeshable_hand_fails_the_build_and_leaves_the_store_as_it_was() {
         .output()
         .unwrap();
     assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
-    assert!(stderr(&out).contains("can be meshed"), "{}", stderr(&out));
+    // It named the hand inside the file ("--hand sah: ..."), not the file that was given.
+    let err = stderr(&out);
+    let want = format!(
+        "{}: no preshape of this hand can be meshed (",
+        hand.display()
+    );
+    assert!(err.contains(&want), "{err}");
+    assert!(!err.contains("--hand sah"), "{err}");
     assert_eq!(snapshot(&store), before);
     assert_eq!(
         graspdb_store::Store::current_generation_id(&store).unwrap(),

@@ -110,17 +110,12 @@ pub struct BuildSummary {
 pub enum BuildError {
     #[error(transparent)]
     Store(#[from] StoreError),
-    /// A `--hand` spec that is neither a hand file nor a known hand, or a file that cannot
-    /// be read (the message names the spec or file).
-    #[error(transparent)]
-    Input(#[from] input::InputError),
-    /// A hand that was read but cannot be used: `hand` is the spec or the hand's name.
-    #[error("--hand {hand}: {reason}")]
-    Hand { hand: String, reason: String },
-    /// A hand file that does not parse or validate: the reason names the file itself (a
-    /// `--hand FILE: ` in front said the file twice).
+    /// A hand that cannot be used: a `--hand` that names nothing or cannot be read, a hand
+    /// file that does not parse or validate, or a hand over the memory budget or none of whose
+    /// preshapes can be meshed. The message starts with the hand as it was found (the spec,
+    /// its file, the built-in or the stored hand), once, and says why.
     #[error("{0}")]
-    HandFile(String),
+    Hand(String),
     #[error("no hand given and none stored")]
     NoHand,
     #[error("preshape {preshape:?} is in none of the hands (they have: {known})")]
@@ -159,6 +154,8 @@ impl Timings {
 /// A hand and the preshapes to build for it, with their hand patches' hashes.
 struct HandJob {
     model: HandModel,
+    /// Where the hand came from, for messages: its file, built-in origin or "stored hand NAME".
+    origin: String,
     preshapes: Vec<String>,
 }
 
@@ -466,21 +463,22 @@ fn load_hands(
     for spec in &opts.hands {
         if !Path::new(spec).is_file() && stored.contains(&spec.as_str()) {
             if let Some(m) = writer.hand(spec)? {
-                models.push(m);
+                models.push((m, format!("stored hand {spec}")));
                 continue;
             }
         }
-        let (origin, text) = input::hand_text(spec, &stored)?;
+        let (origin, text) =
+            input::hand_text(spec, &stored).map_err(|e| BuildError::Hand(e.to_string()))?;
         let model = stages
             .load_hand(Path::new(&origin), &text)
-            .map_err(BuildError::HandFile)?;
-        models.push(model);
+            .map_err(BuildError::Hand)?;
+        models.push((model, origin));
     }
     if models.is_empty() {
         if let Some(meta) = writer.previous_metadata() {
             for (h, _) in &meta.hands {
                 if let Some(m) = writer.hand(h)? {
-                    models.push(m);
+                    models.push((m, format!("stored hand {h}")));
                 }
             }
         }
@@ -489,22 +487,26 @@ fn load_hands(
         if let Some((origin, text)) = &opts.default_hand {
             let model = stages
                 .load_hand(Path::new(origin), text)
-                .map_err(BuildError::HandFile)?;
-            models.push(model);
+                .map_err(BuildError::Hand)?;
+            models.push((model, origin.clone()));
         }
     }
     if models.is_empty() {
         return Err(BuildError::NoHand);
     }
     let mut jobs = Vec::new();
-    for model in models {
+    for (model, origin) in models {
         let preshapes: Vec<String> = model
             .preshapes
             .iter()
             .map(|p| p.name.clone())
             .filter(|p| opts.preshapes.is_empty() || opts.preshapes.contains(p))
             .collect();
-        jobs.push(HandJob { model, preshapes });
+        jobs.push(HandJob {
+            model,
+            origin,
+            preshapes,
+        });
     }
     for want in &opts.preshapes {
         if !jobs.iter().any(|j| j.preshapes.contains(want)) {
@@ -569,9 +571,11 @@ fn build_reporting(
         for p in &hj.preshapes {
             stages
                 .check_hand(&hj.model, p, &opts.params)
-                .map_err(|reason| BuildError::Hand {
-                    hand: hj.model.name.clone(),
-                    reason: format!("preshape {p}: {reason}; nothing was published"),
+                .map_err(|reason| {
+                    BuildError::Hand(format!(
+                        "{}: preshape {p}: {reason}; nothing was published",
+                        hj.origin
+                    ))
                 })?;
         }
     }
@@ -633,12 +637,10 @@ fn build_reporting(
                 .iter()
                 .find(|f| f.file.starts_with(&format!("hand {}, ", hj.model.name)))
                 .map_or(String::new(), |f| f.reason.clone());
-            return Err(BuildError::Hand {
-                hand: hj.model.name.clone(),
-                reason: format!(
-                    "no preshape of this hand can be meshed ({why}); nothing was published"
-                ),
-            });
+            return Err(BuildError::Hand(format!(
+                "{}: no preshape of this hand can be meshed ({why}); nothing was published",
+                hj.origin
+            )));
         }
     }
     for hj in &hands {
