@@ -39,14 +39,20 @@ pub struct DamagedGraspSet {
     pub reason: String,
 }
 
-/// A hand record that failed to decode (see [`Store::hands_checked`]). The name is `None`
-/// only when the key itself does not decode.
+/// A record keyed by one name (a hand or an object) that failed to decode (see
+/// [`Store::hands_checked`], [`Store::objects_checked`]). The name is `None` only when the key
+/// itself does not decode.
 #[derive(Debug, Clone, PartialEq, Eq)]
-pub struct DamagedHand {
+pub struct DamagedNamed {
     pub name: Option<String>,
     /// The decoding error, naming the tree, the key and the generation's path.
     pub reason: String,
 }
+
+/// A hand record that failed to decode.
+pub type DamagedHand = DamagedNamed;
+/// An object record that failed to decode.
+pub type DamagedObject = DamagedNamed;
 
 /// A read-only, in-memory view of one published generation.
 #[derive(Debug, Clone)]
@@ -311,7 +317,8 @@ impl Store {
         self.decode_one(trees::HANDS, &keys::name(name))
     }
 
-    /// Every object record, by name.
+    /// Every object record, by name; the first damaged object record is an error (readers that
+    /// should serve the other objects use [`Store::objects_checked`]).
     pub fn objects(&self) -> Result<Vec<ObjectRecord>, StoreError> {
         self.decode_all(trees::OBJECTS)
     }
@@ -365,10 +372,24 @@ impl Store {
     /// [`Store::grasp_sets_checked`]): a damaged hand record costs only that hand, so readers
     /// can serve the other hands and refuse this one by name.
     pub fn hands_checked(&self) -> (Vec<HandModel>, Vec<DamagedHand>) {
-        let (good, bad) = self.decode_checked(trees::HANDS);
+        self.decode_named_checked(trees::HANDS)
+    }
+
+    /// Every object record that decodes, and every one that does not, apart (as
+    /// [`Store::hands_checked`]): a damaged object record costs only that object.
+    pub fn objects_checked(&self) -> (Vec<ObjectRecord>, Vec<DamagedObject>) {
+        self.decode_named_checked(trees::OBJECTS)
+    }
+
+    /// [`Store::decode_checked`] for a tree keyed by one name.
+    fn decode_named_checked<T: DeserializeOwned>(
+        &self,
+        tree: &'static str,
+    ) -> (Vec<T>, Vec<DamagedNamed>) {
+        let (good, bad) = self.decode_checked(tree);
         let damaged = bad
             .into_iter()
-            .map(|(names, reason)| DamagedHand {
+            .map(|(names, reason)| DamagedNamed {
                 name: names.into_iter().next(),
                 reason,
             })

@@ -54,6 +54,32 @@ fn damaged_hand_record_costs_only_that_hand_and_names_the_generation_file() {
     assert_eq!(s.hand("sah").unwrap(), Some(hand("sah")));
 }
 
+/// Regression: one damaged object record made `Store::objects` (and so `list`, `query` of an
+/// unknown name and the service's index load) fail for every object.
+#[test]
+fn damaged_object_record_costs_only_that_object_and_names_the_generation_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let g = build_sample(dir.path());
+    flip(dir.path(), g, "objects", &keys::name("box"), 20);
+
+    let s = Store::open(dir.path()).unwrap();
+    let (good, bad) = s.objects_checked();
+    let names: Vec<&str> = good.iter().map(|o| o.name.as_str()).collect();
+    assert_eq!(names, ["mug"]);
+    assert_eq!(bad.len(), 1, "{bad:?}");
+    assert_eq!(bad[0].name.as_deref(), Some("box"));
+    let file = graspdb_store::gen_file::file_path(dir.path(), g);
+    let file = file.display().to_string();
+    for reason in [bad[0].reason.clone(), s.objects().unwrap_err().to_string()] {
+        assert!(reason.contains("`objects`"), "{reason}");
+        assert!(reason.contains("\"box\""), "{reason}");
+        assert!(reason.contains(&file), "{reason}");
+        assert!(reason.contains("checksum mismatch"), "{reason}");
+    }
+    assert!(s.object("box").unwrap_err().to_string().contains(&file));
+    assert_eq!(s.object("mug").unwrap().map(|o| o.name), Some("mug".into()));
+}
+
 #[test]
 fn damaged_header_and_moved_record_are_detected() {
     let dir = tempfile::tempdir().unwrap();
