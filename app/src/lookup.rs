@@ -365,6 +365,7 @@ pub fn rank(og: &ObjectGrasps, filter: &Filter) -> Result<Vec<Ranked>, LookupFai
         },
         damaged: Vec::new(),
         damaged_hands: Vec::new(),
+        damaged_objects: Vec::new(),
     };
     let index = GraspIndex::build(input).map_err(|e| LookupFailure::Index {
         object: name.clone(),

@@ -39,7 +39,7 @@ inline std::string describe(int32_t code) {
     case GRASPDB_BAD_REQUEST: return "bad request";
     case GRASPDB_NOT_READY: return "not ready";
     case GRASPDB_UNKNOWN_PRESHAPE: return "unknown preshape";
-    case GRASPDB_DAMAGED: return "damaged grasp records";
+    case GRASPDB_DAMAGED: return "damaged store records";
     case GRASPDB_E_INVALID_ARGUMENT: return "invalid argument";
     case GRASPDB_E_NO_SERVER: return "no query server running";
     case GRASPDB_E_TIMEOUT: return "timeout";

@@ -79,7 +79,7 @@ fn answer_grasps(index: &GraspIndex, v: &ValidRequest<'_>, out: &mut QueryReply)
                 LookupError::UnknownObject => Status::UnknownObject,
                 LookupError::UnknownHand => Status::UnknownHand,
                 LookupError::UnknownPreshape => Status::UnknownPreshape,
-                LookupError::Damaged => Status::Damaged,
+                LookupError::Damaged | LookupError::DamagedObject => Status::Damaged,
             } as u32;
             return;
         }
@@ -229,5 +229,21 @@ mod tests {
         r.min_epsilon = 0.5;
         let rep = ask(Some(&idx), &r);
         assert_eq!((rep.status(), rep.count), (Some(Status::Ok), 0));
+    }
+
+    /// Regression: a damaged object record failed the whole index load; now only that object
+    /// is refused, with status 6 (damaged), not 1 (unknown).
+    #[test]
+    fn a_damaged_object_gets_status_damaged() {
+        let mut inp = input(vec![grasp("wide", 0.1, 0.1, 0.0)]);
+        inp.damaged_objects.push(crate::index::DamagedObject {
+            name: "cup".into(),
+            reason: "checksum mismatch".into(),
+        });
+        let idx = GraspIndex::build(inp).unwrap();
+        let rep = ask(Some(&idx), &QueryRequest::new(1, "cup", 3).unwrap());
+        assert_eq!((rep.status(), rep.count), (Some(Status::Damaged), 0));
+        let rep = ask(Some(&idx), &QueryRequest::new(1, "mug", 3).unwrap());
+        assert_eq!((rep.status(), rep.count), (Some(Status::Ok), 1));
     }
 }

@@ -653,6 +653,7 @@ pub fn synthetic_input(objects: usize, grasps_per_set: usize, seed: u64) -> Inde
         sets,
         damaged: vec![],
         damaged_hands: vec![],
+        damaged_objects: vec![],
     }
 }
 

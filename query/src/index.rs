@@ -51,15 +51,23 @@ pub struct IndexInput {
     /// Hands whose stored model failed to decode: every query naming one (or defaulting to
     /// one) is refused with [`LookupError::Damaged`], and their grasps are not indexed.
     pub damaged_hands: Vec<DamagedHand>,
+    /// Objects whose stored record failed to decode: every query of one is refused with
+    /// [`LookupError::DamagedObject`], and their grasps are not indexed.
+    pub damaged_objects: Vec<DamagedObject>,
 }
 
-/// A hand whose stored model is damaged, and why (the store's error, naming the tree, the key
-/// and the generation file).
+/// A hand or object whose stored record is damaged, and why (the store's error, naming the
+/// tree, the key and the generation file).
 #[derive(Debug, Clone, PartialEq, Eq)]
-pub struct DamagedHand {
+pub struct DamagedNamed {
     pub name: String,
     pub reason: String,
 }
+
+/// A hand whose stored model is damaged.
+pub type DamagedHand = DamagedNamed;
+/// An object whose stored record is damaged.
+pub type DamagedObject = DamagedNamed;
 
 /// An (object, hand) pair with a damaged grasp record, and why (the store's error, naming the
 /// tree and key).
@@ -103,6 +111,8 @@ pub enum LookupError {
     UnknownPreshape,
     #[error("the stored grasps of this object and hand, or the hand's model, are damaged (checksum); rebuild the store")]
     Damaged,
+    #[error("the stored record of this object is damaged (checksum); rebuild the store")]
+    DamagedObject,
 }
 
 /// One grasp, laid out for filtering.
@@ -159,6 +169,8 @@ pub struct GraspIndex {
     damaged: Vec<DamagedPair>,
     /// Sorted by name.
     damaged_hands: Vec<DamagedHand>,
+    /// Sorted by name.
+    damaged_objects: Vec<DamagedObject>,
 }
 
 /// A query, in the index's own terms (f64, nalgebra).
@@ -360,9 +372,11 @@ impl GraspIndex {
             sets,
             mut damaged,
             mut damaged_hands,
+            mut damaged_objects,
         } = input;
         damaged.sort_by(|a, b| (&a.object, &a.hand).cmp(&(&b.object, &b.hand)));
         damaged_hands.sort_by(|a, b| a.name.cmp(&b.name));
+        damaged_objects.sort_by(|a, b| a.name.cmp(&b.name));
         // A pair with one damaged preshape record is dropped whole: a partial ranking would
         // look complete to the robot, and `source` positions would shift.
         let is_damaged = |object: &str, hand: &str| {
@@ -374,6 +388,7 @@ impl GraspIndex {
             .into_iter()
             .filter(|s| !is_damaged(&s.object, &s.hand))
             .filter(|s| !damaged_hands.iter().any(|h| h.name == s.hand))
+            .filter(|s| !damaged_objects.iter().any(|o| o.name == s.object))
             .collect();
         hands.sort_by(|a, b| a.name.cmp(&b.name));
         objects.sort_by(|a, b| a.name.cmp(&b.name));
@@ -505,6 +520,7 @@ impl GraspIndex {
             joints,
             damaged,
             damaged_hands,
+            damaged_objects,
         })
     }
 
@@ -516,6 +532,11 @@ impl GraspIndex {
     /// The hands refused because their stored model is damaged, by name.
     pub fn damaged_hands(&self) -> &[DamagedHand] {
         &self.damaged_hands
+    }
+
+    /// The objects refused because their stored record is damaged, by name.
+    pub fn damaged_objects(&self) -> &[DamagedObject] {
+        &self.damaged_objects
     }
 
     /// Whether the hand `name` names (`None` = the default hand, the first by name over every
@@ -593,7 +614,17 @@ impl GraspIndex {
             .binary_search_by(|o| o.info.name.as_str().cmp(q.object))
             .ok()
             .and_then(|i| self.objects.get(i))
-            .ok_or(LookupError::UnknownObject)?;
+            .ok_or_else(|| {
+                let damaged = self
+                    .damaged_objects
+                    .binary_search_by(|o| o.name.as_str().cmp(q.object))
+                    .is_ok();
+                if damaged {
+                    LookupError::DamagedObject
+                } else {
+                    LookupError::UnknownObject
+                }
+            })?;
         if self.hand_is_damaged(q.hand) {
             return Err(LookupError::Damaged);
         }
@@ -693,6 +724,7 @@ pub(crate) mod tests {
             }],
             damaged: vec![],
             damaged_hands: vec![],
+            damaged_objects: vec![],
         }
     }
 
@@ -915,5 +947,34 @@ pub(crate) mod tests {
         assert_eq!(idx.select(&sah).unwrap().iter().count(), 1);
         assert!(idx.hand_is_damaged(None));
         assert!(!idx.hand_is_damaged(Some("sah")));
+    }
+
+    /// Regression: a damaged object record used to fail the whole load; now its grasps are
+    /// left out, every query of it is refused as damaged, and the other objects are served.
+    #[test]
+    fn a_damaged_object_is_refused_and_its_grasps_are_not_indexed() {
+        let mut inp = input(vec![grasp("wide", 0.2, 0.5, 0.0)]);
+        // The damaged object's intact grasp record is in the input; its object is not.
+        let cup = GraspSet {
+            object: "cup".into(),
+            ..inp.sets[0].clone()
+        };
+        inp.sets.push(cup);
+        inp.damaged_objects.push(DamagedObject {
+            name: "cup".into(),
+            reason: "corrupt record in tree `objects` at key (\"cup\"): checksum mismatch".into(),
+        });
+        let idx = GraspIndex::build(inp).unwrap();
+        assert_eq!(idx.len(), 1, "the damaged object's grasps are not indexed");
+        assert_eq!(idx.damaged_objects().len(), 1);
+        assert_eq!(
+            idx.select(&Query::new("cup")).err(),
+            Some(LookupError::DamagedObject)
+        );
+        assert_eq!(
+            idx.select(&Query::new("plate")).err(),
+            Some(LookupError::UnknownObject)
+        );
+        assert_eq!(idx.select(&Query::new("mug")).unwrap().iter().count(), 1);
     }
 }

@@ -131,24 +131,17 @@ impl StoreSource {
 /// Reads an opened store into an index input: every hand, every object, and the grasps of each
 /// (object, hand) over all preshapes. A grasp record that fails its checksum does not fail the
 /// load: its (object, hand) pair goes into `damaged` (logged as a warning), so the index refuses
-/// exactly that pair and serves the rest until the next build repairs it. A damaged hand
-/// record likewise goes into `damaged_hands`: that hand is refused, the others are served.
+/// exactly that pair and serves the rest until the next build repairs it. A damaged hand or
+/// object record likewise goes into `damaged_hands` or `damaged_objects`: that hand or object
+/// is refused, the others are served.
 pub fn input_from_store(
     store: &graspdb_store::Store,
 ) -> Result<IndexInput, graspdb_store::StoreError> {
     let (hands, bad_hands) = store.hands_checked();
-    let damaged_hands = bad_hands
-        .into_iter()
-        .map(|d| crate::index::DamagedHand {
-            name: d.name.unwrap_or_else(|| UNREADABLE_KEY.into()),
-            reason: d.reason,
-        })
-        .collect::<Vec<_>>();
-    for d in &damaged_hands {
-        tracing::warn!("not serving a damaged hand record: {}", d.reason);
-    }
-    let objects = store
-        .objects()?
+    let damaged_hands = damaged_named(bad_hands, "hand");
+    let (objects, bad_objects) = store.objects_checked();
+    let damaged_objects = damaged_named(bad_objects, "object");
+    let objects = objects
         .into_iter()
         .map(|o| crate::index::ObjectInfo {
             name: o.name,
@@ -189,7 +182,24 @@ pub fn input_from_store(
             .collect(),
         damaged,
         damaged_hands,
+        damaged_objects,
     })
+}
+
+/// The index's names for damaged hand or object records (`what`), each logged as a warning.
+fn damaged_named(
+    bad: Vec<graspdb_store::reader::DamagedNamed>,
+    what: &str,
+) -> Vec<crate::index::DamagedNamed> {
+    bad.into_iter()
+        .map(|d| {
+            tracing::warn!("not serving a damaged {what} record: {}", d.reason);
+            crate::index::DamagedNamed {
+                name: d.name.unwrap_or_else(|| UNREADABLE_KEY.into()),
+                reason: d.reason,
+            }
+        })
+        .collect()
 }
 
 /// The name given to a damaged record whose key does not decode either.
@@ -224,36 +234,56 @@ mod tests {
     use crate::index::{GraspIndex, LookupError, Query};
     use graspdb_schema::StoredMesh;
 
-    /// Regression: one damaged hand record used to fail the service's whole index load, so no
-    /// hand of the store was served.
-    #[test]
-    fn a_damaged_hand_record_does_not_fail_the_index_load() {
-        let dir = tempfile::tempdir().unwrap();
-        let w = graspdb_store::StoreWriter::begin(dir.path()).unwrap();
+    /// A one-generation store of objects "cup" and "mug", hands "duo" and "sah" with one grasp
+    /// per (object, hand), and one byte of the record `key` of `tree` flipped. Returns the store
+    /// and its generation file.
+    fn store_with_a_flipped_record(
+        dir: &std::path::Path,
+        tree: &str,
+        key: &[u8],
+    ) -> (graspdb_store::Store, std::path::PathBuf) {
+        let w = graspdb_store::StoreWriter::begin(dir).unwrap();
         let mesh = StoredMesh {
             positions: vec![],
             triangles: vec![],
             normals: vec![],
         };
-        w.put_object(&graspdb_test_records::object_record("mug"), &mesh, &[])
-            .unwrap();
-        for h in ["duo", "sah"] {
-            w.put_hand(&test_hand(h)).unwrap();
-            let g = vec![grasp("wide", 0.2, 0.5, 0.0)];
-            w.put_results(&graspdb_test_records::grasp_set("mug", h, "wide", g), &[])
+        for o in ["cup", "mug"] {
+            w.put_object(&graspdb_test_records::object_record(o), &mesh, &[])
                 .unwrap();
         }
+        for h in ["duo", "sah"] {
+            w.put_hand(&test_hand(h)).unwrap();
+            for o in ["cup", "mug"] {
+                let g = vec![grasp("wide", 0.2, 0.5, 0.0)];
+                w.put_results(&graspdb_test_records::grasp_set(o, h, "wide", g), &[])
+                    .unwrap();
+            }
+        }
         let g = w.commit(&graspdb_test_records::metadata(&[])).unwrap();
-        let path = graspdb_store::gen_file::file_path(dir.path(), g);
+        let path = graspdb_store::gen_file::file_path(dir, g);
         let file = graspdb_store::gen_file::GenFile::read(&path).unwrap();
-        let span = file
-            .record_span("hands", &graspdb_store::keys::name("duo"))
-            .unwrap();
+        let span = file.record_span(tree, key).unwrap();
         let mut bytes = std::fs::read(&path).unwrap();
         bytes[span.start + span.len() / 2] ^= 0x04;
         std::fs::write(&path, bytes).unwrap();
+        (graspdb_store::Store::open(dir).unwrap(), path)
+    }
 
-        let store = graspdb_store::Store::open(dir.path()).unwrap();
+    fn on<'q>(object: &'q str, hand: &'q str) -> Query<'q> {
+        Query {
+            hand: Some(hand),
+            ..Query::new(object)
+        }
+    }
+
+    /// Regression: one damaged hand record used to fail the service's whole index load, so no
+    /// hand of the store was served.
+    #[test]
+    fn a_damaged_hand_record_does_not_fail_the_index_load() {
+        let dir = tempfile::tempdir().unwrap();
+        let key = graspdb_store::keys::name("duo");
+        let (store, path) = store_with_a_flipped_record(dir.path(), "hands", &key);
         let input = input_from_store(&store).unwrap();
         assert_eq!(input.hands.len(), 1);
         assert_eq!(input.damaged_hands.len(), 1);
@@ -261,11 +291,35 @@ mod tests {
         let reason = &input.damaged_hands[0].reason;
         assert!(reason.contains(&path.display().to_string()), "{reason}");
         let idx = GraspIndex::build(input).unwrap();
-        let on = |hand| Query {
-            hand: Some(hand),
-            ..Query::new("mug")
-        };
-        assert_eq!(idx.select(&on("sah")).unwrap().iter().count(), 1);
-        assert_eq!(idx.select(&on("duo")).err(), Some(LookupError::Damaged));
+        assert_eq!(idx.select(&on("mug", "sah")).unwrap().iter().count(), 1);
+        assert_eq!(
+            idx.select(&on("mug", "duo")).err(),
+            Some(LookupError::Damaged)
+        );
+    }
+
+    /// Regression: one damaged object record failed the service's whole index load
+    /// (`Store::objects`), so no object of the store was served.
+    #[test]
+    fn a_damaged_object_record_does_not_fail_the_index_load() {
+        let dir = tempfile::tempdir().unwrap();
+        let key = graspdb_store::keys::name("cup");
+        let (store, path) = store_with_a_flipped_record(dir.path(), "objects", &key);
+        let input = input_from_store(&store).unwrap();
+        assert_eq!(input.objects.len(), 1);
+        assert_eq!(input.damaged_objects.len(), 1);
+        assert_eq!(input.damaged_objects[0].name, "cup");
+        let reason = &input.damaged_objects[0].reason;
+        assert!(reason.contains(&path.display().to_string()), "{reason}");
+        assert!(reason.contains("`objects`"), "{reason}");
+        let idx = GraspIndex::build(input).unwrap();
+        for hand in ["duo", "sah"] {
+            assert_eq!(idx.select(&on("mug", hand)).unwrap().iter().count(), 1);
+            assert_eq!(
+                idx.select(&on("cup", hand)).err(),
+                Some(LookupError::DamagedObject)
+            );
+        }
+        assert_eq!(idx.len(), 2, "the damaged object's grasps are not indexed");
     }
 }

@@ -113,6 +113,7 @@ fn input() -> IndexInput {
         hands: vec![sah, barrett],
         damaged: vec![],
         damaged_hands: vec![],
+        damaged_objects: vec![],
     }
 }
 

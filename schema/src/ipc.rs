@@ -128,8 +128,9 @@ pub enum Status {
     NotReady = 4,
     /// The preshape is not one of the hand's preshapes.
     UnknownPreshape = 5,
-    /// The stored grasps of that (object, hand), or the stored model of that hand, failed their
-    /// checksum: refused, not served in part, until a build repairs them.
+    /// The stored grasps of that (object, hand), the stored model of that hand, or the stored
+    /// record of that object failed their checksum: refused, not served in part, until a build
+    /// repairs them.
     Damaged = 6,
 }
 
@@ -157,7 +158,7 @@ impl Status {
             Status::BadRequest => "bad request",
             Status::NotReady => "not ready",
             Status::UnknownPreshape => "unknown preshape",
-            Status::Damaged => "damaged grasp records (rebuild the store)",
+            Status::Damaged => "damaged store records (rebuild the store)",
         }
     }
 }

@@ -31,7 +31,7 @@ STATUS_NAMES = {
     3: "bad request",
     4: "not ready",
     5: "unknown preshape",
-    6: "damaged grasp records (rebuild the store)",
+    6: "damaged store records (rebuild the store)",
 }
 
 DETAIL_NAMES = {
