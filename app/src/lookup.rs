@@ -50,9 +50,32 @@ pub enum LookupFailure {
         store: String,
         reason: String,
     },
+    #[error(
+        "the default hand {hand:?} (the first by name) in {store} is damaged and not served: \
+         {reason}; {choose}, `graspdb verify --store {store}` shows the damage"
+    )]
+    DamagedDefaultHand {
+        hand: String,
+        store: String,
+        reason: String,
+        /// "pass `--hand <one of: a, b>` for an intact hand", or that no hand is intact.
+        choose: String,
+    },
+    #[error(
+        "object {object:?} in {store} is damaged and not served: {reason}; `graspdb verify \
+         --store {store}` shows the damage, a `graspdb build` with that object rebuilds it"
+    )]
+    DamagedObject {
+        object: String,
+        store: String,
+        reason: String,
+    },
     #[error("indexing the grasps of {object:?}: {reason}")]
     Index { object: String, reason: String },
 }
+
+/// The name given to a damaged record whose key does not decode either.
+pub const UNREADABLE_KEY: &str = "<unreadable key>";
 
 /// Opens a store for reading.
 pub fn open_store(dir: &Path) -> Result<Store, LookupFailure> {
@@ -60,12 +83,24 @@ pub fn open_store(dir: &Path) -> Result<Store, LookupFailure> {
 }
 
 /// The object `name`, or an error naming the closest stored names (all of them when none is
-/// close).
+/// close). A damaged object record is refused by name; other damaged ones cost nothing here.
 pub fn object(store: &Store, name: &str) -> Result<ObjectRecord, LookupFailure> {
-    if let Some(o) = store.object(name)? {
-        return Ok(o);
+    match store.object(name) {
+        Ok(Some(o)) => return Ok(o),
+        Ok(None) => {}
+        Err(e) => {
+            return Err(LookupFailure::DamagedObject {
+                object: name.to_string(),
+                store: store.dir().display().to_string(),
+                reason: e.to_string(),
+            })
+        }
     }
-    let names: Vec<String> = store.objects()?.into_iter().map(|o| o.name).collect();
+    // Damaged records are still names the user may have meant.
+    let (intact, damaged) = store.objects_checked();
+    let mut names: Vec<String> = intact.into_iter().map(|o| o.name).collect();
+    names.extend(damaged.into_iter().filter_map(|d| d.name));
+    names.sort();
     Err(LookupFailure::UnknownObject {
         object: name.to_string(),
         store: store.dir().display().to_string(),
@@ -158,12 +193,7 @@ pub fn hands(store: &Store) -> StoredHands {
     intact.sort_by(|a, b| a.name.cmp(&b.name));
     let mut damaged: Vec<(String, String)> = bad
         .into_iter()
-        .map(|d| {
-            (
-                d.name.unwrap_or_else(|| "<unreadable key>".into()),
-                d.reason,
-            )
-        })
+        .map(|d| (d.name.unwrap_or_else(|| UNREADABLE_KEY.into()), d.reason))
         .collect();
     damaged.sort();
     StoredHands {
@@ -203,15 +233,28 @@ pub fn stored_hand<'h>(hands: &'h StoredHands, spec: &str) -> Result<&'h HandMod
 }
 
 /// The default hand: the first stored hand by name. When that one is damaged it is refused,
-/// not replaced by the next: grasps of another hand than the usual one would look valid.
+/// not replaced by the next: grasps of another hand than the usual one would look valid. The
+/// refusal says it is the default hand and lists the intact hands to pass as `--hand`.
 pub fn default_hand(hands: &StoredHands) -> Result<&HandModel, LookupFailure> {
-    let first_damaged = hands.damaged.first().map(|(n, _)| n);
-    match hands.intact.first() {
-        Some(h) if first_damaged.is_none_or(|d| h.name < *d) => Ok(h),
-        _ => match first_damaged {
-            Some(d) => Err(hands.damaged(d).unwrap_or(LookupFailure::NoHand)),
-            None => Err(LookupFailure::NoHand),
-        },
+    let first_damaged = hands.damaged.first();
+    match (hands.intact.first(), first_damaged) {
+        (Some(h), None) => Ok(h),
+        (Some(h), Some((d, _))) if h.name < *d => Ok(h),
+        (_, Some((d, reason))) => Err(LookupFailure::DamagedDefaultHand {
+            hand: d.clone(),
+            store: hands.store.clone(),
+            reason: reason.clone(),
+            choose: if hands.intact.is_empty() {
+                "no stored hand is intact".to_string()
+            } else {
+                let names: Vec<&str> = hands.intact.iter().map(|h| h.name.as_str()).collect();
+                format!(
+                    "pass `--hand <one of: {}>` for an intact hand",
+                    names.join(", ")
+                )
+            },
+        }),
+        (None, None) => Err(LookupFailure::NoHand),
     }
 }
 
@@ -294,8 +337,8 @@ fn damaged_elsewhere(store: &Store, object: &str, hand: &str) -> Vec<DamagedPair
         .1
         .into_iter()
         .map(|d| DamagedPair {
-            object: d.object.unwrap_or_else(|| "<unreadable key>".into()),
-            hand: d.hand.unwrap_or_else(|| "<unreadable key>".into()),
+            object: d.object.unwrap_or_else(|| UNREADABLE_KEY.into()),
+            hand: d.hand.unwrap_or_else(|| UNREADABLE_KEY.into()),
             reason: d.reason,
         })
         .filter(|d| !(d.object == object && d.hand == hand))

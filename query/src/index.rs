@@ -912,21 +912,35 @@ pub(crate) mod tests {
         assert_eq!(idx.select(&Query::new("mug")).unwrap().iter().count(), 1);
     }
 
+    /// Adds a copy of `inp`'s first grasp set for (object, hand), and returns the damage of the
+    /// record `name` of `tree` that a store would report.
+    fn copy_of_first_set(
+        inp: &mut IndexInput,
+        object: &str,
+        hand: &str,
+        tree: &str,
+        name: &str,
+    ) -> DamagedNamed {
+        let set = GraspSet {
+            object: object.into(),
+            hand: hand.into(),
+            ..inp.sets[0].clone()
+        };
+        inp.sets.push(set);
+        DamagedNamed {
+            name: name.into(),
+            reason: format!("corrupt record in tree `{tree}` at key ({name:?}): checksum mismatch"),
+        }
+    }
+
     /// Regression: a damaged hand record used to fail the whole load; now its grasps are left
     /// out and every query naming it, or defaulting to it, is refused as damaged.
     #[test]
     fn a_damaged_hand_is_refused_by_name_and_as_default_and_other_hands_are_served() {
         let mut inp = input(vec![grasp("wide", 0.2, 0.5, 0.0)]);
         // "duo" sorts before "sah": it would be the default hand.
-        let duo = GraspSet {
-            hand: "duo".into(),
-            ..inp.sets[0].clone()
-        };
-        inp.sets.push(duo);
-        inp.damaged_hands.push(DamagedHand {
-            name: "duo".into(),
-            reason: "corrupt record in tree `hands` at key (\"duo\"): checksum mismatch".into(),
-        });
+        let duo = copy_of_first_set(&mut inp, "mug", "duo", "hands", "duo");
+        inp.damaged_hands.push(duo);
         let idx = GraspIndex::build(inp).unwrap();
         assert_eq!(idx.len(), 1, "the damaged hand's grasps are not indexed");
         assert_eq!(idx.damaged_hands().len(), 1);
@@ -955,15 +969,8 @@ pub(crate) mod tests {
     fn a_damaged_object_is_refused_and_its_grasps_are_not_indexed() {
         let mut inp = input(vec![grasp("wide", 0.2, 0.5, 0.0)]);
         // The damaged object's intact grasp record is in the input; its object is not.
-        let cup = GraspSet {
-            object: "cup".into(),
-            ..inp.sets[0].clone()
-        };
-        inp.sets.push(cup);
-        inp.damaged_objects.push(DamagedObject {
-            name: "cup".into(),
-            reason: "corrupt record in tree `objects` at key (\"cup\"): checksum mismatch".into(),
-        });
+        let cup = copy_of_first_set(&mut inp, "cup", "sah", "objects", "cup");
+        inp.damaged_objects.push(cup);
         let idx = GraspIndex::build(inp).unwrap();
         assert_eq!(idx.len(), 1, "the damaged object's grasps are not indexed");
         assert_eq!(idx.damaged_objects().len(), 1);

@@ -277,6 +277,20 @@ mod tests {
         }
     }
 
+    /// Asserts that `damaged` is the one record `name`, its reason naming `tree` and `file`.
+    fn only_damaged(
+        damaged: &[crate::index::DamagedNamed],
+        name: &str,
+        tree: &str,
+        file: &std::path::Path,
+    ) {
+        assert_eq!(damaged.len(), 1, "{damaged:?}");
+        assert_eq!(damaged[0].name, name);
+        let reason = &damaged[0].reason;
+        assert!(reason.contains(&file.display().to_string()), "{reason}");
+        assert!(reason.contains(&format!("`{tree}`")), "{reason}");
+    }
+
     /// Regression: one damaged hand record used to fail the service's whole index load, so no
     /// hand of the store was served.
     #[test]
@@ -286,10 +300,7 @@ mod tests {
         let (store, path) = store_with_a_flipped_record(dir.path(), "hands", &key);
         let input = input_from_store(&store).unwrap();
         assert_eq!(input.hands.len(), 1);
-        assert_eq!(input.damaged_hands.len(), 1);
-        assert_eq!(input.damaged_hands[0].name, "duo");
-        let reason = &input.damaged_hands[0].reason;
-        assert!(reason.contains(&path.display().to_string()), "{reason}");
+        only_damaged(&input.damaged_hands, "duo", "hands", &path);
         let idx = GraspIndex::build(input).unwrap();
         assert_eq!(idx.select(&on("mug", "sah")).unwrap().iter().count(), 1);
         assert_eq!(
@@ -307,11 +318,7 @@ mod tests {
         let (store, path) = store_with_a_flipped_record(dir.path(), "objects", &key);
         let input = input_from_store(&store).unwrap();
         assert_eq!(input.objects.len(), 1);
-        assert_eq!(input.damaged_objects.len(), 1);
-        assert_eq!(input.damaged_objects[0].name, "cup");
-        let reason = &input.damaged_objects[0].reason;
-        assert!(reason.contains(&path.display().to_string()), "{reason}");
-        assert!(reason.contains("`objects`"), "{reason}");
+        only_damaged(&input.damaged_objects, "cup", "objects", &path);
         let idx = GraspIndex::build(input).unwrap();
         for hand in ["duo", "sah"] {
             assert_eq!(idx.select(&on("mug", hand)).unwrap().iter().count(), 1);

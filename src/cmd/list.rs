@@ -3,8 +3,10 @@
 use crate::out::outln;
 use crate::store_args::StoreDir;
 use graspdb_app::lookup;
+use graspdb_schema::store_records::GraspSet;
 use graspdb_store::Store;
 use serde_json::json;
+use std::collections::BTreeMap;
 use std::process::ExitCode;
 
 #[derive(clap::Args)]
@@ -14,7 +16,10 @@ pub struct Args {
     /// Print JSON: {"generation","store_id","hands":[{"name","preshapes"}],"objects":[{"name",
     /// "object_scale","grasps","stable","timings"}],"failed":[{"file","reason"}],"parameters"},
     /// "damaged_hands":[{"name","reason"}] (hand records that fail their checksum: not listed
-    /// under "hands", their grasps not counted; the exit status is then 1), plus
+    /// under "hands", their grasps not counted), "damaged_objects":[{"name","reason"}] (object
+    /// records likewise: not listed under "objects"), "damaged_grasp_sets":[{"object","hand",
+    /// "preshape","reason"}] (grasp records likewise: not counted); when any is non-empty the
+    /// exit status is 1 and stderr names each with the store. Plus
     /// "build": the last build's {"wall_seconds","units_built","units_skipped","shard",
     /// "stages":[{"stage","seconds","items"}]} (stage seconds are thread time, summed over
     /// parallel work). An object's "timings" are the wall seconds of its last build per stage
@@ -27,35 +32,69 @@ pub struct Args {
 pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     let store = Store::open(&a.store.dir)?;
     let meta = store.metadata()?;
-    // A damaged hand record costs only that hand: the rest is listed, the damage named.
+    // A damaged record (hand, object or grasp set) costs only itself: the rest is listed, the
+    // damage named.
     let lookup::StoredHands {
         intact: hands,
         damaged: damaged_hands,
         ..
     } = lookup::hands(&store);
-    let status = if damaged_hands.is_empty() {
-        ExitCode::SUCCESS
-    } else {
-        for (name, reason) in &damaged_hands {
-            eprintln!(
-                "graspdb list: hand {name:?} in {} is damaged and not listed: {reason}; `graspdb verify --store {}` shows the damage",
-                a.store.dir.display(),
-                a.store.dir.display()
-            );
+    let (intact_objects, bad_objects) = store.objects_checked();
+    let mut damaged_objects: Vec<(String, String)> = bad_objects
+        .into_iter()
+        .map(|d| {
+            (
+                d.name.unwrap_or_else(|| lookup::UNREADABLE_KEY.into()),
+                d.reason,
+            )
+        })
+        .collect();
+    damaged_objects.sort();
+    let (sets, bad_sets) = store.grasp_sets_checked();
+    let damaged_sets: Vec<[String; 4]> = bad_sets
+        .into_iter()
+        .map(|d| {
+            let name = |n: Option<String>| n.unwrap_or_else(|| lookup::UNREADABLE_KEY.into());
+            [name(d.object), name(d.hand), name(d.preshape), d.reason]
+        })
+        .collect();
+    let dir = a.store.dir.display();
+    let damage = damaged_hands
+        .iter()
+        .map(|(name, reason)| (format!("hand {name:?}"), reason))
+        .chain(
+            damaged_objects
+                .iter()
+                .map(|(name, reason)| (format!("object {name:?}"), reason)),
+        )
+        .chain(
+            damaged_sets
+                .iter()
+                .map(|[o, h, p, reason]| (format!("the grasps of ({o}, {h}, {p})"), reason)),
+        );
+    let mut status = ExitCode::SUCCESS;
+    for (what, reason) in damage {
+        eprintln!(
+            "graspdb list: {what} in {dir} is damaged and not listed: {reason}; `graspdb verify --store {dir}` shows the damage"
+        );
+        status = ExitCode::FAILURE;
+    }
+    // Grasps are counted for intact hands only, as a reader would serve them.
+    let mut counts: BTreeMap<&str, Vec<&GraspSet>> = BTreeMap::new();
+    for set in &sets {
+        if hands.iter().any(|h| h.name == set.hand) {
+            counts.entry(set.object.as_str()).or_default().push(set);
         }
-        ExitCode::FAILURE
-    };
+    }
     let mut objects = Vec::new();
-    for o in store.objects()? {
+    for o in intact_objects {
         let (mut grasps, mut stable) = (0usize, 0usize);
         // The object's own stages (load, descriptors) plus those of each of its units.
         let mut timings = o.timings;
-        for h in &hands {
-            for set in store.grasp_sets(&o.name, &h.name)? {
-                grasps += set.grasps.len();
-                stable += set.grasps.iter().filter(|g| g.is_stable()).count();
-                timings.accumulate(&set.timings);
-            }
+        for set in counts.get(o.name.as_str()).into_iter().flatten() {
+            grasps += set.grasps.len();
+            stable += set.grasps.iter().filter(|g| g.is_stable()).count();
+            timings.accumulate(&set.timings);
         }
         objects.push((o, grasps, stable, timings));
     }
@@ -75,6 +114,8 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
                 "timings": t,
             })).collect::<Vec<_>>(),
             "damaged_hands": damaged_hands.iter().map(|(name, reason)| json!({"name": name, "reason": reason})).collect::<Vec<_>>(),
+            "damaged_objects": damaged_objects.iter().map(|(name, reason)| json!({"name": name, "reason": reason})).collect::<Vec<_>>(),
+            "damaged_grasp_sets": damaged_sets.iter().map(|[o, h, p, reason]| json!({"object": o, "hand": h, "preshape": p, "reason": reason})).collect::<Vec<_>>(),
             "failed": meta.failed.iter().map(|f| json!({"file": f.file, "reason": f.reason})).collect::<Vec<_>>(),
             "parameters": serde_json::to_value(&meta.parameters)?,
             "build": json!({
@@ -116,6 +157,12 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
             t.total(),
             t.candidates
         )?;
+    }
+    for (name, reason) in &damaged_objects {
+        outln!("damaged object {name}: {reason}")?;
+    }
+    for [o, h, p, reason] in &damaged_sets {
+        outln!("damaged grasp set ({o}, {h}, {p}): {reason}")?;
     }
     for f in &meta.failed {
         outln!("failed {}: {}", f.file, f.reason)?;

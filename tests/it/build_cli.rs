@@ -130,9 +130,13 @@ fn flipped_byte_in_built_store_is_detected_reported_and_rebuilt() {
     let e = stderr(&q);
     assert!(e.contains("grasps") && e.contains("demo_bottle"), "{e}");
     assert!(e.to_lowercase().contains("checksum"), "{e}");
+    // list names the damaged record and lists the rest (it used to print nothing).
     let l = run(&["list", "--store", s, "--json"]);
-    assert!(!l.status.success());
+    assert_eq!(l.status.code(), Some(1), "{}", stderr(&l));
     assert!(stderr(&l).contains("demo_bottle"), "{}", stderr(&l));
+    let listed: serde_json::Value = serde_json::from_slice(&l.stdout).unwrap();
+    assert_eq!(listed["objects"].as_array().unwrap().len(), 3);
+    assert_eq!(listed["damaged_grasp_sets"][0]["object"], "demo_bottle");
     // The other objects are still served, with a warning naming the damaged record.
     let q = run(&["query", "--store", s, "--object", "demo_box", "--json"]);
     assert!(q.status.success(), "{}", stderr(&q));

@@ -10,7 +10,7 @@ mod build_cli;
 mod build_kill9;
 mod c_clients;
 mod cli_grammar;
-mod damaged_hand_cli;
+mod damaged_record_cli;
 mod dependency_rule;
 mod export_cli;
 mod inspect_cli;

@@ -24,6 +24,14 @@ fn flipped_grasp_byte_is_reported_with_tree_and_key() {
     assert!(matches!(s.verify(), Err(StoreError::Corrupt { .. })));
 }
 
+/// Asserts that a damaged record's error names its tree, its key `name` and `file`.
+fn assert_names_the_record(reason: &str, tree: &str, name: &str, file: &std::path::Path) {
+    assert!(reason.contains(&format!("`{tree}`")), "{reason}");
+    assert!(reason.contains(&format!("{name:?}")), "{reason}");
+    assert!(reason.contains(&file.display().to_string()), "{reason}");
+    assert!(reason.contains("checksum mismatch"), "{reason}");
+}
+
 /// Regression: one damaged hand record made `Store::hands` (and so `list`, `query` and the
 /// service's index load) fail for every hand, with an error that named no file.
 #[test]
@@ -42,15 +50,10 @@ fn damaged_hand_record_costs_only_that_hand_and_names_the_generation_file() {
     assert_eq!(bad.len(), 1, "{bad:?}");
     assert_eq!(bad[0].name.as_deref(), Some("duo"));
     let file = graspdb_store::gen_file::file_path(dir.path(), g);
-    let file = file.display().to_string();
-    for reason in [bad[0].reason.clone(), s.hands().unwrap_err().to_string()] {
-        assert!(reason.contains("`hands`"), "{reason}");
-        assert!(reason.contains("\"duo\""), "{reason}");
-        assert!(reason.contains(&file), "{reason}");
-        assert!(reason.contains("checksum mismatch"), "{reason}");
-    }
     let e = s.hand("duo").unwrap_err().to_string();
-    assert!(e.contains(&file), "{e}");
+    for reason in [bad[0].reason.clone(), s.hands().unwrap_err().to_string(), e] {
+        assert_names_the_record(&reason, "hands", "duo", &file);
+    }
     assert_eq!(s.hand("sah").unwrap(), Some(hand("sah")));
 }
 
@@ -69,14 +72,14 @@ fn damaged_object_record_costs_only_that_object_and_names_the_generation_file() 
     assert_eq!(bad.len(), 1, "{bad:?}");
     assert_eq!(bad[0].name.as_deref(), Some("box"));
     let file = graspdb_store::gen_file::file_path(dir.path(), g);
-    let file = file.display().to_string();
-    for reason in [bad[0].reason.clone(), s.objects().unwrap_err().to_string()] {
-        assert!(reason.contains("`objects`"), "{reason}");
-        assert!(reason.contains("\"box\""), "{reason}");
-        assert!(reason.contains(&file), "{reason}");
-        assert!(reason.contains("checksum mismatch"), "{reason}");
+    let e = s.object("box").unwrap_err().to_string();
+    for reason in [
+        bad[0].reason.clone(),
+        s.objects().unwrap_err().to_string(),
+        e,
+    ] {
+        assert_names_the_record(&reason, "objects", "box", &file);
     }
-    assert!(s.object("box").unwrap_err().to_string().contains(&file));
     assert_eq!(s.object("mug").unwrap().map(|o| o.name), Some("mug".into()));
 }
 
