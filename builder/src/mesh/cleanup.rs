@@ -14,7 +14,7 @@ use std::collections::{HashMap, HashSet};
 
 use nalgebra::{Point3, Vector3};
 
-use super::raw::{MeshError, RawMesh};
+use super::raw::{MeshError, MeshErrorKind, RawMesh};
 use super::SurfaceMesh;
 
 /// A cleaned mesh and what the clean-up found and did.
@@ -93,23 +93,27 @@ pub fn clean_with_tolerance(
         } else {
             "no faces"
         };
-        return Err(MeshError::Empty {
-            file: file(),
-            reason: reason.to_string(),
-        });
+        return Err(MeshError::new(
+            file(),
+            MeshErrorKind::Empty {
+                reason: reason.to_string(),
+            },
+        ));
     }
     if let Some((v, p)) = positions
         .iter()
         .enumerate()
         .find(|(_, p)| !p.coords.iter().all(|c| c.is_finite()))
     {
-        return Err(MeshError::NonFinite {
-            file: file(),
-            vertex: v,
-            x: p.x,
-            y: p.y,
-            z: p.z,
-        });
+        return Err(MeshError::new(
+            file(),
+            MeshErrorKind::NonFinite {
+                vertex: v,
+                x: p.x,
+                y: p.y,
+                z: p.z,
+            },
+        ));
     }
     if let Some((v, magnitude)) = positions
         .iter()
@@ -117,20 +121,24 @@ pub fn clean_with_tolerance(
         .enumerate()
         .find(|&(_, m)| m > MAX_COORDINATE)
     {
-        return Err(MeshError::HugeCoordinate {
-            file: file(),
-            vertex: v,
-            magnitude,
-            limit: MAX_COORDINATE,
-        });
+        return Err(MeshError::new(
+            file(),
+            MeshErrorKind::HugeCoordinate {
+                vertex: v,
+                magnitude,
+                limit: MAX_COORDINATE,
+            },
+        ));
     }
     let nv = positions.len();
     for (f, t) in triangles.iter().enumerate() {
         if let Some(&i) = t.iter().find(|&&i| i as usize >= nv) {
-            return Err(MeshError::IndexOutOfRange {
-                file: file(),
-                detail: format!("face {f} refers to vertex {i}, but there are {nv} vertices"),
-            });
+            return Err(MeshError::new(
+                file(),
+                MeshErrorKind::IndexOutOfRange {
+                    detail: format!("face {f} refers to vertex {i}, but there are {nv} vertices"),
+                },
+            ));
         }
     }
 
@@ -157,10 +165,12 @@ pub fn clean_with_tolerance(
         faces.push(t);
     }
     if faces.is_empty() {
-        return Err(MeshError::AllDegenerate {
-            file: file(),
-            faces: triangles.len(),
-        });
+        return Err(MeshError::new(
+            file(),
+            MeshErrorKind::AllDegenerate {
+                faces: triangles.len(),
+            },
+        ));
     }
     if duplicates > 0 {
         warnings.push(format!("{duplicates} duplicate faces dropped"));

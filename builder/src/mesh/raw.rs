@@ -63,49 +63,55 @@ pub struct RawMesh {
     pub warnings: Vec<String>,
 }
 
-/// Why a mesh could not be loaded. Every message starts with the file concerned.
+/// Why a mesh could not be loaded: the file (every message starts with it) and what is wrong
+/// with it.
 #[derive(Debug, thiserror::Error)]
-pub enum MeshError {
+#[error("{file}: {kind}")]
+pub struct MeshError {
+    /// The input as the caller named it (a path, or an origin such as `"<stdin>"`).
+    pub file: String,
+    #[source]
+    pub kind: MeshErrorKind,
+}
+
+impl MeshError {
+    pub fn new(file: impl Into<String>, kind: MeshErrorKind) -> MeshError {
+        MeshError {
+            file: file.into(),
+            kind,
+        }
+    }
+}
+
+/// What is wrong with a mesh file ([`MeshError::kind`]).
+#[derive(Debug, thiserror::Error)]
+pub enum MeshErrorKind {
     /// The file could not be read.
-    #[error("{file}: cannot read: {source}")]
+    #[error("cannot read: {source}")]
     Io {
-        file: String,
         #[source]
         source: std::io::Error,
     },
     /// The extension is not one of obj, off, ply, stl.
-    #[error("{file}: unknown mesh extension {extension:?} (expected obj, off, ply or stl)")]
-    UnknownExtension { file: String, extension: String },
+    #[error("unknown mesh extension {extension:?} (expected obj, off, ply or stl)")]
+    UnknownExtension { extension: String },
     /// The file is larger than [`MAX_FILE_BYTES`](crate::mesh::io::MAX_FILE_BYTES).
-    #[error("{file}: file of {bytes} bytes exceeds the {limit}-byte limit")]
-    TooLarge {
-        file: String,
-        bytes: u64,
-        limit: u64,
-    },
+    #[error("file of {bytes} bytes exceeds the {limit}-byte limit")]
+    TooLarge { bytes: u64, limit: u64 },
     /// No vertices or no faces.
-    #[error("{file}: empty mesh: {reason}")]
-    Empty { file: String, reason: String },
+    #[error("empty mesh: {reason}")]
+    Empty { reason: String },
     /// The data ends before what the header or syntax promised.
-    #[error("{file}: truncated {format} file: {reason}")]
-    Truncated {
-        file: String,
-        format: MeshFormat,
-        reason: String,
-    },
+    #[error("truncated {format} file: {reason}")]
+    Truncated { format: MeshFormat, reason: String },
     /// Malformed content (bad header, unparsable number, binary garbage, ...).
-    #[error("{file}: malformed {format} file: {reason}")]
-    Malformed {
-        file: String,
-        format: MeshFormat,
-        reason: String,
-    },
+    #[error("malformed {format} file: {reason}")]
+    Malformed { format: MeshFormat, reason: String },
     /// A header claims more elements than the file's size can possibly hold.
     #[error(
-        "{file}: {format} header claims {claimed} {what}, but the {bytes}-byte file can hold at most {max}"
+        "{format} header claims {claimed} {what}, but the {bytes}-byte file can hold at most {max}"
     )]
     AbsurdCount {
-        file: String,
         format: MeshFormat,
         what: &'static str,
         claimed: u64,
@@ -113,9 +119,8 @@ pub enum MeshError {
         max: u64,
     },
     /// A vertex coordinate is NaN or infinite.
-    #[error("{file}: vertex {vertex} has a non-finite coordinate ({x}, {y}, {z})")]
+    #[error("vertex {vertex} has a non-finite coordinate ({x}, {y}, {z})")]
     NonFinite {
-        file: String,
         vertex: usize,
         x: f64,
         y: f64,
@@ -123,25 +128,23 @@ pub enum MeshError {
     },
     /// A vertex coordinate so large that areas and volumes of the mesh overflow `f64`.
     #[error(
-        "{file}: vertex {vertex} has a coordinate of magnitude {magnitude:e}, beyond the {limit:e} that areas and volumes can be computed with (is the file corrupt, or in some unit far from m/mm?)"
+        "vertex {vertex} has a coordinate of magnitude {magnitude:e}, beyond the {limit:e} that areas and volumes can be computed with (is the file corrupt, or in some unit far from m/mm?)"
     )]
     HugeCoordinate {
-        file: String,
         vertex: usize,
         magnitude: f64,
         limit: f64,
     },
     /// A face refers to a vertex that does not exist.
-    #[error("{file}: vertex index out of range: {detail}")]
-    IndexOutOfRange { file: String, detail: String },
+    #[error("vertex index out of range: {detail}")]
+    IndexOutOfRange { detail: String },
     /// Every face was degenerate (repeated index or zero area) after welding.
-    #[error("{file}: all {faces} faces are degenerate (zero area or repeated vertex)")]
-    AllDegenerate { file: String, faces: usize },
+    #[error("all {faces} faces are degenerate (zero area or repeated vertex)")]
+    AllDegenerate { faces: usize },
     /// Parsing or cleaning the mesh would take more memory than the budget allows (checked
     /// from the header's counts, or the parsed counts, before allocating).
-    #[error("{file}: {source}")]
+    #[error("{source}")]
     Budget {
-        file: String,
         #[source]
         source: crate::budget::BudgetError,
     },

@@ -12,7 +12,7 @@ use graspdb_builder::descriptor::patch::{
 use graspdb_builder::hand::signed_distance::signed_distance_grid;
 use graspdb_builder::hand::{check_hand_mesh, hand_mesh, hand_mesh_within, HandError};
 use graspdb_builder::hand::{HandKinematics, DEFAULT_SPACING};
-use graspdb_builder::mesh::io::{load_mesh_bytes_within, MeshError, MeshFormat};
+use graspdb_builder::mesh::io::{load_mesh_bytes_within, MeshErrorKind, MeshFormat};
 use graspdb_fixtures::analytic_meshes::cube;
 use graspdb_schema::HandModel;
 
@@ -175,7 +175,7 @@ fn mesh_file_and_cleanup_over_budget_name_the_file() {
     let tiny = MemoryBudget::new(1000);
     let off = b"OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
     let e = load_mesh_bytes_within(off, MeshFormat::Off, "t.off", &tiny).unwrap_err();
-    let MeshError::Budget { source, .. } = &e else {
+    let MeshErrorKind::Budget { source } = &e.kind else {
         panic!("{e}")
     };
     assert_eq!(source.site, Site::MeshCleanup);
@@ -188,7 +188,7 @@ fn mesh_file_and_cleanup_over_budget_name_the_file() {
         big.push_str("3 0 1 2\n");
     }
     let e = load_mesh_bytes_within(big.as_bytes(), MeshFormat::Off, "big.off", &tiny).unwrap_err();
-    let MeshError::Budget { source, .. } = &e else {
+    let MeshErrorKind::Budget { source } = &e.kind else {
         panic!("{e}")
     };
     assert_eq!(source.site, Site::MeshFile);
@@ -199,7 +199,7 @@ fn mesh_file_and_cleanup_over_budget_name_the_file() {
     let e =
         load_mesh_bytes_within(ply, MeshFormat::Ply, "t.ply", &MemoryBudget::new(100)).unwrap_err();
     assert!(
-        matches!(&e, MeshError::Budget { source, .. } if source.site == Site::MeshFile),
+        matches!(&e.kind, MeshErrorKind::Budget { source } if source.site == Site::MeshFile),
         "{e}"
     );
     let obj = b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";

@@ -6,7 +6,8 @@ use std::path::Path;
 use crate::binary_ply;
 use graspdb_builder::mesh::cleanup::clean;
 use graspdb_builder::mesh::io::{
-    load_mesh, load_mesh_bytes, parse_raw, LoadedMesh, MeshError, MeshFormat, RawMesh,
+    load_mesh, load_mesh_bytes, parse_raw, LoadedMesh, MeshError, MeshErrorKind, MeshFormat,
+    RawMesh,
 };
 use graspdb_builder::mesh::ply_write::{write_ply, write_ply_to, write_ply_with, PlyOptions};
 use graspdb_builder::mesh::scale::{longest_side, scale_to_longest_side};
@@ -288,7 +289,7 @@ fn huge_coordinates_are_refused_as_huge_not_as_degenerate() {
     }
     let err = clean(raw, "huge.off").unwrap_err();
     assert!(
-        matches!(err, MeshError::HugeCoordinate { vertex: 1, .. }),
+        matches!(err.kind, MeshErrorKind::HugeCoordinate { vertex: 1, .. }),
         "{err:?}"
     );
     let text = err.to_string();
@@ -475,29 +476,29 @@ fn empty_inputs_are_errors() {
         MeshFormat::Stl,
     ] {
         assert!(matches!(
-            fail("empty", format, b""),
-            MeshError::Empty { .. }
+            fail("empty", format, b"").kind,
+            MeshErrorKind::Empty { .. }
         ));
         assert!(matches!(
-            fail("blank", format, b" \n\t\n"),
-            MeshError::Empty { .. }
+            fail("blank", format, b" \n\t\n").kind,
+            MeshErrorKind::Empty { .. }
         ));
     }
     // Headers with zero elements.
     let e = fail("zero.off", MeshFormat::Off, b"OFF\n0 0 0\n");
-    assert!(matches!(e, MeshError::Empty { .. }), "{e}");
+    assert!(matches!(e.kind, MeshErrorKind::Empty { .. }), "{e}");
     let e = fail(
         "verts_only.obj",
         MeshFormat::Obj,
         b"v 0 0 0\nv 1 0 0\nv 0 1 0\n",
     );
-    assert!(matches!(e, MeshError::Empty { .. }), "{e}");
+    assert!(matches!(e.kind, MeshErrorKind::Empty { .. }), "{e}");
     let e = fail("zero.stl", MeshFormat::Stl, &{
         let mut b = vec![0u8; 80];
         b.extend(0u32.to_le_bytes());
         b
     });
-    assert!(matches!(e, MeshError::Empty { .. }), "{e}");
+    assert!(matches!(e.kind, MeshErrorKind::Empty { .. }), "{e}");
 }
 
 #[test]
@@ -506,34 +507,37 @@ fn truncated_inputs_are_errors() {
     let cut = &off[..off.len() - 12];
     let e = fail("cut.off", MeshFormat::Off, cut.as_bytes());
     assert!(
-        matches!(e, MeshError::Truncated { .. } | MeshError::Malformed { .. }),
+        matches!(
+            e.kind,
+            MeshErrorKind::Truncated { .. } | MeshErrorKind::Malformed { .. }
+        ),
         "{e}"
     );
     let cut = &off[..30];
     // Cut so short that the header's counts cannot fit: caught before parsing.
     let e = fail("cut2.off", MeshFormat::Off, cut.as_bytes());
-    assert!(matches!(e, MeshError::AbsurdCount { .. }), "{e}");
+    assert!(matches!(e.kind, MeshErrorKind::AbsurdCount { .. }), "{e}");
     let cut = &off[..off.find("4 0 3").unwrap()];
     assert!(matches!(
-        fail("cut3.off", MeshFormat::Off, cut.as_bytes()),
-        MeshError::Truncated { .. }
+        fail("cut3.off", MeshFormat::Off, cut.as_bytes()).kind,
+        MeshErrorKind::Truncated { .. }
     ));
 
     let ply = cube_ply_binary(false);
     let e = fail("cut.ply", MeshFormat::Ply, &ply[..ply.len() - 7]);
     assert!(
         matches!(
-            e,
-            MeshError::Truncated { .. } | MeshError::AbsurdCount { .. }
+            e.kind,
+            MeshErrorKind::Truncated { .. } | MeshErrorKind::AbsurdCount { .. }
         ),
         "{e}"
     );
 
     let stl = cube_stl_binary(b"x");
     let e = fail("cut.stl", MeshFormat::Stl, &stl[..stl.len() - 20]);
-    assert!(matches!(e, MeshError::AbsurdCount { .. }), "{e}");
+    assert!(matches!(e.kind, MeshErrorKind::AbsurdCount { .. }), "{e}");
     let e = fail("tiny.stl", MeshFormat::Stl, b"\x01\x02\x03");
-    assert!(matches!(e, MeshError::Truncated { .. }), "{e}");
+    assert!(matches!(e.kind, MeshErrorKind::Truncated { .. }), "{e}");
     let stl = cube_stl_ascii();
     let e = fail(
         "cut_ascii.stl",
@@ -541,7 +545,10 @@ fn truncated_inputs_are_errors() {
         &stl.as_bytes()[..stl.len() / 2],
     );
     assert!(
-        matches!(e, MeshError::Truncated { .. } | MeshError::Malformed { .. }),
+        matches!(
+            e.kind,
+            MeshErrorKind::Truncated { .. } | MeshErrorKind::Malformed { .. }
+        ),
         "{e}"
     );
 }
@@ -551,26 +558,32 @@ fn non_finite_coordinates_are_errors() {
     for bad in ["nan", "inf", "-inf", "NaN"] {
         let off = cube_off().replacen("1 1 0", &format!("1 {bad} 0"), 1);
         let e = fail("nan.off", MeshFormat::Off, off.as_bytes());
-        assert!(matches!(e, MeshError::NonFinite { vertex: 2, .. }), "{e}");
+        assert!(
+            matches!(e.kind, MeshErrorKind::NonFinite { vertex: 2, .. }),
+            "{e}"
+        );
     }
     let obj = cube_obj_seams().replacen("v 0 0 0", "v 0 NaN 0", 1);
     let e = fail("nan.obj", MeshFormat::Obj, obj.as_bytes());
     assert!(
-        matches!(e, MeshError::NonFinite { .. } | MeshError::Malformed { .. }),
+        matches!(
+            e.kind,
+            MeshErrorKind::NonFinite { .. } | MeshErrorKind::Malformed { .. }
+        ),
         "{e}"
     );
     let mut ply = cube_ply_binary(false);
     let at = header_len(&ply) + 8;
     ply[at..at + 8].copy_from_slice(&f64::NAN.to_le_bytes());
     assert!(matches!(
-        fail("nan.ply", MeshFormat::Ply, &ply),
-        MeshError::NonFinite { vertex: 0, .. }
+        fail("nan.ply", MeshFormat::Ply, &ply).kind,
+        MeshErrorKind::NonFinite { vertex: 0, .. }
     ));
     let mut stl = cube_stl_binary(b"x");
     stl[84 + 12..84 + 16].copy_from_slice(&f32::INFINITY.to_le_bytes());
     assert!(matches!(
-        fail("inf.stl", MeshFormat::Stl, &stl),
-        MeshError::NonFinite { .. }
+        fail("inf.stl", MeshFormat::Stl, &stl).kind,
+        MeshErrorKind::NonFinite { .. }
     ));
 }
 
@@ -578,10 +591,16 @@ fn non_finite_coordinates_are_errors() {
 fn out_of_range_indices_are_errors() {
     let off = cube_off().replacen("4 0 3 2 1", "4 0 3 2 8", 1);
     let e = fail("oob.off", MeshFormat::Off, off.as_bytes());
-    assert!(matches!(e, MeshError::IndexOutOfRange { .. }), "{e}");
+    assert!(
+        matches!(e.kind, MeshErrorKind::IndexOutOfRange { .. }),
+        "{e}"
+    );
     let off = cube_off().replacen("4 0 3 2 1", "4 0 3 -2 1", 1);
     let e = fail("neg.off", MeshFormat::Off, off.as_bytes());
-    assert!(matches!(e, MeshError::IndexOutOfRange { .. }), "{e}");
+    assert!(
+        matches!(e.kind, MeshErrorKind::IndexOutOfRange { .. }),
+        "{e}"
+    );
     let e = fail(
         "oob.obj",
         MeshFormat::Obj,
@@ -589,14 +608,17 @@ fn out_of_range_indices_are_errors() {
     );
     assert!(
         matches!(
-            e,
-            MeshError::IndexOutOfRange { .. } | MeshError::Malformed { .. }
+            e.kind,
+            MeshErrorKind::IndexOutOfRange { .. } | MeshErrorKind::Malformed { .. }
         ),
         "{e}"
     );
     let ply = cube_ply_ascii().replacen("4 0 3 2 1", "4 0 3 2 99", 1);
     let e = fail("oob.ply", MeshFormat::Ply, ply.as_bytes());
-    assert!(matches!(e, MeshError::IndexOutOfRange { .. }), "{e}");
+    assert!(
+        matches!(e.kind, MeshErrorKind::IndexOutOfRange { .. }),
+        "{e}"
+    );
 }
 
 #[test]
@@ -604,14 +626,14 @@ fn all_degenerate_is_an_error() {
     let off = "OFF\n3 2 0\n0 0 0\n1 1 1\n2 2 2\n3 0 1 2\n3 0 0 1\n";
     let e = fail("flat.off", MeshFormat::Off, off.as_bytes());
     assert!(
-        matches!(e, MeshError::AllDegenerate { faces: 2, .. }),
+        matches!(e.kind, MeshErrorKind::AllDegenerate { faces: 2, .. }),
         "{e}"
     );
     // All corners welded to one point.
     let off = "OFF\n3 1 0\n1 1 1\n1 1 1\n1 1 1\n3 0 1 2\n";
     assert!(matches!(
-        fail("point.off", MeshFormat::Off, off.as_bytes()),
-        MeshError::AllDegenerate { .. }
+        fail("point.off", MeshFormat::Off, off.as_bytes()).kind,
+        MeshErrorKind::AllDegenerate { .. }
     ));
 }
 
@@ -624,8 +646,8 @@ fn absurd_header_counts_are_rejected_before_allocating() {
     );
     assert!(
         matches!(
-            e,
-            MeshError::AbsurdCount {
+            e.kind,
+            MeshErrorKind::AbsurdCount {
                 claimed: 1_000_000_000,
                 ..
             }
@@ -637,13 +659,13 @@ fn absurd_header_counts_are_rejected_before_allocating() {
         MeshFormat::Off,
         b"OFF 18446744073709551615 1 0\n0 0 0\n",
     );
-    assert!(matches!(e, MeshError::AbsurdCount { .. }), "{e}");
+    assert!(matches!(e.kind, MeshErrorKind::AbsurdCount { .. }), "{e}");
     let ply = cube_ply_ascii().replace("element face 6", "element face 1000000000");
     let e = fail("huge.ply", MeshFormat::Ply, ply.as_bytes());
     assert!(
         matches!(
-            e,
-            MeshError::AbsurdCount {
+            e.kind,
+            MeshErrorKind::AbsurdCount {
                 claimed: 1_000_000_000,
                 ..
             }
@@ -656,8 +678,8 @@ fn absurd_header_counts_are_rejected_before_allocating() {
     let e = fail("huge_be.ply", MeshFormat::Ply, &ply);
     assert!(
         matches!(
-            e,
-            MeshError::AbsurdCount { .. } | MeshError::Malformed { .. }
+            e.kind,
+            MeshErrorKind::AbsurdCount { .. } | MeshErrorKind::Malformed { .. }
         ),
         "{e}"
     );
@@ -666,8 +688,8 @@ fn absurd_header_counts_are_rejected_before_allocating() {
     let e = fail("huge.stl", MeshFormat::Stl, &stl);
     assert!(
         matches!(
-            e,
-            MeshError::AbsurdCount {
+            e.kind,
+            MeshErrorKind::AbsurdCount {
                 claimed: 1_000_000_000,
                 ..
             }
@@ -677,7 +699,7 @@ fn absurd_header_counts_are_rejected_before_allocating() {
     // An element without properties cannot claim unbounded counts either.
     let ply = "ply\nformat binary_little_endian 1.0\nelement nothing 4000000000\nend_header\n";
     let e = fail("empty_elem.ply", MeshFormat::Ply, ply.as_bytes());
-    assert!(matches!(e, MeshError::AbsurdCount { .. }), "{e}");
+    assert!(matches!(e.kind, MeshErrorKind::AbsurdCount { .. }), "{e}");
 }
 
 #[test]
@@ -699,10 +721,10 @@ fn binary_garbage_is_an_error() {
         let e = fail(name, format, &garbage);
         assert!(
             matches!(
-                e,
-                MeshError::Malformed { .. }
-                    | MeshError::AbsurdCount { .. }
-                    | MeshError::Truncated { .. }
+                e.kind,
+                MeshErrorKind::Malformed { .. }
+                    | MeshErrorKind::AbsurdCount { .. }
+                    | MeshErrorKind::Truncated { .. }
             ),
             "{name}: {e}"
         );
@@ -712,12 +734,18 @@ fn binary_garbage_is_an_error() {
 #[test]
 fn unknown_extension_and_missing_file_are_errors() {
     let e = load_mesh(Path::new("/nonexistent/thing.xyz")).unwrap_err();
-    assert!(matches!(e, MeshError::UnknownExtension { .. }), "{e}");
+    assert!(
+        matches!(e.kind, MeshErrorKind::UnknownExtension { .. }),
+        "{e}"
+    );
     assert!(e.to_string().contains("thing.xyz"), "{e}");
     let e = load_mesh(Path::new("/nonexistent/thing")).unwrap_err();
-    assert!(matches!(e, MeshError::UnknownExtension { .. }), "{e}");
+    assert!(
+        matches!(e.kind, MeshErrorKind::UnknownExtension { .. }),
+        "{e}"
+    );
     let e = load_mesh(Path::new("/nonexistent/thing.Obj")).unwrap_err();
-    assert!(matches!(e, MeshError::Io { .. }), "{e}");
+    assert!(matches!(e.kind, MeshErrorKind::Io { .. }), "{e}");
     assert!(e.to_string().contains("/nonexistent/thing.Obj"), "{e}");
     assert_eq!(MeshFormat::from_extension("StL"), Some(MeshFormat::Stl));
 }

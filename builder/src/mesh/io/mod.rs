@@ -16,7 +16,7 @@ use crate::budget::{MemoryBudget, Site};
 use std::path::Path;
 
 pub use super::cleanup::{LoadedMesh, MeshReport};
-pub use super::raw::{MeshError, MeshFormat, RawMesh};
+pub use super::raw::{MeshError, MeshErrorKind, MeshFormat, RawMesh};
 
 /// Largest mesh file accepted (1 GiB): far above any object a hand can grasp, and a clear
 /// error instead of an out-of-memory abort for a mistaken path.
@@ -33,17 +33,16 @@ pub fn load_mesh(path: &Path) -> Result<LoadedMesh, MeshError> {
 pub fn load_mesh_within(path: &Path, budget: &MemoryBudget) -> Result<LoadedMesh, MeshError> {
     let file = path.display().to_string();
     let format = format_of(path)?;
-    let io_err = |source| MeshError::Io {
-        file: file.clone(),
-        source,
-    };
+    let io_err = |source| MeshError::new(file.clone(), MeshErrorKind::Io { source });
     let bytes = std::fs::metadata(path).map_err(io_err)?.len();
     if bytes > MAX_FILE_BYTES {
-        return Err(MeshError::TooLarge {
+        return Err(MeshError::new(
             file,
-            bytes,
-            limit: MAX_FILE_BYTES,
-        });
+            MeshErrorKind::TooLarge {
+                bytes,
+                limit: MAX_FILE_BYTES,
+            },
+        ));
     }
     let data = std::fs::read(path).map_err(io_err)?;
     load_mesh_bytes_within(&data, format, &file, budget)
@@ -51,12 +50,16 @@ pub fn load_mesh_within(path: &Path, budget: &MemoryBudget) -> Result<LoadedMesh
 
 /// The format of `path` by its extension, or the error naming the file.
 pub fn format_of(path: &Path) -> Result<MeshFormat, MeshError> {
-    MeshFormat::from_path(path).ok_or_else(|| MeshError::UnknownExtension {
-        file: path.display().to_string(),
-        extension: path
-            .extension()
-            .map(|e| e.to_string_lossy().into_owned())
-            .unwrap_or_default(),
+    MeshFormat::from_path(path).ok_or_else(|| {
+        MeshError::new(
+            path.display().to_string(),
+            MeshErrorKind::UnknownExtension {
+                extension: path
+                    .extension()
+                    .map(|e| e.to_string_lossy().into_owned())
+                    .unwrap_or_default(),
+            },
+        )
     })
 }
 
@@ -78,17 +81,21 @@ pub fn load_mesh_bytes_within(
     budget: &MemoryBudget,
 ) -> Result<LoadedMesh, MeshError> {
     if bytes.len() as u64 > MAX_FILE_BYTES {
-        return Err(MeshError::TooLarge {
-            file: origin.to_string(),
-            bytes: bytes.len() as u64,
-            limit: MAX_FILE_BYTES,
-        });
+        return Err(MeshError::new(
+            origin.to_string(),
+            MeshErrorKind::TooLarge {
+                bytes: bytes.len() as u64,
+                limit: MAX_FILE_BYTES,
+            },
+        ));
     }
     if bytes.iter().all(|b| b.is_ascii_whitespace()) {
-        return Err(MeshError::Empty {
-            file: origin.to_string(),
-            reason: "the file holds no data".to_string(),
-        });
+        return Err(MeshError::new(
+            origin.to_string(),
+            MeshErrorKind::Empty {
+                reason: "the file holds no data".to_string(),
+            },
+        ));
     }
     let raw = parse_raw_within(bytes, format, origin, budget)?;
     let (nv, nt) = (raw.positions.len(), raw.triangles.len());
@@ -138,22 +145,26 @@ struct Source<'a> {
 }
 
 impl Source<'_> {
-    /// [`MeshError::Malformed`]: the file says something it may not.
+    /// [`MeshErrorKind::Malformed`]: the file says something it may not.
     fn malformed(self, reason: String) -> MeshError {
-        MeshError::Malformed {
-            file: self.file.to_string(),
-            format: self.format,
-            reason,
-        }
+        MeshError::new(
+            self.file.to_string(),
+            MeshErrorKind::Malformed {
+                format: self.format,
+                reason,
+            },
+        )
     }
 
-    /// [`MeshError::Truncated`]: the file ends too soon.
+    /// [`MeshErrorKind::Truncated`]: the file ends too soon.
     fn truncated(self, reason: String) -> MeshError {
-        MeshError::Truncated {
-            file: self.file.to_string(),
-            format: self.format,
-            reason,
-        }
+        MeshError::new(
+            self.file.to_string(),
+            MeshErrorKind::Truncated {
+                format: self.format,
+                reason,
+            },
+        )
     }
 
     /// A reader library's error: truncated when the data ran out (`UnexpectedEof`),
@@ -166,26 +177,25 @@ impl Source<'_> {
         }
     }
 
-    /// [`MeshError::AbsurdCount`]: the header claims `claimed` `what`, but the `bytes`-byte
+    /// [`MeshErrorKind::AbsurdCount`]: the header claims `claimed` `what`, but the `bytes`-byte
     /// file can hold at most `max`.
     fn absurd_count(self, what: &'static str, claimed: u64, bytes: usize, max: u64) -> MeshError {
-        MeshError::AbsurdCount {
-            file: self.file.to_string(),
-            format: self.format,
-            what,
-            claimed,
-            bytes,
-            max,
-        }
+        MeshError::new(
+            self.file.to_string(),
+            MeshErrorKind::AbsurdCount {
+                format: self.format,
+                what,
+                claimed,
+                bytes,
+                max,
+            },
+        )
     }
 }
 
 /// The [`MeshError`] of an input over the budget.
 fn budget_error(origin: &str, source: crate::budget::BudgetError) -> MeshError {
-    MeshError::Budget {
-        file: origin.to_string(),
-        source,
-    }
+    MeshError::new(origin.to_string(), MeshErrorKind::Budget { source })
 }
 
 /// Bytes of a raw mesh of `vertices` positions and `triangles` faces.
@@ -202,12 +212,14 @@ fn index_u32(index: i64, face: usize, vertices: usize, origin: &str) -> Result<u
     if index >= 0 && (index as u64) < vertices as u64 && index <= u32::MAX as i64 {
         Ok(index as u32)
     } else {
-        Err(MeshError::IndexOutOfRange {
-            file: origin.to_string(),
-            detail: format!(
-                "face {face} refers to vertex {index}, but there are {vertices} vertices"
-            ),
-        })
+        Err(MeshError::new(
+            origin.to_string(),
+            MeshErrorKind::IndexOutOfRange {
+                detail: format!(
+                    "face {face} refers to vertex {index}, but there are {vertices} vertices"
+                ),
+            },
+        ))
     }
 }
 

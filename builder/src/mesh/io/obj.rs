@@ -8,7 +8,7 @@ use std::io::Cursor;
 
 use nalgebra::Point3;
 
-use super::{MeshError, RawMesh, Source};
+use super::{MeshError, MeshErrorKind, RawMesh, Source};
 
 pub(super) fn parse(bytes: &[u8], src: Source) -> Result<RawMesh, MeshError> {
     if std::str::from_utf8(bytes).is_err() {
@@ -29,10 +29,12 @@ pub(super) fn parse(bytes: &[u8], src: Source) -> Result<RawMesh, MeshError> {
         Err(tobj::LoadError::OpenFileFailed)
     })
     .map_err(|e| match e {
-        tobj::LoadError::FaceVertexOutOfBounds => MeshError::IndexOutOfRange {
-            file: src.file.to_string(),
-            detail: "a face refers to a vertex that is not defined".to_string(),
-        },
+        tobj::LoadError::FaceVertexOutOfBounds => MeshError::new(
+            src.file.to_string(),
+            MeshErrorKind::IndexOutOfRange {
+                detail: "a face refers to a vertex that is not defined".to_string(),
+            },
+        ),
         other => src.malformed(format!("tobj: {other}")),
     })?;
 
@@ -65,10 +67,8 @@ pub(super) fn parse(bytes: &[u8], src: Source) -> Result<RawMesh, MeshError> {
             })
             .count();
         if vertices > 0 {
-            return Err(MeshError::Empty {
-                file: src.file.to_string(),
-                reason: format!("no faces (the file has {vertices} vertices, but no face with 3 or more of them)"),
-            });
+            return Err(MeshError::new(src.file.to_string(), MeshErrorKind::Empty {
+                reason: format!("no faces (the file has {vertices} vertices, but no face with 3 or more of them)") }));
         }
     }
     if models.len() > 1 {
