@@ -3,7 +3,7 @@
 use crate::out::outln;
 use crate::store_args::StoreDir;
 use graspdb_app::lookup;
-use graspdb_schema::store_records::GraspSet;
+use graspdb_schema::timings::StageTimings;
 use graspdb_store::Store;
 use serde_json::json;
 use std::collections::BTreeMap;
@@ -50,14 +50,24 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         })
         .collect();
     damaged_objects.sort();
-    let (sets, bad_sets) = store.grasp_sets_checked();
-    let damaged_sets: Vec<[String; 4]> = bad_sets
-        .into_iter()
-        .map(|d| {
+    // One grasp set at a time: list only counts, and a large store's grasps need not all be
+    // in memory at once. Grasps are counted for intact hands only, as a reader would serve
+    // them; per object: grasps, stable grasps, and the units' stage timings.
+    let mut counts: BTreeMap<String, (usize, usize, StageTimings)> = BTreeMap::new();
+    let mut damaged_sets: Vec<[String; 4]> = Vec::new();
+    store.for_each_grasp_set_checked(|r| match r {
+        Ok(set) if hands.iter().any(|h| h.name == set.hand) => {
+            let c = counts.entry(set.object).or_default();
+            c.0 += set.grasps.len();
+            c.1 += set.grasps.iter().filter(|g| g.is_stable()).count();
+            c.2.accumulate(&set.timings);
+        }
+        Ok(_) => {}
+        Err(d) => {
             let name = |n: Option<String>| n.unwrap_or_else(|| lookup::UNREADABLE_KEY.into());
-            [name(d.object), name(d.hand), name(d.preshape), d.reason]
-        })
-        .collect();
+            damaged_sets.push([name(d.object), name(d.hand), name(d.preshape), d.reason]);
+        }
+    });
     let dir = a.store.dir.display();
     let damage = damaged_hands
         .iter()
@@ -79,23 +89,12 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         );
         status = ExitCode::FAILURE;
     }
-    // Grasps are counted for intact hands only, as a reader would serve them.
-    let mut counts: BTreeMap<&str, Vec<&GraspSet>> = BTreeMap::new();
-    for set in &sets {
-        if hands.iter().any(|h| h.name == set.hand) {
-            counts.entry(set.object.as_str()).or_default().push(set);
-        }
-    }
     let mut objects = Vec::new();
     for o in intact_objects {
-        let (mut grasps, mut stable) = (0usize, 0usize);
         // The object's own stages (load, descriptors) plus those of each of its units.
+        let (grasps, stable, units) = counts.get(&o.name).copied().unwrap_or_default();
         let mut timings = o.timings;
-        for set in counts.get(o.name.as_str()).into_iter().flatten() {
-            grasps += set.grasps.len();
-            stable += set.grasps.iter().filter(|g| g.is_stable()).count();
-            timings.accumulate(&set.timings);
-        }
+        timings.accumulate(&units);
         objects.push((o, grasps, stable, timings));
     }
     if a.json {

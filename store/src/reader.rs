@@ -352,10 +352,19 @@ impl Store {
     /// (checksum mismatch, bad framing) costs only its own (object, hand, preshape), so a
     /// server can keep serving the rest and refuse exactly the damaged pair.
     pub fn grasp_sets_checked(&self) -> (Vec<GraspSet>, Vec<DamagedGraspSet>) {
-        let (good, bad) = self.decode_checked(trees::GRASPS);
-        let damaged = bad
-            .into_iter()
-            .map(|(names, reason)| {
+        let (mut good, mut damaged) = (Vec::new(), Vec::new());
+        self.for_each_grasp_set_checked(|r| match r {
+            Ok(set) => good.push(set),
+            Err(d) => damaged.push(d),
+        });
+        (good, damaged)
+    }
+
+    /// [`Store::grasp_sets_checked`] one grasp set at a time, holding none of them (what a
+    /// reader that only counts, such as `list`, needs on a large store).
+    pub fn for_each_grasp_set_checked(&self, mut f: impl FnMut(Result<GraspSet, DamagedGraspSet>)) {
+        self.decode_each_checked(trees::GRASPS, |r| {
+            f(r.map_err(|(names, reason)| {
                 let mut names = names.into_iter();
                 DamagedGraspSet {
                     object: names.next(),
@@ -363,9 +372,8 @@ impl Store {
                     preshape: names.next(),
                     reason,
                 }
-            })
-            .collect();
-        (good, damaged)
+            }))
+        });
     }
 
     /// Every hand that decodes, and every one that does not, apart (as
@@ -405,10 +413,23 @@ impl Store {
         tree: &'static str,
     ) -> (Vec<T>, Vec<(Vec<String>, String)>) {
         let (mut good, mut damaged) = (Vec::new(), Vec::new());
+        self.decode_each_checked(tree, |r| match r {
+            Ok(t) => good.push(t),
+            Err(d) => damaged.push(d),
+        });
+        (good, damaged)
+    }
+
+    /// [`Store::decode_checked`] one record at a time, holding none of them: `f` gets each
+    /// decoded record, or the string parts of its key and the error.
+    fn decode_each_checked<T: DeserializeOwned>(
+        &self,
+        tree: &'static str,
+        mut f: impl FnMut(Result<T, (Vec<String>, String)>),
+    ) {
         for (k, v) in self.file.records(tree) {
-            match record::decode::<T>(tree, k, v, &self.file.path) {
-                Ok(t) => good.push(t),
-                Err(error) => {
+            f(
+                record::decode::<T>(tree, k, v, &self.file.path).map_err(|error| {
                     let names = keys::decode(k)
                         .map(|parts| {
                             parts
@@ -420,11 +441,10 @@ impl Store {
                                 .collect()
                         })
                         .unwrap_or_default();
-                    damaged.push((names, error.to_string()));
-                }
-            }
+                    (names, error.to_string())
+                }),
+            );
         }
-        (good, damaged)
     }
 
     /// The ranked placements of one (object, hand, preshape), by dissimilarity.
