@@ -6,8 +6,8 @@ use std::path::Path;
 use crate::binary_ply;
 use graspdb_builder::mesh::cleanup::clean;
 use graspdb_builder::mesh::io::{
-    load_mesh, load_mesh_bytes, parse_raw, LoadedMesh, MeshError, MeshErrorKind, MeshFormat,
-    RawMesh,
+    load_mesh, load_mesh_bytes, parse_raw, LoadedMesh, MeshError, MeshErrorKind as Kind,
+    MeshFormat, RawMesh,
 };
 use graspdb_builder::mesh::ply_write::{write_ply, write_ply_to, write_ply_with, PlyOptions};
 use graspdb_builder::mesh::scale::{longest_side, scale_to_longest_side};
@@ -289,7 +289,7 @@ fn huge_coordinates_are_refused_as_huge_not_as_degenerate() {
     }
     let err = clean(raw, "huge.off").unwrap_err();
     assert!(
-        matches!(err.kind, MeshErrorKind::HugeCoordinate { vertex: 1, .. }),
+        matches!(err.kind, Kind::HugeCoordinate { vertex: 1, .. }),
         "{err:?}"
     );
     let text = err.to_string();
@@ -477,28 +477,28 @@ fn empty_inputs_are_errors() {
     ] {
         assert!(matches!(
             fail("empty", format, b"").kind,
-            MeshErrorKind::Empty { .. }
+            Kind::Empty { .. }
         ));
         assert!(matches!(
             fail("blank", format, b" \n\t\n").kind,
-            MeshErrorKind::Empty { .. }
+            Kind::Empty { .. }
         ));
     }
     // Headers with zero elements.
     let e = fail("zero.off", MeshFormat::Off, b"OFF\n0 0 0\n");
-    assert!(matches!(e.kind, MeshErrorKind::Empty { .. }), "{e}");
+    assert!(matches!(e.kind, Kind::Empty { .. }), "{e}");
     let e = fail(
         "verts_only.obj",
         MeshFormat::Obj,
         b"v 0 0 0\nv 1 0 0\nv 0 1 0\n",
     );
-    assert!(matches!(e.kind, MeshErrorKind::Empty { .. }), "{e}");
+    assert!(matches!(e.kind, Kind::Empty { .. }), "{e}");
     let e = fail("zero.stl", MeshFormat::Stl, &{
         let mut b = vec![0u8; 80];
         b.extend(0u32.to_le_bytes());
         b
     });
-    assert!(matches!(e.kind, MeshErrorKind::Empty { .. }), "{e}");
+    assert!(matches!(e.kind, Kind::Empty { .. }), "{e}");
 }
 
 #[test]
@@ -507,37 +507,31 @@ fn truncated_inputs_are_errors() {
     let cut = &off[..off.len() - 12];
     let e = fail("cut.off", MeshFormat::Off, cut.as_bytes());
     assert!(
-        matches!(
-            e.kind,
-            MeshErrorKind::Truncated { .. } | MeshErrorKind::Malformed { .. }
-        ),
+        matches!(e.kind, Kind::Truncated { .. } | Kind::Malformed { .. }),
         "{e}"
     );
     let cut = &off[..30];
     // Cut so short that the header's counts cannot fit: caught before parsing.
     let e = fail("cut2.off", MeshFormat::Off, cut.as_bytes());
-    assert!(matches!(e.kind, MeshErrorKind::AbsurdCount { .. }), "{e}");
+    assert!(matches!(e.kind, Kind::AbsurdCount { .. }), "{e}");
     let cut = &off[..off.find("4 0 3").unwrap()];
     assert!(matches!(
         fail("cut3.off", MeshFormat::Off, cut.as_bytes()).kind,
-        MeshErrorKind::Truncated { .. }
+        Kind::Truncated { .. }
     ));
 
     let ply = cube_ply_binary(false);
     let e = fail("cut.ply", MeshFormat::Ply, &ply[..ply.len() - 7]);
     assert!(
-        matches!(
-            e.kind,
-            MeshErrorKind::Truncated { .. } | MeshErrorKind::AbsurdCount { .. }
-        ),
+        matches!(e.kind, Kind::Truncated { .. } | Kind::AbsurdCount { .. }),
         "{e}"
     );
 
     let stl = cube_stl_binary(b"x");
     let e = fail("cut.stl", MeshFormat::Stl, &stl[..stl.len() - 20]);
-    assert!(matches!(e.kind, MeshErrorKind::AbsurdCount { .. }), "{e}");
+    assert!(matches!(e.kind, Kind::AbsurdCount { .. }), "{e}");
     let e = fail("tiny.stl", MeshFormat::Stl, b"\x01\x02\x03");
-    assert!(matches!(e.kind, MeshErrorKind::Truncated { .. }), "{e}");
+    assert!(matches!(e.kind, Kind::Truncated { .. }), "{e}");
     let stl = cube_stl_ascii();
     let e = fail(
         "cut_ascii.stl",
@@ -545,10 +539,7 @@ fn truncated_inputs_are_errors() {
         &stl.as_bytes()[..stl.len() / 2],
     );
     assert!(
-        matches!(
-            e.kind,
-            MeshErrorKind::Truncated { .. } | MeshErrorKind::Malformed { .. }
-        ),
+        matches!(e.kind, Kind::Truncated { .. } | Kind::Malformed { .. }),
         "{e}"
     );
 }
@@ -558,18 +549,12 @@ fn non_finite_coordinates_are_errors() {
     for bad in ["nan", "inf", "-inf", "NaN"] {
         let off = cube_off().replacen("1 1 0", &format!("1 {bad} 0"), 1);
         let e = fail("nan.off", MeshFormat::Off, off.as_bytes());
-        assert!(
-            matches!(e.kind, MeshErrorKind::NonFinite { vertex: 2, .. }),
-            "{e}"
-        );
+        assert!(matches!(e.kind, Kind::NonFinite { vertex: 2, .. }), "{e}");
     }
     let obj = cube_obj_seams().replacen("v 0 0 0", "v 0 NaN 0", 1);
     let e = fail("nan.obj", MeshFormat::Obj, obj.as_bytes());
     assert!(
-        matches!(
-            e.kind,
-            MeshErrorKind::NonFinite { .. } | MeshErrorKind::Malformed { .. }
-        ),
+        matches!(e.kind, Kind::NonFinite { .. } | Kind::Malformed { .. }),
         "{e}"
     );
     let mut ply = cube_ply_binary(false);
@@ -577,13 +562,13 @@ fn non_finite_coordinates_are_errors() {
     ply[at..at + 8].copy_from_slice(&f64::NAN.to_le_bytes());
     assert!(matches!(
         fail("nan.ply", MeshFormat::Ply, &ply).kind,
-        MeshErrorKind::NonFinite { vertex: 0, .. }
+        Kind::NonFinite { vertex: 0, .. }
     ));
     let mut stl = cube_stl_binary(b"x");
     stl[84 + 12..84 + 16].copy_from_slice(&f32::INFINITY.to_le_bytes());
     assert!(matches!(
         fail("inf.stl", MeshFormat::Stl, &stl).kind,
-        MeshErrorKind::NonFinite { .. }
+        Kind::NonFinite { .. }
     ));
 }
 
@@ -591,16 +576,10 @@ fn non_finite_coordinates_are_errors() {
 fn out_of_range_indices_are_errors() {
     let off = cube_off().replacen("4 0 3 2 1", "4 0 3 2 8", 1);
     let e = fail("oob.off", MeshFormat::Off, off.as_bytes());
-    assert!(
-        matches!(e.kind, MeshErrorKind::IndexOutOfRange { .. }),
-        "{e}"
-    );
+    assert!(matches!(e.kind, Kind::IndexOutOfRange { .. }), "{e}");
     let off = cube_off().replacen("4 0 3 2 1", "4 0 3 -2 1", 1);
     let e = fail("neg.off", MeshFormat::Off, off.as_bytes());
-    assert!(
-        matches!(e.kind, MeshErrorKind::IndexOutOfRange { .. }),
-        "{e}"
-    );
+    assert!(matches!(e.kind, Kind::IndexOutOfRange { .. }), "{e}");
     let e = fail(
         "oob.obj",
         MeshFormat::Obj,
@@ -609,16 +588,13 @@ fn out_of_range_indices_are_errors() {
     assert!(
         matches!(
             e.kind,
-            MeshErrorKind::IndexOutOfRange { .. } | MeshErrorKind::Malformed { .. }
+            Kind::IndexOutOfRange { .. } | Kind::Malformed { .. }
         ),
         "{e}"
     );
     let ply = cube_ply_ascii().replacen("4 0 3 2 1", "4 0 3 2 99", 1);
     let e = fail("oob.ply", MeshFormat::Ply, ply.as_bytes());
-    assert!(
-        matches!(e.kind, MeshErrorKind::IndexOutOfRange { .. }),
-        "{e}"
-    );
+    assert!(matches!(e.kind, Kind::IndexOutOfRange { .. }), "{e}");
 }
 
 #[test]
@@ -626,15 +602,24 @@ fn all_degenerate_is_an_error() {
     let off = "OFF\n3 2 0\n0 0 0\n1 1 1\n2 2 2\n3 0 1 2\n3 0 0 1\n";
     let e = fail("flat.off", MeshFormat::Off, off.as_bytes());
     assert!(
-        matches!(e.kind, MeshErrorKind::AllDegenerate { faces: 2, .. }),
+        matches!(e.kind, Kind::AllDegenerate { faces: 2, .. }),
         "{e}"
     );
     // All corners welded to one point.
     let off = "OFF\n3 1 0\n1 1 1\n1 1 1\n1 1 1\n3 0 1 2\n";
     assert!(matches!(
         fail("point.off", MeshFormat::Off, off.as_bytes()).kind,
-        MeshErrorKind::AllDegenerate { .. }
+        Kind::AllDegenerate { .. }
     ));
+}
+
+/// The count an [`Kind::AbsurdCount`] says the header claimed; `None` for any other
+/// error.
+fn absurd_claim(e: &MeshError) -> Option<u64> {
+    match e.kind {
+        Kind::AbsurdCount { claimed, .. } => Some(claimed),
+        _ => None,
+    }
 }
 
 #[test]
@@ -644,62 +629,32 @@ fn absurd_header_counts_are_rejected_before_allocating() {
         MeshFormat::Off,
         b"OFF\n3 1000000000 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n",
     );
-    assert!(
-        matches!(
-            e.kind,
-            MeshErrorKind::AbsurdCount {
-                claimed: 1_000_000_000,
-                ..
-            }
-        ),
-        "{e}"
-    );
+    assert_eq!(absurd_claim(&e), Some(1_000_000_000), "{e}");
     let e = fail(
         "huge2.off",
         MeshFormat::Off,
         b"OFF 18446744073709551615 1 0\n0 0 0\n",
     );
-    assert!(matches!(e.kind, MeshErrorKind::AbsurdCount { .. }), "{e}");
+    assert!(matches!(e.kind, Kind::AbsurdCount { .. }), "{e}");
     let ply = cube_ply_ascii().replace("element face 6", "element face 1000000000");
     let e = fail("huge.ply", MeshFormat::Ply, ply.as_bytes());
-    assert!(
-        matches!(
-            e.kind,
-            MeshErrorKind::AbsurdCount {
-                claimed: 1_000_000_000,
-                ..
-            }
-        ),
-        "{e}"
-    );
+    assert_eq!(absurd_claim(&e), Some(1_000_000_000), "{e}");
     let ply = String::from_utf8_lossy(&cube_ply_binary(true))
         .replace("element vertex 8", "element vertex 4000000000")
         .into_bytes();
     let e = fail("huge_be.ply", MeshFormat::Ply, &ply);
     assert!(
-        matches!(
-            e.kind,
-            MeshErrorKind::AbsurdCount { .. } | MeshErrorKind::Malformed { .. }
-        ),
+        matches!(e.kind, Kind::AbsurdCount { .. } | Kind::Malformed { .. }),
         "{e}"
     );
     let mut stl = cube_stl_binary(b"x");
     stl[80..84].copy_from_slice(&1_000_000_000u32.to_le_bytes());
     let e = fail("huge.stl", MeshFormat::Stl, &stl);
-    assert!(
-        matches!(
-            e.kind,
-            MeshErrorKind::AbsurdCount {
-                claimed: 1_000_000_000,
-                ..
-            }
-        ),
-        "{e}"
-    );
+    assert_eq!(absurd_claim(&e), Some(1_000_000_000), "{e}");
     // An element without properties cannot claim unbounded counts either.
     let ply = "ply\nformat binary_little_endian 1.0\nelement nothing 4000000000\nend_header\n";
     let e = fail("empty_elem.ply", MeshFormat::Ply, ply.as_bytes());
-    assert!(matches!(e.kind, MeshErrorKind::AbsurdCount { .. }), "{e}");
+    assert!(matches!(e.kind, Kind::AbsurdCount { .. }), "{e}");
 }
 
 #[test]
@@ -722,9 +677,7 @@ fn binary_garbage_is_an_error() {
         assert!(
             matches!(
                 e.kind,
-                MeshErrorKind::Malformed { .. }
-                    | MeshErrorKind::AbsurdCount { .. }
-                    | MeshErrorKind::Truncated { .. }
+                Kind::Malformed { .. } | Kind::AbsurdCount { .. } | Kind::Truncated { .. }
             ),
             "{name}: {e}"
         );
@@ -734,18 +687,12 @@ fn binary_garbage_is_an_error() {
 #[test]
 fn unknown_extension_and_missing_file_are_errors() {
     let e = load_mesh(Path::new("/nonexistent/thing.xyz")).unwrap_err();
-    assert!(
-        matches!(e.kind, MeshErrorKind::UnknownExtension { .. }),
-        "{e}"
-    );
+    assert!(matches!(e.kind, Kind::UnknownExtension { .. }), "{e}");
     assert!(e.to_string().contains("thing.xyz"), "{e}");
     let e = load_mesh(Path::new("/nonexistent/thing")).unwrap_err();
-    assert!(
-        matches!(e.kind, MeshErrorKind::UnknownExtension { .. }),
-        "{e}"
-    );
+    assert!(matches!(e.kind, Kind::UnknownExtension { .. }), "{e}");
     let e = load_mesh(Path::new("/nonexistent/thing.Obj")).unwrap_err();
-    assert!(matches!(e.kind, MeshErrorKind::Io { .. }), "{e}");
+    assert!(matches!(e.kind, Kind::Io { .. }), "{e}");
     assert!(e.to_string().contains("/nonexistent/thing.Obj"), "{e}");
     assert_eq!(MeshFormat::from_extension("StL"), Some(MeshFormat::Stl));
 }

@@ -145,26 +145,25 @@ struct Source<'a> {
 }
 
 impl Source<'_> {
+    /// An error of this file.
+    fn error(self, kind: MeshErrorKind) -> MeshError {
+        MeshError::new(self.file, kind)
+    }
+
     /// [`MeshErrorKind::Malformed`]: the file says something it may not.
     fn malformed(self, reason: String) -> MeshError {
-        MeshError::new(
-            self.file.to_string(),
-            MeshErrorKind::Malformed {
-                format: self.format,
-                reason,
-            },
-        )
+        self.error(MeshErrorKind::Malformed {
+            format: self.format,
+            reason,
+        })
     }
 
     /// [`MeshErrorKind::Truncated`]: the file ends too soon.
     fn truncated(self, reason: String) -> MeshError {
-        MeshError::new(
-            self.file.to_string(),
-            MeshErrorKind::Truncated {
-                format: self.format,
-                reason,
-            },
-        )
+        self.error(MeshErrorKind::Truncated {
+            format: self.format,
+            reason,
+        })
     }
 
     /// A reader library's error: truncated when the data ran out (`UnexpectedEof`),
@@ -180,16 +179,13 @@ impl Source<'_> {
     /// [`MeshErrorKind::AbsurdCount`]: the header claims `claimed` `what`, but the `bytes`-byte
     /// file can hold at most `max`.
     fn absurd_count(self, what: &'static str, claimed: u64, bytes: usize, max: u64) -> MeshError {
-        MeshError::new(
-            self.file.to_string(),
-            MeshErrorKind::AbsurdCount {
-                format: self.format,
-                what,
-                claimed,
-                bytes,
-                max,
-            },
-        )
+        self.error(MeshErrorKind::AbsurdCount {
+            format: self.format,
+            what,
+            claimed,
+            bytes,
+            max,
+        })
     }
 }
 
