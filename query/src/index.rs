@@ -933,16 +933,32 @@ pub(crate) mod tests {
         }
     }
 
+    /// The index of one (mug, sah) grasp plus a grasp of (object, hand) whose `tree` record
+    /// (`hands`: the hand's, `objects`: the object's) is damaged; checked to index only the
+    /// intact grasp.
+    fn index_with_a_damaged(object: &str, hand: &str, tree: &str) -> GraspIndex {
+        let mut inp = input(vec![grasp("wide", 0.2, 0.5, 0.0)]);
+        let name = if tree == "hands" { hand } else { object };
+        let damage = copy_of_first_set(&mut inp, object, hand, tree, name);
+        match tree {
+            "hands" => inp.damaged_hands.push(damage),
+            _ => inp.damaged_objects.push(damage),
+        }
+        let idx = GraspIndex::build(inp).unwrap();
+        assert_eq!(
+            idx.len(),
+            1,
+            "the damaged {tree} record's grasps are not indexed"
+        );
+        idx
+    }
+
     /// Regression: a damaged hand record used to fail the whole load; now its grasps are left
     /// out and every query naming it, or defaulting to it, is refused as damaged.
     #[test]
     fn a_damaged_hand_is_refused_by_name_and_as_default_and_other_hands_are_served() {
-        let mut inp = input(vec![grasp("wide", 0.2, 0.5, 0.0)]);
         // "duo" sorts before "sah": it would be the default hand.
-        let duo = copy_of_first_set(&mut inp, "mug", "duo", "hands", "duo");
-        inp.damaged_hands.push(duo);
-        let idx = GraspIndex::build(inp).unwrap();
-        assert_eq!(idx.len(), 1, "the damaged hand's grasps are not indexed");
+        let idx = index_with_a_damaged("mug", "duo", "hands");
         assert_eq!(idx.damaged_hands().len(), 1);
         let by_name = Query {
             hand: Some("duo"),
@@ -967,12 +983,8 @@ pub(crate) mod tests {
     /// left out, every query of it is refused as damaged, and the other objects are served.
     #[test]
     fn a_damaged_object_is_refused_and_its_grasps_are_not_indexed() {
-        let mut inp = input(vec![grasp("wide", 0.2, 0.5, 0.0)]);
         // The damaged object's intact grasp record is in the input; its object is not.
-        let cup = copy_of_first_set(&mut inp, "cup", "sah", "objects", "cup");
-        inp.damaged_objects.push(cup);
-        let idx = GraspIndex::build(inp).unwrap();
-        assert_eq!(idx.len(), 1, "the damaged object's grasps are not indexed");
+        let idx = index_with_a_damaged("cup", "sah", "objects");
         assert_eq!(idx.damaged_objects().len(), 1);
         assert_eq!(
             idx.select(&Query::new("cup")).err(),

@@ -291,16 +291,27 @@ mod tests {
         assert!(reason.contains(&format!("`{tree}`")), "{reason}");
     }
 
+    /// The index input of a [`store_with_a_flipped_record`] whose record `name` of `tree`
+    /// (`hands` or `objects`) is damaged, checked to name that one record.
+    fn input_with_a_damaged(tree: &str, name: &str) -> IndexInput {
+        let dir = tempfile::tempdir().unwrap();
+        let key = graspdb_store::keys::name(name);
+        let (store, path) = store_with_a_flipped_record(dir.path(), tree, &key);
+        let input = input_from_store(&store).unwrap();
+        let damaged = match tree {
+            "hands" => &input.damaged_hands,
+            _ => &input.damaged_objects,
+        };
+        only_damaged(damaged, name, tree, &path);
+        input
+    }
+
     /// Regression: one damaged hand record used to fail the service's whole index load, so no
     /// hand of the store was served.
     #[test]
     fn a_damaged_hand_record_does_not_fail_the_index_load() {
-        let dir = tempfile::tempdir().unwrap();
-        let key = graspdb_store::keys::name("duo");
-        let (store, path) = store_with_a_flipped_record(dir.path(), "hands", &key);
-        let input = input_from_store(&store).unwrap();
+        let input = input_with_a_damaged("hands", "duo");
         assert_eq!(input.hands.len(), 1);
-        only_damaged(&input.damaged_hands, "duo", "hands", &path);
         let idx = GraspIndex::build(input).unwrap();
         assert_eq!(idx.select(&on("mug", "sah")).unwrap().iter().count(), 1);
         assert_eq!(
@@ -313,12 +324,8 @@ mod tests {
     /// (`Store::objects`), so no object of the store was served.
     #[test]
     fn a_damaged_object_record_does_not_fail_the_index_load() {
-        let dir = tempfile::tempdir().unwrap();
-        let key = graspdb_store::keys::name("cup");
-        let (store, path) = store_with_a_flipped_record(dir.path(), "objects", &key);
-        let input = input_from_store(&store).unwrap();
+        let input = input_with_a_damaged("objects", "cup");
         assert_eq!(input.objects.len(), 1);
-        only_damaged(&input.damaged_objects, "cup", "objects", &path);
         let idx = GraspIndex::build(input).unwrap();
         for hand in ["duo", "sah"] {
             assert_eq!(idx.select(&on("mug", hand)).unwrap().iter().count(), 1);

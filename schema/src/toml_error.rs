@@ -41,31 +41,25 @@ mod tests {
         one_line(text, &toml::from_str::<T>(text).unwrap_err())
     }
 
+    /// A syntax error, an unknown key and a line with a multi-byte character before the error:
+    /// each is one line naming the line and the column, counted in characters.
     #[test]
-    fn syntax_error_is_one_line_with_line_and_column() {
-        let s = err("a = 1\nb = \n");
-        assert!(
-            s.starts_with("TOML parse error at line 2, column 5: "),
-            "{s}"
-        );
-        assert!(!s.contains('\n'), "{s}");
-    }
-
-    #[test]
-    fn unknown_field_names_the_key_and_its_position() {
-        let s = err("a = 1\n  zz = 2\n");
-        assert!(
-            s.starts_with("TOML parse error at line 2, column 3: "),
-            "{s}"
-        );
-        assert!(s.contains("unknown field `zz`"), "{s}");
-        assert!(!s.contains('\n'), "{s}");
-    }
-
-    #[test]
-    fn columns_count_characters_not_bytes() {
-        // `x` is the 9th character of its line but starts at byte 10.
-        let s = err("a = \"é\" x\n");
-        assert!(s.contains("line 1, column 9"), "{s}");
+    fn errors_are_one_line_naming_line_and_column() {
+        for (text, at, says) in [
+            ("a = 1\nb = \n", "line 2, column 5", ""),
+            (
+                "a = 1\n  zz = 2\n",
+                "line 2, column 3",
+                "unknown field `zz`",
+            ),
+            // `x` is the 9th character of its line but starts at byte 10.
+            ("a = \"é\" x\n", "line 1, column 9", ""),
+        ] {
+            let s = err(text);
+            let start = format!("TOML parse error at {at}: ");
+            assert!(s.starts_with(&start), "{text:?}: {s}");
+            assert!(s.contains(says), "{text:?}: {s}");
+            assert!(!s.contains('\n'), "{text:?}: {s}");
+        }
     }
 }
