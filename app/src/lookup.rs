@@ -11,6 +11,7 @@ use crate::json::{GraspJson, GraspsJson};
 use graspdb_query::index::{DamagedPair, GraspIndex, IndexInput, LookupError, ObjectInfo, Query};
 use graspdb_schema::ipc;
 use graspdb_schema::{Grasp, HandModel, ObjectRecord, Pose};
+use graspdb_store::reader::shown_name;
 use graspdb_store::{Store, StoreError, StoreId};
 use nalgebra::{Isometry3, Point3, Quaternion, Translation3, UnitQuaternion, Vector3};
 use std::path::Path;
@@ -73,9 +74,6 @@ pub enum LookupFailure {
     #[error("indexing the grasps of {object:?}: {reason}")]
     Index { object: String, reason: String },
 }
-
-/// The name given to a damaged record whose key does not decode either.
-pub const UNREADABLE_KEY: &str = "<unreadable key>";
 
 /// Opens a store for reading.
 pub fn open_store(dir: &Path) -> Result<Store, LookupFailure> {
@@ -193,7 +191,7 @@ pub fn hands(store: &Store) -> StoredHands {
     intact.sort_by(|a, b| a.name.cmp(&b.name));
     let mut damaged: Vec<(String, String)> = bad
         .into_iter()
-        .map(|d| (d.name.unwrap_or_else(|| UNREADABLE_KEY.into()), d.reason))
+        .map(|d| (shown_name(d.name), d.reason))
         .collect();
     damaged.sort();
     StoredHands {
@@ -332,17 +330,20 @@ fn damaged_elsewhere(store: &Store, object: &str, hand: &str) -> Vec<DamagedPair
     if store.verify().is_ok() {
         return Vec::new();
     }
-    let mut pairs: Vec<DamagedPair> = store
-        .grasp_sets_checked()
-        .1
-        .into_iter()
-        .map(|d| DamagedPair {
-            object: d.object.unwrap_or_else(|| UNREADABLE_KEY.into()),
-            hand: d.hand.unwrap_or_else(|| UNREADABLE_KEY.into()),
-            reason: d.reason,
-        })
-        .filter(|d| !(d.object == object && d.hand == hand))
-        .collect();
+    // One grasp set at a time: only the damaged ones are kept.
+    let mut pairs: Vec<DamagedPair> = Vec::new();
+    store.for_each_grasp_set_checked(|r| {
+        if let Err(d) = r {
+            let d = DamagedPair {
+                object: shown_name(d.object),
+                hand: shown_name(d.hand),
+                reason: d.reason,
+            };
+            if !(d.object == object && d.hand == hand) {
+                pairs.push(d);
+            }
+        }
+    });
     pairs.dedup_by(|a, b| a.object == b.object && a.hand == b.hand);
     pairs
 }

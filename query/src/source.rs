@@ -6,6 +6,7 @@
 //! to the server loop over a channel (the server swaps the `Arc`; see `server`).
 
 use crate::index::{GraspIndex, IndexInput};
+use graspdb_store::reader::shown_name;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::Sender;
 use std::sync::Arc;
@@ -161,8 +162,8 @@ pub fn input_from_store(
         .map(|d| {
             tracing::warn!("not serving a damaged grasp record: {}", d.reason);
             crate::index::DamagedPair {
-                object: d.object.unwrap_or_else(|| UNREADABLE_KEY.into()),
-                hand: d.hand.unwrap_or_else(|| UNREADABLE_KEY.into()),
+                object: shown_name(d.object),
+                hand: shown_name(d.hand),
                 reason: d.reason,
             }
         })
@@ -195,15 +196,12 @@ fn damaged_named(
         .map(|d| {
             tracing::warn!("not serving a damaged {what} record: {}", d.reason);
             crate::index::DamagedNamed {
-                name: d.name.unwrap_or_else(|| UNREADABLE_KEY.into()),
+                name: shown_name(d.name),
                 reason: d.reason,
             }
         })
         .collect()
 }
-
-/// The name given to a damaged record whose key does not decode either.
-const UNREADABLE_KEY: &str = "<unreadable key>";
 
 impl IndexSource for StoreSource {
     fn current_generation(&self) -> Result<Option<u64>, SourceError> {

@@ -4,6 +4,7 @@ use crate::out::outln;
 use crate::store_args::StoreDir;
 use graspdb_app::lookup;
 use graspdb_schema::timings::StageTimings;
+use graspdb_store::reader::shown_name;
 use graspdb_store::Store;
 use serde_json::json;
 use std::collections::BTreeMap;
@@ -42,12 +43,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     let (intact_objects, bad_objects) = store.objects_checked();
     let mut damaged_objects: Vec<(String, String)> = bad_objects
         .into_iter()
-        .map(|d| {
-            (
-                d.name.unwrap_or_else(|| lookup::UNREADABLE_KEY.into()),
-                d.reason,
-            )
-        })
+        .map(|d| (shown_name(d.name), d.reason))
         .collect();
     damaged_objects.sort();
     // One grasp set at a time: list only counts, and a large store's grasps need not all be
@@ -64,8 +60,8 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         }
         Ok(_) => {}
         Err(d) => {
-            let name = |n: Option<String>| n.unwrap_or_else(|| lookup::UNREADABLE_KEY.into());
-            damaged_sets.push([name(d.object), name(d.hand), name(d.preshape), d.reason]);
+            let [o, h, p] = [d.object, d.hand, d.preshape].map(shown_name);
+            damaged_sets.push([o, h, p, d.reason]);
         }
     });
     let dir = a.store.dir.display();

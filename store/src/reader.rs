@@ -49,6 +49,15 @@ pub struct DamagedNamed {
     pub reason: String,
 }
 
+/// What a damaged record's name is shown as when its key does not decode either.
+pub const UNREADABLE_KEY: &str = "<unreadable key>";
+
+/// A damaged record's name (a [`DamagedNamed::name`] or a [`DamagedGraspSet`] part) for
+/// messages: the name, or [`UNREADABLE_KEY`].
+pub fn shown_name(name: Option<String>) -> String {
+    name.unwrap_or_else(|| UNREADABLE_KEY.into())
+}
+
 /// A hand record that failed to decode.
 pub type DamagedHand = DamagedNamed;
 /// An object record that failed to decode.
@@ -389,38 +398,25 @@ impl Store {
         self.decode_named_checked(trees::OBJECTS)
     }
 
-    /// [`Store::decode_checked`] for a tree keyed by one name.
+    /// Every record of a tree keyed by one name that decodes, and every one that does not,
+    /// named from its key: the file's index holds the keys apart from the records' bytes, so a
+    /// damaged record can still be named.
     fn decode_named_checked<T: DeserializeOwned>(
         &self,
         tree: &'static str,
     ) -> (Vec<T>, Vec<DamagedNamed>) {
-        let (good, bad) = self.decode_checked(tree);
-        let damaged = bad
-            .into_iter()
-            .map(|(names, reason)| DamagedNamed {
-                name: names.into_iter().next(),
-                reason,
-            })
-            .collect();
-        (good, damaged)
-    }
-
-    /// Every record of `tree` that decodes, and for every one that does not, the string parts
-    /// of its key and the error. The names come from the key, which the file's index holds
-    /// apart from the record's bytes, so a damaged record can still be named.
-    fn decode_checked<T: DeserializeOwned>(
-        &self,
-        tree: &'static str,
-    ) -> (Vec<T>, Vec<(Vec<String>, String)>) {
         let (mut good, mut damaged) = (Vec::new(), Vec::new());
         self.decode_each_checked(tree, |r| match r {
             Ok(t) => good.push(t),
-            Err(d) => damaged.push(d),
+            Err((names, reason)) => damaged.push(DamagedNamed {
+                name: names.into_iter().next(),
+                reason,
+            }),
         });
         (good, damaged)
     }
 
-    /// [`Store::decode_checked`] one record at a time, holding none of them: `f` gets each
+    /// Decodes every record of `tree` one at a time, holding none of them: `f` gets each
     /// decoded record, or the string parts of its key and the error.
     fn decode_each_checked<T: DeserializeOwned>(
         &self,
