@@ -4,6 +4,7 @@
 # key, sockets, spool, state, logs, pid files) under one directory, the daemons as root.
 #   local-cluster.sh start DIR   # prints "export SLURM_CONF=DIR/slurm.conf" when ready
 #   local-cluster.sh stop DIR    # stops the daemons this DIR started (by their pid files)
+# Exit status 3: DIR cannot run programs (a noexec mount), so Slurm could run no batch script.
 # Ports are picked from DIR's inode so that two clusters on one machine do not collide.
 set -euo pipefail
 cmd=${1:?usage: local-cluster.sh start|stop DIR}
@@ -38,6 +39,17 @@ done
 
 mkdir -p "$dir/run" "$dir/log" "$dir/state" "$dir/spool" "$dir/munge"
 chmod 700 "$dir/munge"
+# slurmd's step daemon runs each batch script from the spool directory: a spool on a noexec
+# mount fails every job with "execve(): .../slurm_script: Permission denied", so say so now.
+probe="$dir/spool/exec-probe"
+printf '#!/bin/sh\nexit 0\n' > "$probe"
+chmod 700 "$probe"
+if ! "$probe" 2>/dev/null; then
+  echo "local-cluster.sh: $dir/spool cannot run programs (mount: $(findmnt -no TARGET,OPTIONS -T "$dir/spool" 2>/dev/null || echo unknown)); pick a DIR on a filesystem without noexec" >&2
+  rm -f "$probe"
+  exit 3
+fi
+rm -f "$probe"
 # munge: a fresh key, its own socket.
 dd if=/dev/urandom of="$dir/munge/munge.key" bs=1 count=1024 status=none
 chmod 600 "$dir/munge/munge.key"

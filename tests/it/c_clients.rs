@@ -19,6 +19,12 @@ fn root() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
 }
 
+/// A directory for the compiled programs: under cargo's target tmp dir, where the test binaries
+/// themselves run, because the system temp dir may be mounted noexec (seen in CI).
+fn exe_dir() -> tempfile::TempDir {
+    tempfile::tempdir_in(env!("CARGO_TARGET_TMPDIR")).unwrap()
+}
+
 fn have(tool: &str) -> bool {
     Command::new(tool)
         .arg("--version")
@@ -86,7 +92,7 @@ fn c_header_layout_equals_the_rust_types() {
         eprintln!("skipped: no cc (scripts/setup.sh installs it)");
         return;
     }
-    let tmp = tempfile::tempdir().unwrap();
+    let tmp = exe_dir();
     let exe = tmp.path().join("layout");
     compile(
         "cc",
@@ -145,7 +151,7 @@ fn c_and_cpp_examples_match_the_direct_query() {
         return;
     }
     let lib = cdylib_dir();
-    let tmp = tempfile::tempdir().unwrap();
+    let tmp = exe_dir();
     let c_exe = tmp.path().join("example_c");
     let cpp_exe = tmp.path().join("example_cpp");
     compile(

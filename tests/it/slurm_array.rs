@@ -8,6 +8,12 @@
 //! installed; `.ci/run` sets the flag and `scripts/setup.sh` installs them), and is skipped with
 //! a printed reason otherwise. Bounded: the jobs get [`JOB_TIMEOUT`], and the daemons are
 //! stopped (by their pid files) when the test ends, whatever the outcome.
+//!
+//! A host whose Slurm can run no batch script at all is not a failure of the scripts here: the
+//! cluster lives under cargo's target tmp dir (where the test binaries themselves run, so not
+//! on a noexec mount), and a trivial `--wrap` job runs first. If the spool cannot run programs
+//! or that job fails with `execve(): ... Permission denied` (seen once in CI, with the cluster
+//! under /tmp), the test prints why, with the mount and the logs, and skips.
 
 use crate::common::realbuild;
 use realbuild::*;
@@ -26,8 +32,12 @@ struct Cluster {
     conf: PathBuf,
 }
 
+/// `local-cluster.sh start`'s exit status when DIR cannot run programs.
+const SPOOL_CANNOT_EXEC: i32 = 3;
+
 impl Cluster {
-    fn start(dir: &Path) -> Cluster {
+    /// The started cluster, or `Err(reason)` when this host cannot run a batch script.
+    fn start(dir: &Path) -> Result<Cluster, String> {
         let out = Command::new(repo_file("deploy/slurm/local-cluster.sh"))
             .arg("start")
             .arg(dir)
@@ -37,13 +47,47 @@ impl Cluster {
             dir: dir.to_path_buf(),
             conf: dir.join("slurm.conf"),
         };
+        if out.status.code() == Some(SPOOL_CANNOT_EXEC) {
+            return Err(stderr(&out).trim().to_string());
+        }
         assert!(
             out.status.success(),
             "local-cluster.sh start: {}{}",
             String::from_utf8_lossy(&out.stdout),
             stderr(&out)
         );
-        cluster
+        Ok(cluster)
+    }
+
+    /// Runs a job of no project code (`--wrap=true`) and waits for it: `Err(reason)` when the
+    /// host's Slurm cannot exec its batch script, a panic on any other failure.
+    fn probe(&self, jobs: &Path) -> Result<(), String> {
+        let out_file = jobs.join("probe.out");
+        let out = self
+            .command("timeout")
+            .arg("120")
+            .arg("sbatch")
+            .args(["--wait", "--parsable", "--job-name=probe", "--wrap=true"])
+            .arg(format!("--chdir={}", jobs.display()))
+            .arg(format!("--output={}", out_file.display()))
+            .output()
+            .unwrap();
+        if out.status.success() {
+            return Ok(());
+        }
+        let job_text = std::fs::read_to_string(&out_file).unwrap_or_default();
+        let why = format!(
+            "sbatch --wrap=true: {}{}\n--- probe.out\n{job_text}\n--- spool mount: {}\n{}",
+            String::from_utf8_lossy(&out.stdout),
+            stderr(&out),
+            spool_mount(&self.dir.join("spool")),
+            self.logs()
+        );
+        if job_text.contains("execve()") && job_text.contains("Permission denied") {
+            Err(why)
+        } else {
+            panic!("a trivial Slurm job failed: {why}");
+        }
     }
 
     fn command(&self, program: &str) -> Command {
@@ -98,16 +142,22 @@ fn slurm_array_of_three_shards_merged_equals_a_single_build() {
         );
         return;
     }
-    let t = tempfile::tempdir().unwrap();
+    let t = tempfile::tempdir_in(test_root()).unwrap();
+    let jobs = t.path().join("jobs");
+    std::fs::create_dir_all(&jobs).unwrap();
+    let cluster = match Cluster::start(&t.path().join("slurm")) {
+        Ok(c) => c,
+        Err(why) => return skip_host(&why),
+    };
+    if let Err(why) = cluster.probe(&jobs) {
+        return skip_host(&why);
+    }
+
     let objects = repo_file("data/objects");
     let single = t.path().join("single");
     let out = build(&single, &objects, &[]);
     assert!(out.status.success(), "single build: {}", stderr(&out));
-
-    let cluster = Cluster::start(&t.path().join("slurm"));
     let stores = t.path().join("stores");
-    let jobs = t.path().join("jobs");
-    std::fs::create_dir_all(&jobs).unwrap();
     // The same build flags as `realbuild::build_command` (one task per core here).
     let out = cluster
         .command(repo_file("deploy/slurm/submit.sh").to_str().unwrap())
@@ -169,6 +219,35 @@ fn slurm_array_of_three_shards_merged_equals_a_single_build() {
     assert_eq!(object_names(&m.list).len(), 3, "{outputs}");
     assert!(total_grasps(&s.list) > 0);
     assert_eq!(m, s);
+}
+
+/// Where the test's files go: cargo's target tmp dir, unless its path is so long that the
+/// cluster's Unix sockets (munged's, and slurmstepd's in the spool, `<host>_<job>.<step>`)
+/// would pass the 108-byte `sun_path` limit; then the system temp dir.
+fn test_root() -> PathBuf {
+    let target = PathBuf::from(env!("CARGO_TARGET_TMPDIR"));
+    let host_len =
+        std::fs::read_to_string("/proc/sys/kernel/hostname").map_or(64, |h| h.trim().len());
+    // "/.tmpXXXXXX/slurm/spool/" + host + "_4294967295.4294967295"
+    if target.as_os_str().len() + 24 + host_len + 22 < 108 {
+        target
+    } else {
+        std::env::temp_dir()
+    }
+}
+
+fn skip_host(why: &str) {
+    eprintln!("SKIPPED: this host's Slurm cannot run a batch script, so the job scripts cannot be tested here:\n{why}");
+}
+
+/// `findmnt`'s target and options for the filesystem holding `dir`.
+fn spool_mount(dir: &Path) -> String {
+    Command::new("findmnt")
+        .args(["-no", "TARGET,OPTIONS", "-T"])
+        .arg(dir)
+        .output()
+        .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
+        .unwrap_or_else(|e| format!("findmnt: {e}"))
 }
 
 /// Every job output file's text, for failure messages.
