@@ -11,7 +11,7 @@ use crate::json::{GraspJson, GraspsJson};
 use graspdb_query::index::{DamagedPair, GraspIndex, IndexInput, LookupError, ObjectInfo, Query};
 use graspdb_schema::ipc;
 use graspdb_schema::{Grasp, HandModel, ObjectRecord, Pose};
-use graspdb_store::reader::shown_name;
+use graspdb_store::reader::{self, shown_name, DefaultHand};
 use graspdb_store::{Store, StoreError, StoreId};
 use nalgebra::{Isometry3, Point3, Quaternion, Translation3, UnitQuaternion, Vector3};
 use std::path::Path;
@@ -230,15 +230,22 @@ pub fn stored_hand<'h>(hands: &'h StoredHands, spec: &str) -> Result<&'h HandMod
     })
 }
 
-/// The default hand: the first stored hand by name. When that one is damaged it is refused,
-/// not replaced by the next: grasps of another hand than the usual one would look valid. The
+/// The default hand: the first stored hand by name ([`reader::default_hand`], the rule the
+/// service follows too). When that one is damaged it is refused, not replaced by the next. The
 /// refusal says it is the default hand and lists the intact hands to pass as `--hand`.
 pub fn default_hand(hands: &StoredHands) -> Result<&HandModel, LookupFailure> {
+    let first_intact = hands.intact.first();
     let first_damaged = hands.damaged.first();
-    match (hands.intact.first(), first_damaged) {
-        (Some(h), None) => Ok(h),
-        (Some(h), Some((d, _))) if h.name < *d => Ok(h),
-        (_, Some((d, reason))) => Err(LookupFailure::DamagedDefaultHand {
+    match (
+        reader::default_hand(
+            first_intact.map(|h| h.name.as_str()),
+            first_damaged.map(|(d, _)| d.as_str()),
+        ),
+        first_intact,
+        first_damaged,
+    ) {
+        (DefaultHand::Intact, Some(h), _) => Ok(h),
+        (DefaultHand::Damaged, _, Some((d, reason))) => Err(LookupFailure::DamagedDefaultHand {
             hand: d.clone(),
             store: hands.store.clone(),
             reason: reason.clone(),
@@ -252,7 +259,7 @@ pub fn default_hand(hands: &StoredHands) -> Result<&HandModel, LookupFailure> {
                 )
             },
         }),
-        (None, None) => Err(LookupFailure::NoHand),
+        _ => Err(LookupFailure::NoHand),
     }
 }
 

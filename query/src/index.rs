@@ -15,6 +15,7 @@
 
 use graspdb_schema::hand::HandModel;
 use graspdb_schema::Grasp;
+use graspdb_store::reader::{self, DefaultHand};
 use nalgebra::{Isometry3, Unit, UnitQuaternion, Vector3};
 use std::ops::Range;
 
@@ -541,20 +542,19 @@ impl GraspIndex {
 
     /// Whether the hand `name` names (`None` = the default hand, the first by name over every
     /// stored hand) is one whose model is damaged. A default-hand query is refused rather than
-    /// given the next hand: grasps of another hand than the usual one would look valid.
+    /// given the next hand ([`reader::default_hand`], the rule the CLI follows too).
     pub fn hand_is_damaged(&self, name: Option<&str>) -> bool {
-        let Some(first_damaged) = self.damaged_hands.first() else {
-            return false;
-        };
         match name {
             Some(n) => self
                 .damaged_hands
                 .binary_search_by(|h| h.name.as_str().cmp(n))
                 .is_ok(),
-            None => self
-                .hands
-                .first()
-                .is_none_or(|h| first_damaged.name < h.name),
+            None => {
+                reader::default_hand(
+                    self.hands.first().map(|h| h.name.as_str()),
+                    self.damaged_hands.first().map(|h| h.name.as_str()),
+                ) == DefaultHand::Damaged
+            }
         }
     }
 

@@ -25,6 +25,31 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
+/// Which stored hand is the default (see [`default_hand`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DefaultHand {
+    /// The first intact hand is the default.
+    Intact,
+    /// The default is a damaged hand record: refused, never replaced by the next hand.
+    Damaged,
+    /// No hand record at all.
+    Missing,
+}
+
+/// The one default-hand rule of every reader (the CLI over a store, the service over its
+/// index): the default hand is the first by name over *every* hand record, intact or damaged,
+/// given the first intact and the first damaged name of name-sorted lists. A damaged default
+/// is refused rather than replaced by the next hand, because grasps of another hand than the
+/// usual one would look valid.
+pub fn default_hand(first_intact: Option<&str>, first_damaged: Option<&str>) -> DefaultHand {
+    match (first_intact, first_damaged) {
+        (None, None) => DefaultHand::Missing,
+        (Some(_), None) => DefaultHand::Intact,
+        (Some(intact), Some(damaged)) if intact < damaged => DefaultHand::Intact,
+        (_, Some(_)) => DefaultHand::Damaged,
+    }
+}
+
 /// Verified payloads by tree name, then key (see [`Store::content`]).
 pub type Content = BTreeMap<String, BTreeMap<Vec<u8>, Vec<u8>>>;
 

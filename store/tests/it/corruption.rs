@@ -210,3 +210,24 @@ proptest! {
         prop_assert!(r.is_err());
     }
 }
+
+/// The default-hand rule the CLI and the service share: the first name over intact and damaged
+/// hands together, so a damaged first hand is the default (and refused), never the next one.
+#[test]
+fn default_hand_is_the_first_name_over_intact_and_damaged_hands() {
+    use graspdb_store::reader::{default_hand, DefaultHand};
+    let cases = [
+        (None, None, DefaultHand::Missing),
+        (Some("sah"), None, DefaultHand::Intact),
+        (None, Some("duo"), DefaultHand::Damaged),
+        (Some("sah"), Some("duo"), DefaultHand::Damaged),
+        (Some("duo"), Some("sah"), DefaultHand::Intact),
+    ];
+    for (intact, damaged, want) in cases {
+        assert_eq!(
+            default_hand(intact, damaged),
+            want,
+            "{intact:?} {damaged:?}"
+        );
+    }
+}
