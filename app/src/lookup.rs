@@ -278,6 +278,8 @@ pub struct ObjectGrasps {
     pub reasons: Vec<String>,
     /// Other (object, hand) pairs whose stored grasps are damaged (not served).
     pub damaged_elsewhere: Vec<DamagedPair>,
+    /// Other objects whose stored record is damaged (not served), with the reason.
+    pub damaged_objects: Vec<(String, String)>,
 }
 
 /// One object's grasps for one hand: `hand` is a spec ([`stored_hand`]); `None` is the default
@@ -313,7 +315,8 @@ pub fn object_grasps(
                 .map(move |r| format!("{}: {r}", s.preshape))
         })
         .collect();
-    let mut damaged_elsewhere = damaged_elsewhere(store, object_name, &hand.name);
+    let (mut damaged_elsewhere, damaged_objects) =
+        damaged_elsewhere(store, object_name, &hand.name);
     // A damaged hand costs this object's grasps for that hand too.
     damaged_elsewhere.extend(hands.damaged.into_iter().map(|(h, reason)| DamagedPair {
         object: object_name.to_string(),
@@ -328,15 +331,28 @@ pub fn object_grasps(
         grasps: sets.into_iter().flat_map(|s| s.grasps).collect(),
         reasons,
         damaged_elsewhere,
+        damaged_objects,
     })
 }
 
-/// Damaged grasp records of other (object, hand) pairs, so that a reader can warn about them.
-/// Checksums only (cheap) unless one fails; then the grasp records are decoded to name them.
-fn damaged_elsewhere(store: &Store, object: &str, hand: &str) -> Vec<DamagedPair> {
+/// Damaged grasp records of other (object, hand) pairs and damaged records of other objects,
+/// so that a reader can warn about them. Checksums only (cheap) unless one fails; then the
+/// grasp and object records are decoded to name them.
+fn damaged_elsewhere(
+    store: &Store,
+    object: &str,
+    hand: &str,
+) -> (Vec<DamagedPair>, Vec<(String, String)>) {
     if store.verify().is_ok() {
-        return Vec::new();
+        return (Vec::new(), Vec::new());
     }
+    let objects = store
+        .objects_checked()
+        .1
+        .into_iter()
+        .map(|d| (shown_name(d.name), d.reason))
+        .filter(|(name, _)| name != object)
+        .collect();
     // One grasp set at a time: only the damaged ones are kept.
     let mut pairs: Vec<DamagedPair> = Vec::new();
     store.for_each_grasp_set_checked(|r| {
@@ -352,7 +368,7 @@ fn damaged_elsewhere(store: &Store, object: &str, hand: &str) -> Vec<DamagedPair
         }
     });
     pairs.dedup_by(|a, b| a.object == b.object && a.hand == b.hand);
-    pairs
+    (pairs, objects)
 }
 
 /// Which grasps to rank, in the index's terms.

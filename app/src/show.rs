@@ -486,6 +486,11 @@ fn select_from_store(req: &ShowRequest, dir: &Path, object: &str) -> Result<Sele
                 d.object, d.hand, d.reason
             )
         })
+        .chain(
+            og.damaged_objects
+                .iter()
+                .map(|(name, reason)| format!("warning: object {name:?} is damaged: {reason}")),
+        )
         .collect();
     let hand = &og.hand;
     let ranked = lookup::rank(

@@ -205,7 +205,8 @@ fn list_survives_a_damaged_object_record() {
 
 /// Regression: `query --object` of a damaged object record failed with a bare decode error
 /// (no store, no next step), and a misspelt name failed on the damaged record
-/// (`Store::objects`) instead of getting a hint.
+/// (`Store::objects`) instead of getting a hint. A query of another object said nothing of
+/// the damaged one.
 #[test]
 fn query_refuses_a_damaged_object_by_name_and_serves_the_others() {
     let t = tempfile::tempdir().unwrap();
@@ -239,6 +240,10 @@ fn query_refuses_a_damaged_object_by_name_and_serves_the_others() {
     assert!(out.status.success(), "{}", stderr(&out));
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["grasps"].as_array().unwrap().len(), 2, "duo, the default");
+    // The damaged other object is named, as damaged hands and grasp sets are.
+    let e = stderr(&out);
+    let warning = line_of(&e, "graspdb query: warning: object \"cup\"");
+    assert!(warning.contains("damaged and not served"), "{warning}");
 
     let out = query("mugg");
     assert_eq!(out.status.code(), Some(1));
