@@ -10,50 +10,7 @@ fn load(name: &str) -> HandModel {
     HandModel::from_toml_str(&text, &path).unwrap()
 }
 
-const CHAIN: &str = r#"
-name = "chain"
-root = "base"
-fingers = []
-[[links]]
-name = "base"
-[[links]]
-name = "l1"
-[[links]]
-name = "l2"
-[[links]]
-name = "l3"
-[[joints]]
-name = "j1"
-parent = "base"
-child = "l1"
-origin = { translation = [0.0, 0.0, 0.1], rotation = [0.0, 0.0, 0.0, 1.0] }
-axis = [0.0, 0.0, 2.0]
-limits = [-3.0, 3.0]
-[[joints]]
-name = "j2"
-parent = "l1"
-child = "l2"
-origin = { translation = [0.2, 0.0, 0.0], rotation = [0.0, 0.0, 0.0, 1.0] }
-axis = [0.0, 1.0, 0.0]
-limits = [-1.0, 1.0]
-[[joints]]
-name = "j3"
-parent = "l2"
-child = "l3"
-origin = { translation = [0.3, 0.0, 0.0], rotation = [0.0, 0.0, 0.0, 1.0] }
-axis = [0.0, 1.0, 0.0]
-limits = [-0.5, 0.5]
-mimic = { joint = "j2", multiplier = 2.0, offset = 0.1 }
-[[preshapes]]
-name = "p"
-[preshapes.joints]
-j1 = 0.5
-j2 = -0.2
-[contact_zone]
-link = "l2"
-point = [0.0, 0.0, 0.0]
-palmar = [0.0, 0.0, -1.0]
-"#;
+const CHAIN: &str = include_str!("hands/chain.toml");
 
 #[test]
 fn two_link_chain_matches_hand_computation() {
@@ -172,46 +129,7 @@ fn sah_preshapes_respect_couplings_and_limits() {
 
 /// A parallel jaw: two prismatic fingers, the second coupled to the first, moving along
 /// opposite axes; joint values are metres.
-const JAW: &str = r#"
-name = "jaw"
-root = "base"
-[[links]]
-name = "base"
-[[links]]
-name = "left"
-[[links]]
-name = "right"
-[[joints]]
-name = "left_slide"
-type = "prismatic"
-parent = "base"
-child = "left"
-origin = { translation = [0.0, 0.0, 0.05], rotation = [0.0, 0.0, 0.0, 1.0] }
-axis = [0.0, 1.0, 0.0]
-limits = [0.0, 0.04]
-[[joints]]
-name = "right_slide"
-type = "prismatic"
-parent = "base"
-child = "right"
-# Turned by 180° about z, so its +y is the base's -y.
-origin = { translation = [0.0, 0.0, 0.05], rotation = [0.0, 0.0, 1.0, 0.0] }
-axis = [0.0, 1.0, 0.0]
-limits = [0.0, 0.04]
-mimic = { joint = "left_slide" }
-[[fingers]]
-name = "jaw"
-joints = ["left_slide"]
-closes = "decreasing"
-[[preshapes]]
-name = "open"
-[preshapes.joints]
-left_slide = 0.04
-[contact_zone]
-link = "left"
-point = [0.0, 0.0, 0.0]
-palmar = [0.0, -1.0, 0.0]
-"#;
+const JAW: &str = include_str!("hands/jaw.toml");
 
 #[test]
 fn prismatic_jaw_translates_along_its_axis() {
