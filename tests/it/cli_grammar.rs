@@ -5,8 +5,9 @@
 //! gone (`graspdb query ... --json | head -c 100`).
 
 use crate::common::cli::{graspdb, json, ok, plan, run, stderr, stdout};
+use crate::common::test_store::put_objects;
 use graspdb_schema::store_records::GraspSet;
-use graspdb_schema::{Grasp, StoredMesh};
+use graspdb_schema::Grasp;
 use graspdb_store::StoreWriter;
 use std::path::{Path, PathBuf};
 use std::process::{Output, Stdio};
@@ -44,14 +45,7 @@ fn grasp(stable: bool, epsilon: f64, ds: f64) -> Grasp {
 fn write_store(dir: &Path) {
     let w = StoreWriter::begin(dir).unwrap();
     w.put_hand(&test_records::duo_hand(&["open"])).unwrap();
-    for name in ["cube", "sphere"] {
-        w.put_object(
-            &test_records::object_record(name),
-            &StoredMesh::default(),
-            &[],
-        )
-        .unwrap();
-    }
+    put_objects(&w, &["cube", "sphere"]);
     let set = |object: &str, grasps, reasons| GraspSet {
         reasons,
         ..test_records::grasp_set(object, "duo", "open", grasps)

@@ -2,8 +2,8 @@
 //! `query` serve everything intact, name the damaged record with its store, and write nothing.
 
 use crate::common::cli::{run, stderr, stdout};
+use crate::common::test_store::put_objects;
 use crate::store_faults::file_states;
-use graspdb_schema::StoredMesh;
 use graspdb_store::{gen_file, keys, StoreWriter};
 use graspdb_test_records as test_records;
 use std::path::{Path, PathBuf};
@@ -13,14 +13,7 @@ use std::path::{Path, PathBuf};
 /// 3 for sah, and one byte of the record `key` of `tree` flipped. Returns the generation file.
 fn store_with_a_damaged_record(dir: &Path, tree: &str, key: &[u8]) -> PathBuf {
     let w = StoreWriter::begin(dir).unwrap();
-    for object in ["cup", "mug"] {
-        w.put_object(
-            &test_records::object_record(object),
-            &StoredMesh::default(),
-            &[],
-        )
-        .unwrap();
-    }
+    put_objects(&w, &["cup", "mug"]);
     for (hand, n) in [("duo", 2), ("sah", 3)] {
         w.put_hand(&test_records::palm_hand(hand, &["open"]))
             .unwrap();

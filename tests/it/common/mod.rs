@@ -6,3 +6,4 @@ pub mod json_close;
 pub mod penetration;
 pub mod realbuild;
 pub mod served_store;
+pub mod test_store;
