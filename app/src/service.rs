@@ -104,9 +104,17 @@ pub fn join_reply(
     }
     if reply.status() != Some(Status::Ok) {
         let what = reply.status().map_or("unknown status", |s| s.as_str());
-        let detail = ipc::RequestError::from_code(reply.detail)
-            .map(|e| format!(": {e}"))
-            .unwrap_or_default();
+        // `detail` means a refused field with status 3 and a damaged record with status 6.
+        let detail = match reply.status() {
+            Some(Status::BadRequest) => {
+                ipc::RequestError::from_code(reply.detail).map(|e| format!(": {e}"))
+            }
+            Some(Status::Damaged) => {
+                ipc::DamagedRecord::from_code(reply.detail).map(|r| format!(": {}", r.as_str()))
+            }
+            _ => None,
+        }
+        .unwrap_or_default();
         return Err(ServiceFailure::Status(format!("{what}{detail}")));
     }
     if reply.generation != og.generation {

@@ -49,6 +49,11 @@ extern "C" {
 #define GRASPDB_UNKNOWN_PRESHAPE 5
 #define GRASPDB_DAMAGED 6
 
+/* The reply's detail with GRASPDB_DAMAGED: which stored record is damaged. */
+#define GRASPDB_DAMAGED_GRASPS 1u /* the grasps of that object and hand */
+#define GRASPDB_DAMAGED_HAND 2u   /* the hand's model */
+#define GRASPDB_DAMAGED_OBJECT 3u /* the object's record */
+
 /* Transport errors (negative returns). */
 #define GRASPDB_E_INVALID_ARGUMENT (-1) /* null pointer, name not UTF-8 or too long, bad mode */
 #define GRASPDB_E_NO_SERVER (-2)        /* no query server runs on the service */

@@ -3,8 +3,9 @@
 
 use crate::index::{GraspIndex, HandEntry, LookupError, Query};
 use graspdb_schema::ipc::{
-    self, HandDescription, QueryReply, QueryRequest, ReplyGrasp, RequestError, RequestKind, Status,
-    ValidKind, ValidRequest, MAX_JOINTS, MAX_LINKS, MAX_PRESHAPES, PROTOCOL_VERSION,
+    self, DamagedRecord, HandDescription, QueryReply, QueryRequest, ReplyGrasp, RequestError,
+    RequestKind, Status, ValidKind, ValidRequest, MAX_JOINTS, MAX_LINKS, MAX_PRESHAPES,
+    PROTOCOL_VERSION,
 };
 use nalgebra::Vector3;
 
@@ -39,6 +40,7 @@ pub fn answer(index: Option<&GraspIndex>, req: &QueryRequest, out: &mut QueryRep
             out.kind = RequestKind::DescribeHand as u32;
             if index.hand_is_damaged(hand) {
                 out.status = Status::Damaged as u32;
+                out.detail = DamagedRecord::Hand as u32;
                 return;
             }
             match index.hand(hand) {
@@ -79,8 +81,11 @@ fn answer_grasps(index: &GraspIndex, v: &ValidRequest<'_>, out: &mut QueryReply)
                 LookupError::UnknownObject => Status::UnknownObject,
                 LookupError::UnknownHand => Status::UnknownHand,
                 LookupError::UnknownPreshape => Status::UnknownPreshape,
-                LookupError::Damaged | LookupError::DamagedObject => Status::Damaged,
+                LookupError::DamagedGrasps
+                | LookupError::DamagedHand
+                | LookupError::DamagedObject => Status::Damaged,
             } as u32;
+            out.detail = e.damaged_record().map_or(0, |r| r as u32);
             return;
         }
     };
@@ -243,7 +248,58 @@ mod tests {
         let idx = GraspIndex::build(inp).unwrap();
         let rep = ask(Some(&idx), &QueryRequest::new(1, "cup", 3).unwrap());
         assert_eq!((rep.status(), rep.count), (Some(Status::Damaged), 0));
+        assert_eq!(
+            rep.detail,
+            DamagedRecord::Object as u32,
+            "detail names the record"
+        );
         let rep = ask(Some(&idx), &QueryRequest::new(1, "mug", 3).unwrap());
         assert_eq!((rep.status(), rep.count), (Some(Status::Ok), 1));
+    }
+
+    /// Status 6 used to leave `detail` 0: a client could not tell a damaged grasp set from a
+    /// damaged hand model or object record. Now `detail` names the record.
+    #[test]
+    fn damaged_replies_name_the_damaged_record_in_detail() {
+        let damaged = |name: &str| crate::index::DamagedNamed {
+            name: name.into(),
+            reason: "checksum mismatch".into(),
+        };
+        // The (mug, sah) grasp set is damaged.
+        let mut inp = input(vec![grasp("wide", 0.1, 0.1, 0.0)]);
+        inp.damaged.push(crate::index::DamagedPair {
+            object: "mug".into(),
+            hand: "sah".into(),
+            reason: "checksum mismatch".into(),
+        });
+        let idx = GraspIndex::build(inp).unwrap();
+        let rep = ask(Some(&idx), &QueryRequest::new(1, "mug", 3).unwrap());
+        assert_eq!(rep.status(), Some(Status::Damaged));
+        assert_eq!(
+            DamagedRecord::from_code(rep.detail),
+            Some(DamagedRecord::Grasps)
+        );
+
+        // Hand "duo", first by name and so the default, is damaged: grasps and description.
+        let mut inp = input(vec![grasp("wide", 0.1, 0.1, 0.0)]);
+        inp.damaged_hands.push(damaged("duo"));
+        let idx = GraspIndex::build(inp).unwrap();
+        for req in [
+            QueryRequest::new(2, "mug", 3).unwrap(),
+            QueryRequest::describe_hand(3, "duo").unwrap(),
+            QueryRequest::describe_hand(4, "").unwrap(),
+        ] {
+            let rep = ask(Some(&idx), &req);
+            assert_eq!(rep.status(), Some(Status::Damaged), "{}", rep.request_id);
+            assert_eq!(
+                DamagedRecord::from_code(rep.detail),
+                Some(DamagedRecord::Hand),
+                "{}",
+                rep.request_id
+            );
+        }
+        // Other statuses keep detail 0.
+        let rep = ask(Some(&idx), &QueryRequest::new(5, "plate", 3).unwrap());
+        assert_eq!((rep.status(), rep.detail), (Some(Status::UnknownObject), 0));
     }
 }

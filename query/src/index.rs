@@ -47,10 +47,10 @@ pub struct IndexInput {
     pub objects: Vec<ObjectInfo>,
     pub sets: Vec<GraspSet>,
     /// (object, hand) pairs whose stored grasps failed to decode: they are refused by
-    /// [`GraspIndex::select`] with [`LookupError::Damaged`], never served in part.
+    /// [`GraspIndex::select`] with [`LookupError::DamagedGrasps`], never served in part.
     pub damaged: Vec<DamagedPair>,
     /// Hands whose stored model failed to decode: every query naming one (or defaulting to
-    /// one) is refused with [`LookupError::Damaged`], and their grasps are not indexed.
+    /// one) is refused with [`LookupError::DamagedHand`], and their grasps are not indexed.
     pub damaged_hands: Vec<DamagedHand>,
     /// Objects whose stored record failed to decode: every query of one is refused with
     /// [`LookupError::DamagedObject`], and their grasps are not indexed.
@@ -110,10 +110,25 @@ pub enum LookupError {
     UnknownHand,
     #[error("unknown preshape for this hand")]
     UnknownPreshape,
-    #[error("the stored grasps of this object and hand, or the hand's model, are damaged (checksum); rebuild the store")]
-    Damaged,
+    #[error("the stored grasps of this object and hand are damaged (checksum); rebuild the store")]
+    DamagedGrasps,
+    #[error("the stored model of this hand is damaged (checksum); rebuild the store")]
+    DamagedHand,
     #[error("the stored record of this object is damaged (checksum); rebuild the store")]
     DamagedObject,
+}
+
+impl LookupError {
+    /// Which record is damaged, for the damaged variants.
+    pub fn damaged_record(self) -> Option<graspdb_schema::ipc::DamagedRecord> {
+        use graspdb_schema::ipc::DamagedRecord;
+        match self {
+            LookupError::DamagedGrasps => Some(DamagedRecord::Grasps),
+            LookupError::DamagedHand => Some(DamagedRecord::Hand),
+            LookupError::DamagedObject => Some(DamagedRecord::Object),
+            _ => None,
+        }
+    }
 }
 
 /// One grasp, laid out for filtering.
@@ -626,7 +641,7 @@ impl GraspIndex {
                 }
             })?;
         if self.hand_is_damaged(q.hand) {
-            return Err(LookupError::Damaged);
+            return Err(LookupError::DamagedHand);
         }
         let hi = match q.hand {
             Some(name) => self
@@ -644,7 +659,7 @@ impl GraspIndex {
                 })
                 .is_ok()
         {
-            return Err(LookupError::Damaged);
+            return Err(LookupError::DamagedGrasps);
         }
         // A known hand without grasps for this object is an empty answer, not an unknown hand.
         let range = object
@@ -907,7 +922,7 @@ pub(crate) mod tests {
         assert_eq!(idx.damaged().len(), 1);
         assert_eq!(
             idx.select(&Query::new("cup")).err(),
-            Some(LookupError::Damaged)
+            Some(LookupError::DamagedGrasps)
         );
         assert_eq!(idx.select(&Query::new("mug")).unwrap().iter().count(), 1);
     }
@@ -964,10 +979,10 @@ pub(crate) mod tests {
             hand: Some("duo"),
             ..Query::new("mug")
         };
-        assert_eq!(idx.select(&by_name).err(), Some(LookupError::Damaged));
+        assert_eq!(idx.select(&by_name).err(), Some(LookupError::DamagedHand));
         assert_eq!(
             idx.select(&Query::new("mug")).err(),
-            Some(LookupError::Damaged),
+            Some(LookupError::DamagedHand),
             "the default hand is the damaged one: refused, not replaced by the next hand"
         );
         let sah = Query {

@@ -314,7 +314,7 @@ mod tests {
         assert_eq!(idx.select(&on("mug", "sah")).unwrap().iter().count(), 1);
         assert_eq!(
             idx.select(&on("mug", "duo")).err(),
-            Some(LookupError::Damaged)
+            Some(LookupError::DamagedHand)
         );
     }
 

@@ -222,6 +222,38 @@ impl RequestError {
     }
 }
 
+/// Which stored record is damaged (the `detail` of a [`Status::Damaged`] reply, the
+/// discriminant: `record as u32`), so that a client can say what the store lost.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DamagedRecord {
+    Grasps = 1,
+    Hand = 2,
+    Object = 3,
+}
+
+impl DamagedRecord {
+    const ALL: [DamagedRecord; 3] = [
+        DamagedRecord::Grasps,
+        DamagedRecord::Hand,
+        DamagedRecord::Object,
+    ];
+
+    /// What is damaged, for messages.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            DamagedRecord::Grasps => "the stored grasps of this object and hand",
+            DamagedRecord::Hand => "the stored model of this hand",
+            DamagedRecord::Object => "the stored record of this object",
+        }
+    }
+
+    /// The record of a raw `detail` code (the enum's discriminant, `record as u32`), `None`
+    /// for 0 or an unknown code.
+    pub fn from_code(code: u32) -> Option<DamagedRecord> {
+        Self::ALL.into_iter().find(|&r| r as u32 == code)
+    }
+}
+
 /// A grasps request checked field by field: names borrowed from the request, pose normalised.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ValidRequest<'a> {
@@ -600,7 +632,8 @@ pub struct QueryReply {
     pub request_id: u64,
     /// Store generation the server serves (0 only when it has none: status 4).
     pub generation: u64,
-    /// For `BadRequest`, the [`RequestError`] code of the field at fault; else 0.
+    /// For `BadRequest`, the [`RequestError`] code of the field at fault; for `Damaged`, the
+    /// [`DamagedRecord`] code of the damaged record; else 0.
     pub detail: u32,
     /// Number of valid entries in `grasps`.
     pub count: u32,

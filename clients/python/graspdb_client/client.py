@@ -90,7 +90,8 @@ class Timeout(TransportError):
 
 
 class StatusError(GraspdbError):
-    """The server refused the request: ``status`` (and for status 3 the field, ``detail``)."""
+    """The server refused the request: ``status`` (and in ``detail``, for status 3 the field,
+    for status 6 the damaged record)."""
 
     def __init__(self, status: int, detail: int, request_id: int):
         self.status = status
@@ -99,6 +100,8 @@ class StatusError(GraspdbError):
         what = wire.STATUS_NAMES.get(status, f"status {status}")
         if status == 3 and detail:
             what += f": field {wire.DETAIL_NAMES.get(detail, detail)}"
+        elif status == 6 and detail:
+            what += f": {wire.DAMAGED_NAMES.get(detail, detail)}"
         super().__init__(what)
 
 

@@ -34,6 +34,13 @@ STATUS_NAMES = {
     6: "damaged store records (rebuild the store)",
 }
 
+# `detail` of a status-6 reply: which stored record is damaged.
+DAMAGED_NAMES = {
+    1: "the grasps of this object and hand",
+    2: "the hand's model",
+    3: "the object's record",
+}
+
 DETAIL_NAMES = {
     1: "version",
     2: "flags",
