@@ -204,6 +204,52 @@ fn python_client_in_a_fresh_venv_matches_the_direct_query() {
     );
 }
 
+/// `expr` (Python, over the module `m`) evaluated on the client's `wire.py`, as JSON. wire.py
+/// imports only ctypes: loaded by path, it needs no venv (the package needs iceoryx2).
+fn wire_py(python: &Path, expr: &str) -> Value {
+    let wire = Path::new(env!("CARGO_MANIFEST_DIR")).join("clients/python/graspdb_client/wire.py");
+    let out = Command::new(python)
+        .arg("-c")
+        .arg(format!(
+            "import importlib.util as u, json, sys\n\
+             s = u.spec_from_file_location('wire', sys.argv[1])\n\
+             m = u.module_from_spec(s); s.loader.exec_module(m)\n\
+             print(json.dumps({expr}))"
+        ))
+        .arg(&wire)
+        .output()
+        .unwrap();
+    json(&out)
+}
+
+/// The Python client's names of status and `detail` codes cover exactly the codes the Rust
+/// types define: a code added on one side only would reach a Python user as a bare number.
+#[test]
+fn python_wire_code_names_cover_exactly_the_rust_codes() {
+    let Some(python) = python3() else {
+        eprintln!("skipped: no python3");
+        return;
+    };
+    use graspdb_schema::ipc::{DamagedRecord, RequestError, Status};
+    let py = wire_py(
+        &python,
+        "{'status': sorted(m.STATUS_NAMES), 'detail': sorted(m.DETAIL_NAMES), \
+         'damaged': sorted(m.DAMAGED_NAMES)}",
+    );
+    let codes = |defined: &dyn Fn(u32) -> bool| -> Value {
+        serde_json::json!((0..256).filter(|&c| defined(c)).collect::<Vec<u32>>())
+    };
+    assert_eq!(py["status"], codes(&|c| Status::from_code(c).is_some()));
+    assert_eq!(
+        py["detail"],
+        codes(&|c| RequestError::from_code(c).is_some())
+    );
+    assert_eq!(
+        py["damaged"],
+        codes(&|c| DamagedRecord::from_code(c).is_some())
+    );
+}
+
 /// The ctypes mirrors have exactly the Rust layout (offset and size of every field).
 #[test]
 fn python_wire_mirrors_have_the_rust_layout() {
@@ -211,20 +257,7 @@ fn python_wire_mirrors_have_the_rust_layout() {
         eprintln!("skipped: no python3");
         return;
     };
-    let wire = Path::new(env!("CARGO_MANIFEST_DIR")).join("clients/python/graspdb_client/wire.py");
-    // wire.py imports only ctypes: loaded by path, it needs no venv (the package needs iceoryx2).
-    let out = Command::new(python)
-        .arg("-c")
-        .arg(
-            "import importlib.util as u, json, sys\n\
-             s = u.spec_from_file_location('wire', sys.argv[1])\n\
-             m = u.module_from_spec(s); s.loader.exec_module(m)\n\
-             print(json.dumps(m.layout()))",
-        )
-        .arg(&wire)
-        .output()
-        .unwrap();
-    let py: Value = json(&out);
+    let py = wire_py(&python, "m.layout()");
     use graspdb_schema::ipc::*;
     use std::mem::{align_of, offset_of, size_of, size_of_val};
     macro_rules! check {
