@@ -20,7 +20,7 @@ fn root() -> &'static Path {
 }
 
 /// A directory for the compiled programs: under cargo's target tmp dir, where the test binaries
-/// themselves run, because the system temp dir may be mounted noexec (seen in CI).
+/// themselves run, because the system temp dir may be mounted noexec.
 fn exe_dir() -> tempfile::TempDir {
     tempfile::tempdir_in(env!("CARGO_TARGET_TMPDIR")).unwrap()
 }

@@ -36,9 +36,9 @@ STATUS_NAMES = {
 
 # `detail` of a status-6 reply: which stored record is damaged.
 DAMAGED_NAMES = {
-    1: "the grasps of this object and hand",
-    2: "the hand's model",
-    3: "the object's record",
+    1: "the stored grasps of this object and hand",
+    2: "the stored model of this hand",
+    3: "the stored record of this object",
 }
 
 DETAIL_NAMES = {
