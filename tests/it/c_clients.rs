@@ -1,6 +1,7 @@
 //! The C ABI (`libgraspdb_client.so`, `clients/c/graspdb_client.h`) and the C++ wrapper
 //! (`clients/cpp/graspdb_client.hpp`) with the system `cc` and `c++`: the header's layout
-//! equals the Rust types' (a compiled C program prints `offsetof`/`sizeof` of every field),
+//! and code constants equal the Rust ones (a compiled C program prints `offsetof`/`sizeof` of
+//! every field and the value of every `#define`d code),
 //! and the C and C++ examples, run against a real `graspdb serve`, print the grasps of the
 //! direct `graspdb query --json`. Skipped, with the reason, when a compiler is missing
 //! (`scripts/setup.sh` installs them).
@@ -87,7 +88,7 @@ fn compile(compiler: &str, args: &[&str], source: &Path, out: &Path, lib: Option
 }
 
 #[test]
-fn c_header_layout_equals_the_rust_types() {
+fn c_header_layout_and_codes_equal_the_rust_ones() {
     if !have("cc") {
         eprintln!("skipped: no cc (scripts/setup.sh installs it)");
         return;
@@ -103,8 +104,10 @@ fn c_header_layout_equals_the_rust_types() {
     );
     let out = Command::new(&exe).output().unwrap();
     let text = String::from_utf8(out.stdout).unwrap();
-    let c: std::collections::BTreeMap<(String, String), (usize, usize)> = text
-        .lines()
+    let (code_lines, layout_lines): (Vec<&str>, Vec<&str>) =
+        text.lines().partition(|l| l.starts_with("code "));
+    let c: std::collections::BTreeMap<(String, String), (usize, usize)> = layout_lines
+        .into_iter()
         .map(|l| {
             let w: Vec<&str> = l.split_whitespace().collect();
             (
@@ -141,6 +144,60 @@ fn c_header_layout_equals_the_rust_types() {
     assert_eq!(
         c, rust,
         "clients/c/graspdb_client.h differs from schema/src/ipc.rs"
+    );
+
+    // Every code constant of the header has the Rust value (the ABI's error codes are
+    // graspdb_client::ffi's).
+    let c_codes: std::collections::BTreeMap<&str, i64> = code_lines
+        .iter()
+        .map(|l| {
+            let w: Vec<&str> = l.split_whitespace().collect();
+            (w[1], w[2].parse().unwrap())
+        })
+        .collect();
+    use graspdb_client::ffi;
+    let rust_codes: std::collections::BTreeMap<&str, i64> = [
+        ("GRASPDB_PROTOCOL_VERSION", PROTOCOL_VERSION as i64),
+        ("GRASPDB_NAME_LEN", NAME_LEN as i64),
+        ("GRASPDB_MAX_K", MAX_K as i64),
+        ("GRASPDB_MAX_JOINTS", MAX_JOINTS as i64),
+        ("GRASPDB_MAX_PRESHAPES", MAX_PRESHAPES as i64),
+        ("GRASPDB_MAX_LINKS", MAX_LINKS as i64),
+        ("GRASPDB_FLAG_STABLE_ONLY", FLAG_STABLE_ONLY as i64),
+        ("GRASPDB_FLAG_APPROACH_CONE", FLAG_APPROACH_CONE as i64),
+        ("GRASPDB_FLAG_NOTIFY_REPLY", FLAG_NOTIFY_REPLY as i64),
+        ("GRASPDB_KIND_GRASPS", RequestKind::Grasps as i64),
+        (
+            "GRASPDB_KIND_DESCRIBE_HAND",
+            RequestKind::DescribeHand as i64,
+        ),
+        ("GRASPDB_JOINT_REVOLUTE", JOINT_REVOLUTE as i64),
+        ("GRASPDB_JOINT_PRISMATIC", JOINT_PRISMATIC as i64),
+        ("GRASPDB_JOINT_FIXED", JOINT_FIXED as i64),
+        ("GRASPDB_OK", Status::Ok as i64),
+        ("GRASPDB_UNKNOWN_OBJECT", Status::UnknownObject as i64),
+        ("GRASPDB_UNKNOWN_HAND", Status::UnknownHand as i64),
+        ("GRASPDB_BAD_REQUEST", Status::BadRequest as i64),
+        ("GRASPDB_NOT_READY", Status::NotReady as i64),
+        ("GRASPDB_UNKNOWN_PRESHAPE", Status::UnknownPreshape as i64),
+        ("GRASPDB_DAMAGED", Status::Damaged as i64),
+        ("GRASPDB_DAMAGED_GRASPS", DamagedRecord::Grasps as i64),
+        ("GRASPDB_DAMAGED_HAND", DamagedRecord::Hand as i64),
+        ("GRASPDB_DAMAGED_OBJECT", DamagedRecord::Object as i64),
+        (
+            "GRASPDB_E_INVALID_ARGUMENT",
+            ffi::GRASPDB_E_INVALID_ARGUMENT as i64,
+        ),
+        ("GRASPDB_E_NO_SERVER", ffi::GRASPDB_E_NO_SERVER as i64),
+        ("GRASPDB_E_TIMEOUT", ffi::GRASPDB_E_TIMEOUT as i64),
+        ("GRASPDB_E_IPC", ffi::GRASPDB_E_IPC as i64),
+        ("GRASPDB_E_PANIC", ffi::GRASPDB_E_PANIC as i64),
+    ]
+    .into_iter()
+    .collect();
+    assert_eq!(
+        c_codes, rust_codes,
+        "a code of clients/c/graspdb_client.h differs from the Rust one"
     );
 }
 
