@@ -1,9 +1,9 @@
 //! The C ABI (`libgraspdb_client.so`, `clients/c/graspdb_client.h`) and the C++ wrapper
 //! (`clients/cpp/graspdb_client.hpp`) with the system `cc` and `c++`: the header's layout
 //! and code constants equal the Rust ones (a compiled C program prints `offsetof`/`sizeof` of
-//! every field and the value of every code constant), and the C and C++ examples, run against a real `graspdb serve`, print the grasps of the
-//! direct `graspdb query --json`. Skipped, with the reason, when a compiler is missing
-//! (`scripts/setup.sh` installs them).
+//! every field and the value of every code constant), and the C and C++ examples, run against
+//! a real `graspdb serve`, print the grasps of the direct `graspdb query --json`. Skipped, with
+//! the reason, when a compiler is missing (`scripts/setup.sh` installs them).
 
 use serde_json::Value;
 use std::path::{Path, PathBuf};
