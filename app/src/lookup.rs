@@ -8,10 +8,12 @@
 
 use crate::input;
 use crate::json::{GraspJson, GraspsJson};
-use graspdb_query::index::{DamagedPair, GraspIndex, IndexInput, LookupError, ObjectInfo, Query};
+use graspdb_query::index::{
+    DamagedPair, GraspIndex, IndexInput, LookupError, ObjectInfo, Query, RefusedRecord,
+};
 use graspdb_schema::ipc;
 use graspdb_schema::{Grasp, HandModel, ObjectRecord, Pose};
-use graspdb_store::reader::{self, shown_name, DefaultHand};
+use graspdb_store::reader::{self, DefaultHand};
 use graspdb_store::{Store, StoreError, StoreId};
 use nalgebra::{Isometry3, Point3, Quaternion, Translation3, UnitQuaternion, Vector3};
 use std::path::Path;
@@ -166,8 +168,8 @@ fn edit_distance(a: &str, b: &str) -> usize {
 #[derive(Debug, Clone)]
 pub struct StoredHands {
     pub intact: Vec<HandModel>,
-    /// (name, the store's error naming the tree, key and generation file), sorted by name.
-    pub damaged: Vec<(String, String)>,
+    /// Sorted by name.
+    pub damaged: Vec<RefusedRecord>,
     store: String,
 }
 
@@ -176,11 +178,11 @@ impl StoredHands {
     fn damaged(&self, name: &str) -> Option<LookupFailure> {
         self.damaged
             .iter()
-            .find(|(n, _)| n == name)
-            .map(|(n, reason)| LookupFailure::DamagedHand {
-                hand: n.clone(),
+            .find(|d| d.name == name)
+            .map(|d| LookupFailure::DamagedHand {
+                hand: d.name.clone(),
                 store: self.store.clone(),
-                reason: reason.clone(),
+                reason: d.reason.clone(),
             })
     }
 }
@@ -189,10 +191,7 @@ impl StoredHands {
 pub fn hands(store: &Store) -> StoredHands {
     let (mut intact, bad) = store.hands_checked();
     intact.sort_by(|a, b| a.name.cmp(&b.name));
-    let mut damaged: Vec<(String, String)> = bad
-        .into_iter()
-        .map(|d| (shown_name(d.name), d.reason))
-        .collect();
+    let mut damaged: Vec<RefusedRecord> = bad.into_iter().map(RefusedRecord::from).collect();
     damaged.sort();
     StoredHands {
         intact,
@@ -239,16 +238,16 @@ pub fn default_hand(hands: &StoredHands) -> Result<&HandModel, LookupFailure> {
     match (
         reader::default_hand(
             first_intact.map(|h| h.name.as_str()),
-            first_damaged.map(|(d, _)| d.as_str()),
+            first_damaged.map(|d| d.name.as_str()),
         ),
         first_intact,
         first_damaged,
     ) {
         (DefaultHand::Intact, Some(h), _) => Ok(h),
-        (DefaultHand::Damaged, _, Some((d, reason))) => Err(LookupFailure::DamagedDefaultHand {
-            hand: d.clone(),
+        (DefaultHand::Damaged, _, Some(d)) => Err(LookupFailure::DamagedDefaultHand {
+            hand: d.name.clone(),
             store: hands.store.clone(),
-            reason: reason.clone(),
+            reason: d.reason.clone(),
             choose: if hands.intact.is_empty() {
                 "no stored hand is intact".to_string()
             } else {
@@ -278,8 +277,8 @@ pub struct ObjectGrasps {
     pub reasons: Vec<String>,
     /// Other (object, hand) pairs whose stored grasps are damaged (not served).
     pub damaged_elsewhere: Vec<DamagedPair>,
-    /// Other objects whose stored record is damaged (not served), with the reason.
-    pub damaged_objects: Vec<(String, String)>,
+    /// Other objects whose stored record is damaged (not served).
+    pub damaged_objects: Vec<RefusedRecord>,
 }
 
 /// One object's grasps for one hand: `hand` is a spec ([`stored_hand`]); `None` is the default
@@ -318,10 +317,10 @@ pub fn object_grasps(
     let (mut damaged_elsewhere, damaged_objects) =
         damaged_elsewhere(store, object_name, &hand.name);
     // A damaged hand costs this object's grasps for that hand too.
-    damaged_elsewhere.extend(hands.damaged.into_iter().map(|(h, reason)| DamagedPair {
+    damaged_elsewhere.extend(hands.damaged.into_iter().map(|d| DamagedPair {
         object: object_name.to_string(),
-        hand: h,
-        reason,
+        hand: d.name,
+        reason: d.reason,
     }));
     Ok(ObjectGrasps {
         generation: store.generation(),
@@ -342,26 +341,22 @@ fn damaged_elsewhere(
     store: &Store,
     object: &str,
     hand: &str,
-) -> (Vec<DamagedPair>, Vec<(String, String)>) {
+) -> (Vec<DamagedPair>, Vec<RefusedRecord>) {
     if store.verify().is_ok() {
         return (Vec::new(), Vec::new());
     }
+    // `object` itself is intact: a damaged one was refused before this.
     let objects = store
         .objects_checked()
         .1
         .into_iter()
-        .map(|d| (shown_name(d.name), d.reason))
-        .filter(|(name, _)| name != object)
+        .map(RefusedRecord::from)
         .collect();
     // One grasp set at a time: only the damaged ones are kept.
     let mut pairs: Vec<DamagedPair> = Vec::new();
     store.for_each_grasp_set_checked(|r| {
         if let Err(d) = r {
-            let d = DamagedPair {
-                object: shown_name(d.object),
-                hand: shown_name(d.hand),
-                reason: d.reason,
-            };
+            let d = DamagedPair::from(d);
             if !(d.object == object && d.hand == hand) {
                 pairs.push(d);
             }

@@ -489,7 +489,7 @@ fn select_from_store(req: &ShowRequest, dir: &Path, object: &str) -> Result<Sele
         .chain(
             og.damaged_objects
                 .iter()
-                .map(|(name, reason)| format!("warning: object {name:?} is damaged: {reason}")),
+                .map(|d| format!("warning: object {:?} is damaged: {}", d.name, d.reason)),
         )
         .collect();
     let hand = &og.hand;

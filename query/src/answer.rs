@@ -241,7 +241,7 @@ mod tests {
     #[test]
     fn a_damaged_object_gets_status_damaged() {
         let mut inp = input(vec![grasp("wide", 0.1, 0.1, 0.0)]);
-        inp.damaged_objects.push(crate::index::DamagedObject {
+        inp.damaged_objects.push(crate::index::RefusedRecord {
             name: "cup".into(),
             reason: "checksum mismatch".into(),
         });
@@ -261,7 +261,7 @@ mod tests {
     /// damaged hand model or object record. Now `detail` names the record.
     #[test]
     fn damaged_replies_name_the_damaged_record_in_detail() {
-        let damaged = |name: &str| crate::index::DamagedNamed {
+        let damaged = |name: &str| crate::index::RefusedRecord {
             name: name.into(),
             reason: "checksum mismatch".into(),
         };

@@ -51,24 +51,29 @@ pub struct IndexInput {
     pub damaged: Vec<DamagedPair>,
     /// Hands whose stored model failed to decode: every query naming one (or defaulting to
     /// one) is refused with [`LookupError::DamagedHand`], and their grasps are not indexed.
-    pub damaged_hands: Vec<DamagedHand>,
+    pub damaged_hands: Vec<RefusedRecord>,
     /// Objects whose stored record failed to decode: every query of one is refused with
     /// [`LookupError::DamagedObject`], and their grasps are not indexed.
-    pub damaged_objects: Vec<DamagedObject>,
+    pub damaged_objects: Vec<RefusedRecord>,
 }
 
-/// A hand or object whose stored record is damaged, and why (the store's error, naming the
-/// tree, the key and the generation file).
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct DamagedNamed {
+/// A hand or object that readers refuse because its stored record is damaged: its name as
+/// shown ([`reader::shown_name`]) and why (the store's error, naming the tree, the key and the
+/// generation file). Ordered by name, then reason.
+#[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord)]
+pub struct RefusedRecord {
     pub name: String,
     pub reason: String,
 }
 
-/// A hand whose stored model is damaged.
-pub type DamagedHand = DamagedNamed;
-/// An object whose stored record is damaged.
-pub type DamagedObject = DamagedNamed;
+impl From<reader::DamagedNamed> for RefusedRecord {
+    fn from(d: reader::DamagedNamed) -> RefusedRecord {
+        RefusedRecord {
+            name: reader::shown_name(d.name),
+            reason: d.reason,
+        }
+    }
+}
 
 /// An (object, hand) pair with a damaged grasp record, and why (the store's error, naming the
 /// tree and key).
@@ -77,6 +82,16 @@ pub struct DamagedPair {
     pub object: String,
     pub hand: String,
     pub reason: String,
+}
+
+impl From<reader::DamagedGraspSet> for DamagedPair {
+    fn from(d: reader::DamagedGraspSet) -> DamagedPair {
+        DamagedPair {
+            object: reader::shown_name(d.object),
+            hand: reader::shown_name(d.hand),
+            reason: d.reason,
+        }
+    }
 }
 
 /// Why an index could not be built. Each variant names the record at fault.
@@ -184,9 +199,9 @@ pub struct GraspIndex {
     /// Sorted by (object, hand).
     damaged: Vec<DamagedPair>,
     /// Sorted by name.
-    damaged_hands: Vec<DamagedHand>,
+    damaged_hands: Vec<RefusedRecord>,
     /// Sorted by name.
-    damaged_objects: Vec<DamagedObject>,
+    damaged_objects: Vec<RefusedRecord>,
 }
 
 /// A query, in the index's own terms (f64, nalgebra).
@@ -546,12 +561,12 @@ impl GraspIndex {
     }
 
     /// The hands refused because their stored model is damaged, by name.
-    pub fn damaged_hands(&self) -> &[DamagedHand] {
+    pub fn damaged_hands(&self) -> &[RefusedRecord] {
         &self.damaged_hands
     }
 
     /// The objects refused because their stored record is damaged, by name.
-    pub fn damaged_objects(&self) -> &[DamagedObject] {
+    pub fn damaged_objects(&self) -> &[RefusedRecord] {
         &self.damaged_objects
     }
 
@@ -935,14 +950,14 @@ pub(crate) mod tests {
         hand: &str,
         tree: &str,
         name: &str,
-    ) -> DamagedNamed {
+    ) -> RefusedRecord {
         let set = GraspSet {
             object: object.into(),
             hand: hand.into(),
             ..inp.sets[0].clone()
         };
         inp.sets.push(set);
-        DamagedNamed {
+        RefusedRecord {
             name: name.into(),
             reason: format!("corrupt record in tree `{tree}` at key ({name:?}): checksum mismatch"),
         }

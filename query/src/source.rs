@@ -6,7 +6,6 @@
 //! to the server loop over a channel (the server swaps the `Arc`; see `server`).
 
 use crate::index::{GraspIndex, IndexInput};
-use graspdb_store::reader::shown_name;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::Sender;
 use std::sync::Arc;
@@ -161,11 +160,7 @@ pub fn input_from_store(
         .into_iter()
         .map(|d| {
             tracing::warn!("not serving a damaged grasp record: {}", d.reason);
-            crate::index::DamagedPair {
-                object: shown_name(d.object),
-                hand: shown_name(d.hand),
-                reason: d.reason,
-            }
+            crate::index::DamagedPair::from(d)
         })
         .collect();
     Ok(IndexInput {
@@ -191,14 +186,11 @@ pub fn input_from_store(
 fn damaged_named(
     bad: Vec<graspdb_store::reader::DamagedNamed>,
     what: &str,
-) -> Vec<crate::index::DamagedNamed> {
+) -> Vec<crate::index::RefusedRecord> {
     bad.into_iter()
         .map(|d| {
             tracing::warn!("not serving a damaged {what} record: {}", d.reason);
-            crate::index::DamagedNamed {
-                name: shown_name(d.name),
-                reason: d.reason,
-            }
+            d.into()
         })
         .collect()
 }
@@ -277,7 +269,7 @@ mod tests {
 
     /// Asserts that `damaged` is the one record `name`, its reason naming `tree` and `file`.
     fn only_damaged(
-        damaged: &[crate::index::DamagedNamed],
+        damaged: &[crate::index::RefusedRecord],
         name: &str,
         tree: &str,
         file: &std::path::Path,

@@ -3,6 +3,7 @@
 use crate::out::outln;
 use crate::store_args::StoreDir;
 use graspdb_app::lookup;
+use graspdb_query::index::RefusedRecord;
 use graspdb_schema::timings::StageTimings;
 use graspdb_store::reader::shown_name;
 use graspdb_store::Store;
@@ -41,10 +42,8 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         ..
     } = lookup::hands(&store);
     let (intact_objects, bad_objects) = store.objects_checked();
-    let mut damaged_objects: Vec<(String, String)> = bad_objects
-        .into_iter()
-        .map(|d| (shown_name(d.name), d.reason))
-        .collect();
+    let mut damaged_objects: Vec<RefusedRecord> =
+        bad_objects.into_iter().map(RefusedRecord::from).collect();
     damaged_objects.sort();
     // One grasp set at a time: list only counts, and a large store's grasps need not all be
     // in memory at once. Grasps are counted for intact hands only, as a reader would serve
@@ -67,11 +66,11 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     let dir = a.store.dir.display();
     let damage = damaged_hands
         .iter()
-        .map(|(name, reason)| (format!("hand {name:?}"), reason))
+        .map(|RefusedRecord { name, reason }| (format!("hand {name:?}"), reason))
         .chain(
             damaged_objects
                 .iter()
-                .map(|(name, reason)| (format!("object {name:?}"), reason)),
+                .map(|RefusedRecord { name, reason }| (format!("object {name:?}"), reason)),
         )
         .chain(
             damaged_sets
@@ -108,8 +107,8 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
                 "stable": s,
                 "timings": t,
             })).collect::<Vec<_>>(),
-            "damaged_hands": damaged_hands.iter().map(|(name, reason)| json!({"name": name, "reason": reason})).collect::<Vec<_>>(),
-            "damaged_objects": damaged_objects.iter().map(|(name, reason)| json!({"name": name, "reason": reason})).collect::<Vec<_>>(),
+            "damaged_hands": damaged_hands.iter().map(|RefusedRecord { name, reason }| json!({"name": name, "reason": reason})).collect::<Vec<_>>(),
+            "damaged_objects": damaged_objects.iter().map(|RefusedRecord { name, reason }| json!({"name": name, "reason": reason})).collect::<Vec<_>>(),
             "damaged_grasp_sets": damaged_sets.iter().map(|[o, h, p, reason]| json!({"object": o, "hand": h, "preshape": p, "reason": reason})).collect::<Vec<_>>(),
             "failed": meta.failed.iter().map(|f| json!({"file": f.file, "reason": f.reason})).collect::<Vec<_>>(),
             "parameters": serde_json::to_value(&meta.parameters)?,
@@ -138,7 +137,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         let ps: Vec<&str> = h.preshapes.iter().map(|p| p.name.as_str()).collect();
         outln!("hand {}: preshapes {}", h.name, ps.join(", "))?;
     }
-    for (name, reason) in &damaged_hands {
+    for RefusedRecord { name, reason } in &damaged_hands {
         outln!("damaged hand {name}: {reason}")?;
     }
     for (o, g, s, t) in &objects {
@@ -153,7 +152,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
             t.candidates
         )?;
     }
-    for (name, reason) in &damaged_objects {
+    for RefusedRecord { name, reason } in &damaged_objects {
         outln!("damaged object {name}: {reason}")?;
     }
     for [o, h, p, reason] in &damaged_sets {

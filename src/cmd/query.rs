@@ -158,8 +158,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             d.object, d.hand, d.reason
         );
     }
-    for (name, reason) in &og.damaged_objects {
-        eprintln!("graspdb query: warning: object {name:?} is damaged and not served: {reason}");
+    for d in &og.damaged_objects {
+        eprintln!(
+            "graspdb query: warning: object {:?} is damaged and not served: {}",
+            d.name, d.reason
+        );
     }
     let world = args.object_pose.as_ref().map(|_| &filter.object_pose);
     let grasps = if args.via_service {
